@@ -1,0 +1,26 @@
+//! The record of a ray–surface hit.
+
+use crate::MaterialId;
+use illum_math::{Vec2, Vec3A};
+
+/// Everything shading needs about a hit, in world space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfaceHit {
+    /// Ray parameter of the hit (world units along the unit direction).
+    pub t: f32,
+    /// Hit point, re-projected onto the surface where the shape allows it.
+    pub point: Vec3A,
+    /// Conservative per-component bound on the absolute error of `point` (pbrt-v4 §6.8); spawned
+    /// rays leave the surface by at least this much.
+    pub point_error: Vec3A,
+    /// Unit geometric normal with the shape's own orientation: outward for spheres, the plane's
+    /// normal as written, `(v1−v0)×(v2−v0)` for triangles. Not flipped toward the ray.
+    pub geom_normal: Vec3A,
+    /// Unit shading normal, on the same side as `geom_normal` (equal to it for analytic shapes).
+    pub shading_normal: Vec3A,
+    /// Surface parameters (shape-specific; barycentrics for triangles).
+    pub uv: Vec2,
+    /// Index of the primitive in the accelerator's input order.
+    pub prim: u32,
+    pub material: MaterialId,
+}

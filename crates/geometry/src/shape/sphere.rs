@@ -1,0 +1,168 @@
+//! The sphere as the implicit surface `f(p) = |p − c|² − r² = 0`.
+
+use super::{ShapeHit, SurfaceGeometry};
+use illum_math::float::gamma;
+use illum_math::{Ray, Vec2, Vec3A};
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sphere {
+    pub center: Vec3A,
+    pub radius: f32,
+}
+
+impl Sphere {
+    /// `None` unless the centre is finite and `0 < radius < ∞`.
+    pub fn new(center: Vec3A, radius: f32) -> Option<Sphere> {
+        (center.is_finite() && radius > 0.0 && radius.is_finite()).then_some(Sphere { center, radius })
+    }
+
+    /// Both roots `t0 ≤ t1` of `|o + t·d − c|² = r²` for a unit `d`, or `None` for a miss.
+    ///
+    /// Stable forms (Haines, Günther, Akenine-Möller, Ray Tracing Gems ch. 7; pbrt-v4 `Sphere`):
+    /// the discriminant from the perpendicular distance, `Δ = (r + |v|)(r − |v|)` with
+    /// `v = f − (f·d)d`, avoids the cancellation of `b² − 4ac` for small or far spheres (the
+    /// textbook form gives 24.5 % false hits at D/r = 1e3, robustness.md §2-A1); the roots as
+    /// `q = −b − sign(b)√Δ`, `t = c/q` and `t = q` avoid cancelling `−b` against `√Δ`.
+    #[inline]
+    pub fn roots(&self, ray: &Ray) -> Option<(f32, f32)> {
+        let f = ray.origin - self.center;
+        let b = f.dot(ray.dir);
+        let v = f - b * ray.dir;
+        let v_len = v.length();
+        let r = self.radius;
+        let disc = (r + v_len) * (r - v_len);
+        if !(disc >= 0.0) {
+            return None;
+        }
+        let sqrt_disc = disc.sqrt();
+        // sign(0) = +1 (Rust's `signum(±0)` is ±1; q must never be 0 for c/q, hard case 9).
+        let q = if b < 0.0 { -b + sqrt_disc } else { -b - sqrt_disc };
+        let f_len = f.length();
+        let c = (f_len - r) * (f_len + r);
+        if q == 0.0 {
+            // Only when b = 0 and Δ = 0: the origin lies on the sphere, ray tangent to it.
+            return Some((0.0, 0.0));
+        }
+        let (t_a, t_b) = (c / q, q);
+        Some(if t_a <= t_b { (t_a, t_b) } else { (t_b, t_a) })
+    }
+
+    #[inline]
+    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<ShapeHit> {
+        let (t0, t1) = self.roots(ray)?;
+        let t = if t0 > 0.0 && t0 < t_max {
+            t0
+        } else if t1 > 0.0 && t1 < t_max {
+            t1
+        } else {
+            return None;
+        };
+        Some(ShapeHit { t, uv: Vec2::ZERO })
+    }
+
+    #[inline]
+    pub fn crossings(&self, ray: &Ray, t_max: f32) -> u32 {
+        match self.roots(ray) {
+            Some((t0, t1)) => u32::from(t0 > 0.0 && t0 < t_max) + u32::from(t1 > 0.0 && t1 < t_max),
+            None => 0,
+        }
+    }
+
+    pub fn surface(&self, ray: &Ray, hit: ShapeHit) -> SurfaceGeometry {
+        let raw = ray.at(hit.t) - self.center;
+        // The normal is the normalised gradient ∇f = 2(p − c). Re-project the point onto the
+        // sphere (pbrt-v4: p *= r/|p|), which bounds its error by γ5·|p − c|.
+        let n = match raw.try_normalize() {
+            Some(n) => n,
+            // Only reachable for a degenerate hit at the centre; any unit vector is as good.
+            None => Vec3A::Z,
+        };
+        let local = n * self.radius;
+        let point = self.center + local;
+        let point_error = gamma(5) * local.abs() + gamma(1) * point.abs();
+        // Spherical coordinates: u = azimuth about +y in [0,1), v = polar angle from +y in [0,1].
+        let u = (n.z.atan2(n.x) / std::f32::consts::TAU).rem_euclid(1.0);
+        let v = n.y.clamp(-1.0, 1.0).acos() / std::f32::consts::PI;
+        SurfaceGeometry { point, point_error, geom_normal: n, shading_normal: n, uv: Vec2::new(u, v) }
+    }
+
+    pub fn bounds(&self) -> (Vec3A, Vec3A) {
+        let r = Vec3A::splat(self.radius);
+        (self.center - r, self.center + r)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ray(o: [f32; 3], d: [f32; 3]) -> Ray {
+        Ray::new(Vec3A::from(o), Vec3A::from(d)).unwrap()
+    }
+
+    #[test]
+    fn centre_origin_gives_symmetric_roots() {
+        let s = Sphere::new(Vec3A::ZERO, 1.0).unwrap();
+        let (t0, t1) = s.roots(&ray([0.0; 3], [0.3, -0.2, 0.9])).unwrap();
+        assert_eq!((t0, t1), (-1.0, 1.0), "camera at the centre: t = ∓r exactly");
+        let hit = s.intersect(&ray([0.0; 3], [0.3, -0.2, 0.9]), f32::INFINITY).unwrap();
+        assert_eq!(hit.t, 1.0);
+    }
+
+    #[test]
+    fn tangent_ray_gives_double_root_without_nan() {
+        let s = Sphere::new(Vec3A::ZERO, 1.0).unwrap();
+        let (t0, t1) = s.roots(&ray([-5.0, 1.0, 0.0], [1.0, 0.0, 0.0])).unwrap();
+        assert_eq!((t0, t1), (5.0, 5.0), "tangent: double root at t = 5");
+        assert!(s.roots(&ray([-5.0, 1.0001, 0.0], [1.0, 0.0, 0.0])).is_none(), "just above: miss");
+    }
+
+    #[test]
+    fn far_small_sphere_matches_f64_reference() {
+        // Unit sphere 1e4 away: the textbook discriminant loses 30 % of hits (robustness.md A1).
+        let s = Sphere::new(Vec3A::new(0.0, 0.0, 1e4), 1.0).unwrap();
+        let mut worst = 0.0f64;
+        for i in 0..200 {
+            let y = -0.99 + 1.98 * (i as f32) / 199.0;
+            let r = ray([0.0, 0.0, 0.0], [0.0, y * 1e-4, 1.0]);
+            let hit = s.intersect(&r, f32::INFINITY).expect("clear hit must not be lost");
+            // f64 reference from the same f32 inputs.
+            let (o, d, c) = (r.origin.as_dvec3(), r.dir.as_dvec3(), s.center.as_dvec3());
+            // The f32 direction is unit only to within rounding: keep a = |d|² in the reference.
+            let f = o - c;
+            let (a, b) = (d.dot(d), f.dot(d));
+            let disc = b * b - a * (f.dot(f) - 1.0);
+            let t_ref = (-b - disc.sqrt()) / a;
+            worst = worst.max((f64::from(hit.t) - t_ref).abs() / t_ref);
+        }
+        assert!(worst <= 2e-6, "max relative t error {worst:e} > 2e-6");
+    }
+
+    #[test]
+    fn outward_normal_is_the_normalised_gradient() {
+        let s = Sphere::new(Vec3A::new(1.0, 2.0, 3.0), 2.0).unwrap();
+        let r = ray([1.0, 2.0, -10.0], [0.0, 0.0, 1.0]);
+        let hit = s.intersect(&r, f32::INFINITY).unwrap();
+        let g = s.surface(&r, hit);
+        assert!((g.point - Vec3A::new(1.0, 2.0, 1.0)).length() < 1e-6);
+        assert!((g.geom_normal - Vec3A::new(0.0, 0.0, -1.0)).length() < 1e-6);
+        assert!(g.point_error.cmpge(Vec3A::ZERO).all());
+    }
+
+    #[test]
+    fn rejects_invalid_spheres() {
+        assert!(Sphere::new(Vec3A::ZERO, 0.0).is_none());
+        assert!(Sphere::new(Vec3A::ZERO, -1.0).is_none());
+        assert!(Sphere::new(Vec3A::ZERO, f32::NAN).is_none());
+        assert!(Sphere::new(Vec3A::splat(f32::INFINITY), 1.0).is_none());
+    }
+
+    #[test]
+    fn crossings_count_both_roots_inside_segment() {
+        let s = Sphere::new(Vec3A::ZERO, 1.0).unwrap();
+        let r = ray([0.0, 0.0, -5.0], [0.0, 0.0, 1.0]);
+        assert_eq!(s.crossings(&r, 10.0), 2);
+        assert_eq!(s.crossings(&r, 5.0), 1);
+        assert_eq!(s.crossings(&r, 3.0), 0);
+    }
+}

@@ -1,0 +1,211 @@
+//! Triangles, intersected watertight (Woop, Benthin, Wald, "Watertight Ray/Triangle
+//! Intersection", JCGT 2(1), 2013), with pbrt-v4's conservative `t > 0` bound (shapes.cpp).
+//!
+//! obvhs's Möller–Trumbore misses 46,920 of 949k rays at a shared edge and every back-side ray at
+//! a shared vertex (robustness.md §2-C); this test misses none because neighbouring triangles
+//! evaluate the *same* 2D edge functions on the *same* vertex values, with ties resolved in f64.
+
+use super::{ShapeHit, SurfaceGeometry};
+use illum_math::float::{difference_of_products, gamma};
+use illum_math::{Ray, Vec2, Vec3A};
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Triangle {
+    pub p0: Vec3A,
+    pub p1: Vec3A,
+    pub p2: Vec3A,
+}
+
+#[inline]
+fn permute(v: Vec3A, x: usize, y: usize, z: usize) -> Vec3A {
+    Vec3A::new(v[x], v[y], v[z])
+}
+
+impl Triangle {
+    /// `None` for non-finite vertices or zero area (collinear or coincident vertices, checked in
+    /// f64 so that thin needles with a non-zero area are kept).
+    pub fn new(p0: Vec3A, p1: Vec3A, p2: Vec3A) -> Option<Triangle> {
+        if !(p0.is_finite() && p1.is_finite() && p2.is_finite()) {
+            return None;
+        }
+        let (a, b, c) = (p0.as_dvec3(), p1.as_dvec3(), p2.as_dvec3());
+        ((b - a).cross(c - a).length_squared() > 0.0).then_some(Triangle { p0, p1, p2 })
+    }
+
+    #[inline]
+    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<ShapeHit> {
+        let d = ray.dir;
+        // Translate to the ray origin, permute so that z is the dominant direction axis.
+        let kz = d.abs().max_position();
+        let kx = if kz == 2 { 0 } else { kz + 1 };
+        let ky = if kx == 2 { 0 } else { kx + 1 };
+        let d = permute(d, kx, ky, kz);
+        let mut p0 = permute(self.p0 - ray.origin, kx, ky, kz);
+        let mut p1 = permute(self.p1 - ray.origin, kx, ky, kz);
+        let mut p2 = permute(self.p2 - ray.origin, kx, ky, kz);
+        // Shear so the ray runs along +z.
+        let sx = -d.x / d.z;
+        let sy = -d.y / d.z;
+        let sz = 1.0 / d.z;
+        p0.x += sx * p0.z;
+        p0.y += sy * p0.z;
+        p1.x += sx * p1.z;
+        p1.y += sy * p1.z;
+        p2.x += sx * p2.z;
+        p2.y += sy * p2.z;
+        // 2D edge functions.
+        let mut e0 = difference_of_products(p1.x, p2.y, p1.y, p2.x);
+        let mut e1 = difference_of_products(p2.x, p0.y, p2.y, p0.x);
+        let mut e2 = difference_of_products(p0.x, p1.y, p0.y, p1.x);
+        if e0 == 0.0 || e1 == 0.0 || e2 == 0.0 {
+            // The ray passes (numerically) through an edge or vertex: decide in f64 so that both
+            // triangles sharing the edge see a consistent sign.
+            let (p0, p1, p2) = (p0.as_dvec3(), p1.as_dvec3(), p2.as_dvec3());
+            e0 = (p1.x * p2.y - p1.y * p2.x) as f32;
+            e1 = (p2.x * p0.y - p2.y * p0.x) as f32;
+            e2 = (p0.x * p1.y - p0.y * p1.x) as f32;
+        }
+        if (e0 < 0.0 || e1 < 0.0 || e2 < 0.0) && (e0 > 0.0 || e1 > 0.0 || e2 > 0.0) {
+            return None;
+        }
+        let det = e0 + e1 + e2;
+        if det == 0.0 {
+            return None;
+        }
+        // Scaled distance, range-checked against t_max·det without a division.
+        p0.z *= sz;
+        p1.z *= sz;
+        p2.z *= sz;
+        let t_scaled = e0 * p0.z + e1 * p1.z + e2 * p2.z;
+        if det < 0.0 && (t_scaled >= 0.0 || t_scaled < t_max * det) {
+            return None;
+        }
+        if det > 0.0 && (t_scaled <= 0.0 || t_scaled > t_max * det) {
+            return None;
+        }
+        let inv_det = 1.0 / det;
+        let b1 = e1 * inv_det;
+        let b2 = e2 * inv_det;
+        let t = t_scaled * inv_det;
+        // Conservative t > 0 (pbrt-v4 shapes.cpp): reject hits within the error bound of t.
+        let max_zt = Vec3A::new(p0.z, p1.z, p2.z).abs().max_element();
+        let delta_z = gamma(3) * max_zt;
+        let max_xt = Vec3A::new(p0.x, p1.x, p2.x).abs().max_element();
+        let max_yt = Vec3A::new(p0.y, p1.y, p2.y).abs().max_element();
+        let delta_x = gamma(5) * (max_xt + max_zt);
+        let delta_y = gamma(5) * (max_yt + max_zt);
+        let delta_e = 2.0 * (gamma(2) * max_xt * max_yt + delta_y * max_xt + delta_x * max_yt);
+        let max_e = Vec3A::new(e0, e1, e2).abs().max_element();
+        let delta_t =
+            3.0 * (gamma(3) * max_e * max_zt + delta_e * max_zt + delta_z * max_e) * inv_det.abs();
+        if !(t > delta_t && t < t_max) {
+            return None;
+        }
+        Some(ShapeHit { t, uv: Vec2::new(b1, b2) })
+    }
+
+    /// Barycentric hit point `b0·p0 + b1·p1 + b2·p2` with its bound `γ7·Σ|b_i·p_i|` (pbrt-v4).
+    pub fn surface(&self, hit: ShapeHit) -> SurfaceGeometry {
+        let (b1, b2) = (hit.uv.x, hit.uv.y);
+        let b0 = 1.0 - b1 - b2;
+        let (a, b, c) = (b0 * self.p0, b1 * self.p1, b2 * self.p2);
+        let point = a + b + c;
+        let point_error = gamma(7) * (a.abs() + b.abs() + c.abs());
+        let n = self.geometric_normal();
+        SurfaceGeometry { point, point_error, geom_normal: n, shading_normal: n, uv: hit.uv }
+    }
+
+    /// Unit `(p1 − p0) × (p2 − p0)`: counter-clockwise vertices face the viewer (OBJ's
+    /// convention). Redone in f64 when the f32 cross product underflows.
+    pub fn geometric_normal(&self) -> Vec3A {
+        let n = (self.p1 - self.p0).cross(self.p2 - self.p0);
+        match n.try_normalize() {
+            Some(n) => n,
+            None => {
+                let (a, b, c) = (self.p0.as_dvec3(), self.p1.as_dvec3(), self.p2.as_dvec3());
+                (b - a).cross(c - a).try_normalize().map_or(Vec3A::Z, |n| n.as_vec3a())
+            }
+        }
+    }
+
+    pub fn bounds(&self) -> (Vec3A, Vec3A) {
+        (self.p0.min(self.p1).min(self.p2), self.p0.max(self.p1).max(self.p2))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn unit() -> Triangle {
+        Triangle::new(Vec3A::ZERO, Vec3A::X, Vec3A::Y).unwrap()
+    }
+
+    #[test]
+    fn back_side_vertex_and_edge_rays_hit() {
+        // obvhs's Möller–Trumbore misses these (robustness.md hard case 5).
+        let tri = unit();
+        for o in [[0.0, 0.0, -1.0], [0.5, 0.0, -1.0], [0.0, 0.0, 1.0]] {
+            let dir = if o[2] < 0.0 { Vec3A::Z } else { -Vec3A::Z };
+            let r = Ray::new(Vec3A::from(o), dir).unwrap();
+            let hit = tri.intersect(&r, f32::INFINITY);
+            assert_eq!(hit.map(|h| h.t), Some(1.0), "ray from {o:?} must hit at t = 1");
+        }
+    }
+
+    #[test]
+    fn hit_accuracy_within_16_ulp() {
+        // Embree's TriangleHitTest criterion (robustness.md hard case 26).
+        let tri = unit();
+        let tol = 16.0 * f32::EPSILON;
+        for i in 0..16 {
+            for j in 0..16 {
+                let (u, v) = (0.001 + 0.998 * i as f32 / 15.0, 0.001 + 0.998 * j as f32 / 15.0);
+                if u + v > 0.999 {
+                    continue;
+                }
+                let target = Vec3A::new(u, v, 0.0);
+                let o = Vec3A::new(0.0, 0.0, -1.0);
+                let r = Ray::new(o, target - o).unwrap();
+                let hit = tri.intersect(&r, f32::INFINITY).expect("interior ray hits");
+                let t_ref = (target - o).as_dvec3().length();
+                assert!((f64::from(hit.t) - t_ref).abs() <= f64::from(tol) * t_ref, "t at ({u},{v})");
+                assert!((hit.uv.x - u).abs() <= tol && (hit.uv.y - v).abs() <= tol, "uv at ({u},{v})");
+                let g = tri.surface(hit);
+                assert!((g.point - target).abs().max_element() <= tol, "point at ({u},{v})");
+                assert_eq!(g.geom_normal, Vec3A::Z);
+            }
+        }
+    }
+
+    #[test]
+    fn pbrt_bad_case_does_not_hit() {
+        let tri = Triangle {
+            p0: Vec3A::new(-1113.45459, -79.049614, -56.2431908),
+            p1: Vec3A::new(-1113.45459, -87.0922699, -56.2431908),
+            p2: Vec3A::new(-1113.45459, -79.2090149, -56.2431908),
+        };
+        let o = Vec3A::new(-1081.47925, 99.9999542, 87.7701111);
+        let d = Vec3A::new(-32.1072998, -183.355865, -144.607635);
+        let len = d.length();
+        let r = Ray::new(o, d).unwrap();
+        assert!(tri.intersect(&r, 0.9999 * len).is_none(), "pbrt Triangle.BadCases must miss");
+    }
+
+    #[test]
+    fn degenerate_triangles_are_rejected() {
+        assert!(Triangle::new(Vec3A::ZERO, Vec3A::X, Vec3A::X * 2.0).is_none(), "collinear");
+        assert!(Triangle::new(Vec3A::ZERO, Vec3A::ZERO, Vec3A::Y).is_none(), "coincident");
+        assert!(Triangle::new(Vec3A::ZERO, Vec3A::X, Vec3A::new(f32::NAN, 0.0, 0.0)).is_none());
+        let needle = Triangle::new(Vec3A::ZERO, Vec3A::X, Vec3A::new(0.5, 1e-30, 0.0));
+        assert!(needle.is_some(), "non-zero area needles are kept");
+    }
+
+    #[test]
+    fn t_max_is_honoured() {
+        let tri = unit();
+        let r = Ray::new(Vec3A::new(0.2, 0.2, -1.0), Vec3A::Z).unwrap();
+        assert!(tri.intersect(&r, 0.5).is_none());
+        assert!(tri.intersect(&r, 1.5).is_some());
+    }
+}

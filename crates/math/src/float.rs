@@ -1,0 +1,89 @@
+//! Floating-point error bounds (pbrt-v4 §6.8, "Managing Rounding Error").
+
+/// Half an ulp of 1.0 in f32: the relative error bound of one correctly rounded operation,
+/// `fl(a∘b) = (a∘b)(1 ± ε_m)` (pbrt-v4 `MachineEpsilon`, util/float.h).
+pub const MACHINE_EPSILON: f32 = f32::EPSILON * 0.5;
+
+/// `γ_n = n·ε_m / (1 − n·ε_m)`: bounds the relative error of `n` chained f32 operations
+/// (Higham 2002, used throughout pbrt-v4 as `gamma(n)`).
+#[inline]
+pub fn gamma(n: i32) -> f32 {
+    let n_eps = n as f32 * MACHINE_EPSILON;
+    n_eps / (1.0 - n_eps)
+}
+
+/// `a·b − c·d` with one rounding error of the result only (Kahan's algorithm via two FMAs,
+/// pbrt-v4 `DifferenceOfProducts`, util/math.h). Immune to the cancellation of the naive form.
+#[inline]
+pub fn difference_of_products(a: f32, b: f32, c: f32, d: f32) -> f32 {
+    let cd = c * d;
+    let err = (-c).mul_add(d, cd);
+    let dop = a.mul_add(b, -cd);
+    dop + err
+}
+
+/// The next f32 toward +∞ (pbrt `NextFloatUp`); `+∞` and NaN map to themselves.
+#[inline]
+pub fn next_float_up(v: f32) -> f32 {
+    v.next_up()
+}
+
+/// The next f32 toward −∞ (pbrt `NextFloatDown`).
+#[inline]
+pub fn next_float_down(v: f32) -> f32 {
+    v.next_down()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gamma_matches_definition_in_f64() {
+        for n in [1, 3, 5, 7] {
+            let eps = f64::from(f32::EPSILON) / 2.0;
+            let reference = n as f64 * eps / (1.0 - n as f64 * eps);
+            assert!((f64::from(gamma(n)) - reference).abs() < 1e-12, "gamma({n})");
+        }
+    }
+
+    #[test]
+    fn difference_of_products_survives_cancellation() {
+        // a·b and c·d agree in their leading 24 bits: the naive form returns 0.
+        let (a, b, c, d) = (1.0f32 + f32::EPSILON, 1.0 - f32::EPSILON, 1.0f32, 1.0f32);
+        let exact = f64::from(a) * f64::from(b) - f64::from(c) * f64::from(d);
+        let dop = difference_of_products(a, b, c, d);
+        assert_eq!(a * b - c * d, 0.0, "naive form cancels to zero");
+        assert!((f64::from(dop) - exact).abs() <= exact.abs() * 1e-7, "{dop} vs {exact}");
+    }
+
+    #[test]
+    fn difference_of_products_within_two_ulp_of_f64() {
+        // Deterministic LCG: the same sample set on every run.
+        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let unit = (state >> 40) as f32 / (1u64 << 24) as f32; // [0,1)
+            let exponent = ((state >> 20) % 17) as i32 - 8;
+            (unit * 2.0 - 1.0) * 10f32.powi(exponent)
+        };
+        for _ in 0..100_000 {
+            let (a, b, c, d) = (next(), next(), next(), next());
+            let exact = f64::from(a) * f64::from(b) - f64::from(c) * f64::from(d);
+            let got = f64::from(difference_of_products(a, b, c, d));
+            let ulp = f64::from((exact as f32).abs().next_up() - (exact as f32).abs());
+            assert!(
+                (got - exact).abs() <= 2.0 * ulp.max(f64::from(f32::MIN_POSITIVE)),
+                "DoP({a},{b},{c},{d}) = {got}, f64 {exact}: more than 2 ulp"
+            );
+        }
+    }
+
+    #[test]
+    fn next_float_moves_one_ulp() {
+        assert!(next_float_up(1.0) > 1.0);
+        assert_eq!(next_float_up(1.0) - 1.0, f32::EPSILON);
+        assert!(next_float_down(1.0) < 1.0);
+        assert!(next_float_up(-0.0) > 0.0);
+    }
+}

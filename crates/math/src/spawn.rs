@@ -1,0 +1,95 @@
+//! Robust ray spawning: secondary rays leave their surface by an offset derived from the hit
+//! point's floating-point error bound, never by a fixed epsilon.
+//!
+//! Method: pbrt-v4 `OffsetRayOrigin` (ray.h): offset the origin along the geometric normal by
+//! `|n|·p_error` (the error box projected on the normal), on the side the ray travels, then round
+//! each component away from `p` so that the offset survives the addition. A fixed `1e-4` offset
+//! re-hits the surface in 33–50 % of rays at |p| = 1e4 (robustness.md §2-B); this does not.
+
+use crate::float::{next_float_down, next_float_up};
+use crate::ray::Ray;
+use glam::Vec3A;
+
+/// Shadow rays stop this fraction short of the light (pbrt-v4 `ShadowEpsilon`, util/math.h),
+/// so a light lying on a surface is not blocked by that surface.
+pub const SHADOW_EPSILON: f32 = 1e-4;
+
+/// The smallest offset ever applied, in world units. Near the origin the error bound goes to
+/// zero and an ulp step would create subnormal offsets (robustness.md hard case 18, Psychopath's
+/// note); Wächter & Binder (Ray Tracing Gems ch. 6) use `n/65536` there. We use the same
+/// absolute floor everywhere: it is far below any feature size illum is meant for.
+pub const MIN_SPAWN_OFFSET: f32 = 1.0 / 65536.0;
+
+/// Moves `p` off its surface along the unit geometric normal `n_geom`, to the side of `w`.
+#[inline]
+pub fn offset_ray_origin(p: Vec3A, p_error: Vec3A, n_geom: Vec3A, w: Vec3A) -> Vec3A {
+    let d = n_geom.abs().dot(p_error).max(MIN_SPAWN_OFFSET);
+    let mut offset = n_geom * d;
+    if w.dot(n_geom) < 0.0 {
+        offset = -offset;
+    }
+    let mut po = p + offset;
+    for i in 0..3 {
+        if offset[i] > 0.0 {
+            po[i] = next_float_up(po[i]);
+        } else if offset[i] < 0.0 {
+            po[i] = next_float_down(po[i]);
+        }
+    }
+    po
+}
+
+/// A ray leaving the surface at `p` in direction `dir`.
+#[inline]
+pub fn spawn_ray(p: Vec3A, p_error: Vec3A, n_geom: Vec3A, dir: Vec3A) -> Option<Ray> {
+    Ray::new(offset_ray_origin(p, p_error, n_geom, dir), dir)
+}
+
+/// A ray from the surface at `p` toward the point `target`, with the `t_max` that stops it
+/// [`SHADOW_EPSILON`] short of the target. `None` if the target is (numerically) at the origin.
+#[inline]
+pub fn spawn_ray_to(p: Vec3A, p_error: Vec3A, n_geom: Vec3A, target: Vec3A) -> Option<(Ray, f32)> {
+    let origin = offset_ray_origin(p, p_error, n_geom, target - p);
+    let to = target - origin;
+    let dist = to.length();
+    if !(dist > 0.0 && dist.is_finite()) {
+        return None;
+    }
+    let ray = Ray::new(origin, to / dist)?;
+    Some((ray, dist * (1.0 - SHADOW_EPSILON)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn offset_is_on_the_side_of_travel_and_survives_rounding() {
+        let n = Vec3A::Y;
+        for scale in [1.0f32, 1e2, 1e4, 1e6] {
+            let p = Vec3A::new(scale, 0.0, -scale);
+            let err = Vec3A::splat(crate::float::gamma(5)) * p.abs();
+            let up = offset_ray_origin(p, err, n, Vec3A::new(0.3, 1.0, 0.0));
+            let down = offset_ray_origin(p, err, n, Vec3A::new(0.3, -1.0, 0.0));
+            assert!(up.y > p.y, "offset up at |p| = {scale}");
+            assert!(down.y < p.y, "offset down at |p| = {scale}");
+            assert_eq!(up.x, p.x, "no tangential offset for an axis normal");
+        }
+    }
+
+    #[test]
+    fn exact_zero_moves_by_a_normal_sized_step_not_a_subnormal() {
+        let o = offset_ray_origin(Vec3A::ZERO, Vec3A::ZERO, Vec3A::Y, Vec3A::Y);
+        assert!(o.y >= MIN_SPAWN_OFFSET, "offset {o} is at least the floor");
+        assert!(o.y.is_normal(), "never a subnormal step");
+    }
+
+    #[test]
+    fn shadow_ray_stops_short_of_the_light() {
+        let target = Vec3A::new(0.0, 10.0, 0.0);
+        let (ray, t_max) = spawn_ray_to(Vec3A::ZERO, Vec3A::ZERO, Vec3A::Y, target).unwrap();
+        let reach = ray.at(t_max);
+        assert!(reach.y < target.y && reach.y > target.y * (1.0 - 2.0 * SHADOW_EPSILON));
+        assert!(spawn_ray_to(Vec3A::ZERO, Vec3A::ZERO, Vec3A::Y, Vec3A::ZERO).is_some());
+    }
+}

@@ -1,0 +1,108 @@
+//! Guarded vector operations: nothing here returns NaN or a zero direction for finite input.
+
+use glam::Vec3A;
+
+/// `v / |v|`, or `fallback` when `v` is zero, not finite, or so large or small that the
+/// normalisation underflows (glam's `normalize` gives NaN for zero and silently (0,0,0) for
+/// (1e20,1e20,0): robustness.md §1.8). The fallback is the caller's statement of intent.
+#[inline]
+pub fn normalize_or(v: Vec3A, fallback: Vec3A) -> Vec3A {
+    match v.try_normalize() {
+        Some(n) => n,
+        None => {
+            // Rescale huge or tiny but finite vectors before giving up.
+            let m = v.abs().max_element();
+            if m.is_finite() && m > 0.0 {
+                (v / m).try_normalize().unwrap_or(fallback)
+            } else {
+                fallback
+            }
+        }
+    }
+}
+
+/// Mirror reflection of direction `d` about unit normal `n`: `d − 2(d·n)n` (Whitted 1980).
+/// Works for either side of `n`.
+#[inline]
+pub fn reflect(d: Vec3A, n: Vec3A) -> Vec3A {
+    d - 2.0 * d.dot(n) * n
+}
+
+/// Refraction of unit direction `d` through unit normal `n` that faces against `d`
+/// (`d·n < 0`), with relative index `eta = η_incident / η_transmitted`. Snell's law in vector
+/// form (Heckbert 1989; pbrt-v4 `Refract`). `None` under total internal reflection — never a
+/// zero vector (glam's `refract` returns `Vec3A::ZERO` there, robustness.md §1.8).
+#[inline]
+pub fn refract(d: Vec3A, n: Vec3A, eta: f32) -> Option<Vec3A> {
+    let cos_i = (-d.dot(n)).clamp(-1.0, 1.0);
+    let sin2_t = eta * eta * (1.0 - cos_i * cos_i).max(0.0);
+    if sin2_t >= 1.0 {
+        return None;
+    }
+    let cos_t = (1.0 - sin2_t).sqrt();
+    (eta * d + (eta * cos_i - cos_t) * n).try_normalize()
+}
+
+/// Returns `n` flipped, if needed, to lie in the hemisphere of `toward`.
+#[inline]
+pub fn face_forward(n: Vec3A, toward: Vec3A) -> Vec3A {
+    if n.dot(toward) < 0.0 { -n } else { n }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn normalize_or_handles_degenerate_inputs() {
+        let fb = Vec3A::Z;
+        assert_eq!(normalize_or(Vec3A::ZERO, fb), fb, "zero vector → fallback");
+        let tiny = normalize_or(Vec3A::new(1e-23, 0.0, 0.0), fb);
+        assert!((tiny - Vec3A::X).length() < 1e-6, "tiny vector rescaled: {tiny}");
+        let huge = normalize_or(Vec3A::new(1e20, 1e20, 0.0), fb);
+        let expect = Vec3A::new(1.0, 1.0, 0.0).normalize();
+        assert!((huge - expect).length() < 1e-6, "huge vector rescaled: {huge}");
+        assert_eq!(normalize_or(Vec3A::new(f32::NAN, 0.0, 0.0), fb), fb, "NaN → fallback");
+    }
+
+    #[test]
+    fn snell_law_holds_over_twenty_angles() {
+        let n = Vec3A::Y;
+        for i in 0..20 {
+            let theta_i = (i as f64) * (89.0f64 / 19.0).to_radians();
+            let d = Vec3A::new(theta_i.sin() as f32, -(theta_i.cos() as f32), 0.0);
+            let t = refract(d, n, 1.0 / 1.5).expect("air to glass never reflects totally");
+            let sin_i = f64::from(d.x);
+            let sin_t = f64::from(t.x);
+            assert!(
+                (sin_i - 1.5 * sin_t).abs() < 1e-5,
+                "Snell: sinθi = {sin_i}, 1.5·sinθt = {} at θi = {:.2}°",
+                1.5 * sin_t,
+                theta_i.to_degrees()
+            );
+            assert!((t.length() - 1.0).abs() < 1e-6, "unit refracted direction");
+        }
+    }
+
+    #[test]
+    fn total_internal_reflection_beyond_critical_angle() {
+        let critical = (1.0f64 / 1.5).asin().to_degrees();
+        assert!((critical - 41.8103).abs() < 1e-4, "critical angle {critical}");
+        let n = Vec3A::Y;
+        let at = |deg: f64| {
+            let th = deg.to_radians();
+            Vec3A::new(th.sin() as f32, -(th.cos() as f32), 0.0)
+        };
+        assert!(refract(at(41.7), n, 1.5).is_some(), "just inside the critical angle");
+        assert!(refract(at(41.9), n, 1.5).is_none(), "TIR just beyond it");
+        assert!(refract(at(89.9), n, 1.5).is_none(), "TIR at grazing");
+    }
+
+    #[test]
+    fn reflection_preserves_angle() {
+        let d = Vec3A::new(1.0, -1.0, 0.0).normalize();
+        let r = reflect(d, Vec3A::Y);
+        assert!((r - Vec3A::new(1.0, 1.0, 0.0).normalize()).length() < 1e-7);
+        assert_eq!(reflect(d, -Vec3A::Y), r, "either side of the normal");
+    }
+}
