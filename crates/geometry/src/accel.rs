@@ -56,6 +56,18 @@ impl Accel {
         self.len() == 0
     }
 
+    /// `used[m]` is true when some primitive carries material `m` (of `material_count`).
+    pub fn used_materials(&self, material_count: usize) -> Vec<bool> {
+        let mut used = vec![false; material_count];
+        let all = self.unbounded.iter().map(|(p, _)| p).chain(self.bounded.iter());
+        for p in all {
+            if let Some(u) = used.get_mut(p.material as usize) {
+                *u = true;
+            }
+        }
+        used
+    }
+
     /// The nearest hit with `0 < t < t_max`.
     pub fn closest_hit(&self, ray: &Ray, t_max: f32) -> Option<SurfaceHit> {
         let mut best: Option<(crate::shape::ShapeHit, &Primitive, u32)> = None;

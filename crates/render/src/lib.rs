@@ -1,1 +1,24 @@
+//! illum-render: turning a world into pixels.
+//!
+//! Owns the camera ([`camera`]), the film and its pixel windows ([`film`]), sampling
+//! ([`sampler`]), the effect plan that decides which rays a scene needs ([`plan`]), the
+//! integrators ([`integrator`]: local and Whitted, one code path), the tiled parallel render loop
+//! ([`render`]), statistics ([`stats`]) and image output ([`output`]).
 #![forbid(unsafe_code)]
+
+pub mod camera;
+pub mod film;
+pub mod integrator;
+pub mod output;
+pub mod plan;
+pub mod render;
+pub mod sampler;
+pub mod stats;
+pub mod world;
+
+pub use camera::{Camera, Projection};
+pub use film::{Film, PixelWindow};
+pub use plan::EffectPlan;
+pub use render::{Hooks, RenderOutput, render};
+pub use stats::{RayCounts, RenderStats};
+pub use world::{IntegratorKind, RenderSettings, Scene, World};

@@ -1,1 +1,18 @@
+//! illum-shading: how a lit point looks.
+//!
+//! Owns materials ([`Material`], with the optional checker texture), lights ([`Light`]: point
+//! and directional, with the lecture's distance attenuation `1/(a + b·d + c·d²)`), the local
+//! reflection models behind one interface ([`ReflectionModel`]: Phong and Blinn-Phong, exactly as
+//! the textbook writes them) and the dielectric Fresnel equations ([`fresnel`]). Everything here
+//! is a pure function of vectors and coefficients: visibility (shadow rays) is the integrator's
+//! business, one crate up.
 #![forbid(unsafe_code)]
+
+pub mod fresnel;
+pub mod light;
+pub mod material;
+pub mod model;
+
+pub use light::{Incidence, Light, LightKind};
+pub use material::{Checker, Material};
+pub use model::ReflectionModel;
