@@ -1,0 +1,39 @@
+//! The `--stats` JSON document.
+
+use illum_render::{RenderOutput, Scene};
+use serde_json::{Value, json};
+
+pub fn stats_json(scene: &Scene, out: &RenderOutput, load_seconds: f64, write_seconds: f64) -> Value {
+    let s = &scene.settings;
+    let st = &out.stats;
+    json!({
+        "seconds": out.seconds,
+        "load_seconds": load_seconds,
+        "write_seconds": write_seconds,
+        "threads": out.threads,
+        "width": s.width,
+        "height": s.height,
+        "spp": s.spp,
+        "integrator": s.integrator.name(),
+        "model": s.model.name(),
+        "max_depth": s.max_depth,
+        "min_weight": s.min_weight,
+        "seed": s.seed,
+        "primitives": scene.world.accel.len(),
+        "rays": {
+            "camera": st.rays.camera,
+            "shadow": st.rays.shadow,
+            "reflection": st.rays.reflection,
+            "refraction": st.rays.refraction,
+            "total": st.rays.total(),
+        },
+        "rays_saved_by_adc": st.rays_saved_by_adc,
+        "rays_cut_by_max_depth": st.rays_cut_by_max_depth,
+        "total_internal_reflections": st.total_internal_reflections,
+        "deepest_level": st.deepest_level,
+        "depth_histogram": st.depth_histogram,
+        "nonfinite_samples": st.nonfinite_samples,
+        "samples": st.samples,
+        "effects": out.plan.decisions,
+    })
+}

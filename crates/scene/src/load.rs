@@ -1,0 +1,396 @@
+//! The TOML scene format (see README "Scene format" for every key).
+
+use crate::doc::{Result, Source, Table, Value};
+use crate::error::{SceneError, nearest};
+use illum_geometry::{MaterialId, Plane, Primitive, Shape, Sphere, Triangle};
+use illum_math::{Rgb, Vec3A};
+use illum_render::{Camera, IntegratorKind, Projection, RenderSettings, Scene, World};
+use illum_shading::{Checker, Light, LightKind, Material, ReflectionModel};
+use std::collections::BTreeMap;
+use std::path::Path;
+use toml::de::DeTable;
+
+/// Defaults of the `[render]` table.
+pub const DEFAULT_WIDTH: u32 = 800;
+pub const DEFAULT_HEIGHT: u32 = 600;
+pub const DEFAULT_MAX_DEPTH: u32 = 5;
+/// POV-Ray's `adc_bailout` default, 1/255: below this a ray cannot change an 8-bit pixel.
+pub const DEFAULT_MIN_WEIGHT: f32 = 1.0 / 255.0;
+
+/// A scene as loaded, with what `illum check` reports about it.
+#[derive(Clone, Debug)]
+pub struct LoadedScene {
+    pub scene: Scene,
+    /// Number of `[[object]]` entries per kind.
+    pub objects_by_kind: BTreeMap<String, usize>,
+    /// Material names, indexed by material id.
+    pub material_names: Vec<String>,
+}
+
+/// Largest file accepted as a scene (a scene is a short text; anything bigger is a mistake).
+pub const MAX_SCENE_BYTES: u64 = 64 << 20;
+
+/// Reads and parses a scene file.
+pub fn load_file(path: &Path) -> std::result::Result<LoadedScene, SceneError> {
+    let meta = std::fs::metadata(path)
+        .map_err(|e| SceneError::new(path, None, "", format!("cannot read the scene file: {e}")))?;
+    if !meta.is_file() {
+        return Err(SceneError::new(path, None, "", "not a regular file"));
+    }
+    if meta.len() > MAX_SCENE_BYTES {
+        return Err(SceneError::new(path, None, "", format!("{} bytes is larger than the {MAX_SCENE_BYTES}-byte limit for a scene file", meta.len())));
+    }
+    let bytes = std::fs::read(path)
+        .map_err(|e| SceneError::new(path, None, "", format!("cannot read the scene file: {e}")))?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        let offset = e.utf8_error().valid_up_to();
+        let text = String::from_utf8_lossy(e.as_bytes()).into_owned();
+        Source { file: path, text: &text }.error(offset..offset + 1, "", "the scene file is not valid UTF-8")
+    })?;
+    load_str(&text, path)
+}
+
+/// Parses scene text; `path` names the file in errors and anchors relative paths.
+pub fn load_str(text: &str, path: &Path) -> std::result::Result<LoadedScene, SceneError> {
+    let src = Source { file: path, text };
+    let doc = DeTable::parse(text).map_err(|e| {
+        let span = e.span().unwrap_or(0..0);
+        src.error(span, "", format!("TOML syntax error: {}", e.message().trim_end()))
+    })?;
+    let root = Table { src: &src, map: doc.get_ref(), span: 0..0, path: String::new() };
+    Loader.scene(&root)
+}
+
+/// Turns the document into a scene, one table kind per method.
+struct Loader;
+
+const TOP_KEYS: &[&str] = &["render", "camera", "light", "materials", "object"];
+const RENDER_KEYS: &[&str] =
+    &["width", "height", "integrator", "model", "max_depth", "spp", "background", "min_weight", "seed"];
+const CAMERA_KEYS: &[&str] = &["kind", "eye", "look_at", "up", "fov_y", "view_height"];
+const LIGHT_KEYS: &[&str] =
+    &["kind", "position", "direction", "ambient", "diffuse", "specular", "attenuation", "cast_shadows"];
+const MATERIAL_KEYS: &[&str] = &[
+    "ambient",
+    "diffuse",
+    "specular",
+    "shininess",
+    "blinn_exponent",
+    "reflect",
+    "transmit",
+    "ior",
+    "fresnel",
+    "two_sided",
+    "checker",
+];
+const CHECKER_KEYS: &[&str] = &["color_a", "color_b", "size"];
+const OBJECT_KINDS: &[&str] = &["sphere", "plane", "triangle"];
+
+/// One of a fixed set of words, with a suggestion when misspelt.
+fn choice<'w>(v: &Value<'_, '_>, options: &[&'w str]) -> Result<&'w str> {
+    let s = v.str()?;
+    match options.iter().find(|o| **o == s) {
+        Some(o) => Ok(o),
+        None => {
+            let e = v.error(format!("unknown value \"{s}\"; expected one of: {}", options.join(", ")));
+            Err(match nearest(s, options) {
+                Some(n) => e.with_help(format!("did you mean \"{n}\"?")),
+                None => e,
+            })
+        }
+    }
+}
+
+fn positive(v: &Value<'_, '_>) -> Result<f32> {
+    let x = v.f32()?;
+    if x > 0.0 { Ok(x) } else { Err(v.error(format!("must be > 0, found {x}"))) }
+}
+
+fn non_negative(v: &Value<'_, '_>) -> Result<f32> {
+    let x = v.f32()?;
+    if x >= 0.0 { Ok(x) } else { Err(v.error(format!("must be ≥ 0, found {x}"))) }
+}
+
+/// An array of tables (`[[light]]`); a single table is not accepted.
+fn tables<'a, 'i>(t: &Table<'a, 'i>, key: &str) -> Result<Vec<Table<'a, 'i>>> {
+    let Some(v) = t.get(key) else { return Ok(Vec::new()) };
+    let items = v.array().map_err(|_| v.error(format!("expected an array of tables: write each entry as [[{key}]]")))?;
+    items.iter().map(|item| item.table()).collect()
+}
+
+impl Loader {
+    fn scene(&self, root: &Table<'_, '_>) -> std::result::Result<LoadedScene, SceneError> {
+        root.check_keys(TOP_KEYS)?;
+        let settings = match root.get("render") {
+            Some(v) => self.render(&v.table()?)?,
+            None => self.render_defaults(),
+        };
+        let camera_table = root.require("camera")?.table()?;
+        let camera = self.camera(&camera_table)?;
+
+        let mut material_names = Vec::new();
+        let mut materials = Vec::new();
+        if let Some(v) = root.get("materials") {
+            let t = v.table()?;
+            for (name, _) in t.map.iter() {
+                let name: &str = name.get_ref();
+                let m = t.require(name)?.table()?;
+                materials.push(self.material(&m)?);
+                material_names.push(name.to_string());
+            }
+        }
+
+        let lights = tables(root, "light")?.iter().map(|t| self.light(t)).collect::<Result<Vec<_>>>()?;
+
+        let mut prims = Vec::new();
+        let mut objects_by_kind = BTreeMap::new();
+        for obj in tables(root, "object")? {
+            let kind = self.object(&obj, &material_names, &mut prims)?;
+            *objects_by_kind.entry(kind.to_string()).or_insert(0) += 1;
+        }
+
+        let world = World {
+            accel: illum_geometry::Accel::build(&prims),
+            materials,
+            lights,
+            background: settings.1,
+        };
+        Ok(LoadedScene { scene: Scene { world, camera, settings: settings.0 }, objects_by_kind, material_names })
+    }
+
+    fn render_defaults(&self) -> (RenderSettings, Rgb) {
+        (
+            RenderSettings {
+                width: DEFAULT_WIDTH,
+                height: DEFAULT_HEIGHT,
+                integrator: IntegratorKind::Local,
+                model: ReflectionModel::Phong,
+                max_depth: DEFAULT_MAX_DEPTH,
+                spp: 1,
+                min_weight: DEFAULT_MIN_WEIGHT,
+                seed: 0,
+                window: None,
+            },
+            Rgb::ZERO,
+        )
+    }
+
+    fn render(&self, t: &Table<'_, '_>) -> Result<(RenderSettings, Rgb)> {
+        t.check_keys(RENDER_KEYS)?;
+        let (d, _) = self.render_defaults();
+        let dimension = |v: &Value<'_, '_>| {
+            let x = v.u32()?;
+            if x == 0 { Err(v.error("must be at least 1 pixel")) } else { Ok(x) }
+        };
+        let settings = RenderSettings {
+            width: t.or("width", d.width, dimension)?,
+            height: t.or("height", d.height, dimension)?,
+            integrator: t.or("integrator", d.integrator, |v| {
+                Ok(match choice(v, &["local", "whitted"])? {
+                    "whitted" => IntegratorKind::Whitted,
+                    _ => IntegratorKind::Local,
+                })
+            })?,
+            model: t.or("model", d.model, |v| {
+                Ok(match choice(v, &["phong", "blinn"])? {
+                    "blinn" => ReflectionModel::Blinn,
+                    _ => ReflectionModel::Phong,
+                })
+            })?,
+            max_depth: t.or("max_depth", d.max_depth, |v| v.u32())?,
+            spp: t.or("spp", d.spp, |v| {
+                let x = v.u32()?;
+                if x == 0 { Err(v.error("must be at least 1 sample per pixel")) } else { Ok(x) }
+            })?,
+            min_weight: t.or("min_weight", d.min_weight, non_negative)?,
+            seed: t.or("seed", d.seed, |v| v.u64())?,
+            window: None,
+        };
+        let background = t.or("background", Rgb::ZERO, |v| v.rgb())?;
+        Ok((settings, background))
+    }
+
+    fn camera(&self, t: &Table<'_, '_>) -> Result<Camera> {
+        t.check_keys(CAMERA_KEYS)?;
+        let ortho = t.or("kind", false, |v| Ok(choice(v, &["perspective", "orthographic"])? == "orthographic"))?;
+        let eye = t.req("eye", |v| v.vec3())?;
+        let look_at = t.req("look_at", |v| v.vec3())?;
+        let up = t.or("up", Vec3A::Y, |v| v.direction())?;
+        let (wrong, right) = if ortho { ("fov_y", "an orthographic") } else { ("view_height", "a perspective") };
+        if let Some(v) = t.get(wrong) {
+            return Err(v.error(format!("`{wrong}` does not apply to {right} camera")));
+        }
+        let projection = if ortho {
+            Projection::Orthographic { view_height: t.or("view_height", 2.0, positive)? }
+        } else {
+            Projection::Perspective {
+                fov_y_deg: t.or("fov_y", 60.0, |v| {
+                    let x = v.f32()?;
+                    if x > 0.0 && x < 180.0 { Ok(x) } else { Err(v.error(format!("must lie strictly between 0 and 180 degrees, found {x}"))) }
+                })?,
+            }
+        };
+        Camera::new(eye, look_at, up, projection).map_err(|e| {
+            let key = match e {
+                illum_render::camera::CameraError::NoViewDirection => "look_at",
+                illum_render::camera::CameraError::UpParallelToView => "up",
+                illum_render::camera::CameraError::BadExtent => if ortho { "view_height" } else { "fov_y" },
+            };
+            match t.get(key) {
+                Some(v) => v.error(e.to_string()),
+                None => t.error(e.to_string()),
+            }
+        })
+    }
+
+    fn light(&self, t: &Table<'_, '_>) -> Result<Light> {
+        t.check_keys(LIGHT_KEYS)?;
+        let kind = match choice(&t.require("kind")?, &["point", "directional"])? {
+            "point" => {
+                if let Some(v) = t.get("direction") {
+                    return Err(v.error("a point light has a `position`, not a `direction`"));
+                }
+                LightKind::Point { position: t.req("position", |v| v.vec3())? }
+            }
+            _ => {
+                if let Some(v) = t.get("position") {
+                    return Err(v.error("a directional light has a `direction`, not a `position`"));
+                }
+                let d = t.req("direction", |v| v.direction())?;
+                LightKind::Directional { direction: illum_math::vector::normalize_or(d, -Vec3A::Y) }
+            }
+        };
+        let attenuation = t.or("attenuation", [1.0, 0.0, 0.0], |v| {
+            let a = v.floats::<3>()?;
+            if a.iter().any(|x| *x < 0.0) {
+                return Err(v.error("attenuation coefficients [a, b, c] must not be negative"));
+            }
+            if a.iter().all(|x| *x == 0.0) {
+                return Err(v.error("attenuation [0, 0, 0] would divide by zero; use [1, 0, 0] for none"));
+            }
+            Ok(a)
+        })?;
+        Ok(Light {
+            kind,
+            ambient: t.or("ambient", Rgb::ZERO, |v| v.rgb())?,
+            diffuse: t.or("diffuse", Rgb::ONE, |v| v.rgb())?,
+            specular: t.or("specular", Rgb::ONE, |v| v.rgb())?,
+            attenuation,
+            cast_shadows: t.or("cast_shadows", true, |v| v.bool())?,
+        })
+    }
+
+    fn material(&self, t: &Table<'_, '_>) -> Result<Material> {
+        t.check_keys(MATERIAL_KEYS)?;
+        let shininess = t.req("shininess", non_negative)?;
+        let checker = t
+            .opt("checker", |v| {
+                let c = v.table()?;
+                c.check_keys(CHECKER_KEYS)?;
+                Ok(Checker {
+                    color_a: c.req("color_a", |v| v.rgb())?,
+                    color_b: c.req("color_b", |v| v.rgb())?,
+                    size: c.req("size", positive)?,
+                })
+            })?;
+        Ok(Material {
+            ambient: t.req("ambient", |v| v.rgb())?,
+            diffuse: t.req("diffuse", |v| v.rgb())?,
+            specular: t.req("specular", |v| v.rgb())?,
+            shininess,
+            blinn_exponent: t.or("blinn_exponent", 4.0 * shininess, non_negative)?,
+            reflect: t.or("reflect", Rgb::ZERO, |v| v.rgb())?,
+            transmit: t.or("transmit", Rgb::ZERO, |v| v.rgb())?,
+            ior: t.or("ior", 1.0, positive)?,
+            fresnel: t.or("fresnel", false, |v| v.bool())?,
+            two_sided: t.or("two_sided", true, |v| v.bool())?,
+            checker,
+        })
+    }
+
+    fn material_ref(&self, t: &Table<'_, '_>, names: &[String]) -> Result<MaterialId> {
+        let v = t.require("material")?;
+        let name = v.str()?;
+        match names.iter().position(|n| n == name) {
+            Some(i) => Ok(i as MaterialId),
+            None => {
+                let e = v.error(format!("undefined material \"{name}\""));
+                let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+                Err(match nearest(name, &refs) {
+                    Some(n) => e.with_help(format!("did you mean \"{n}\"?")),
+                    None if names.is_empty() => e.with_help("define it in a [materials.NAME] table"),
+                    None => e.with_help(format!("defined materials: {}", refs.join(", "))),
+                })
+            }
+        }
+    }
+
+    /// Adds the primitives of one `[[object]]`; returns its kind.
+    fn object(&self, t: &Table<'_, '_>, names: &[String], prims: &mut Vec<Primitive>) -> Result<&'static str> {
+        let kind = choice(&t.require("kind")?, OBJECT_KINDS)?;
+        let common = ["kind", "material", "name"];
+        let keys: Vec<&str> = match kind {
+            "sphere" => vec!["center", "radius"],
+            "plane" => vec!["normal", "offset", "equation", "points"],
+            _ => vec!["vertices"],
+        };
+        let allowed: Vec<&str> = common.iter().copied().chain(keys).collect();
+        t.check_keys(&allowed)?;
+        let material = self.material_ref(t, names)?;
+        let shape = match kind {
+            "sphere" => {
+                let center = t.req("center", |v| v.vec3())?;
+                let radius = t.req("radius", positive)?;
+                Shape::Sphere(Sphere::new(center, radius).ok_or_else(|| t.error("invalid sphere"))?)
+            }
+            "plane" => Shape::Plane(self.plane(t)?),
+            _ => {
+                let v = t.require("vertices")?;
+                let items = v.array()?;
+                if items.len() != 3 {
+                    return Err(v.error(format!("a triangle has 3 vertices, found {}", items.len())));
+                }
+                let p = [items[0].vec3()?, items[1].vec3()?, items[2].vec3()?];
+                Shape::Triangle(
+                    Triangle::new(p[0], p[1], p[2])
+                        .ok_or_else(|| v.error("the three vertices are collinear or coincide: the triangle has no area"))?,
+                )
+            }
+        };
+        prims.push(Primitive { shape, material });
+        Ok(kind)
+    }
+
+    fn plane(&self, t: &Table<'_, '_>) -> Result<Plane> {
+        let forms = [t.has("normal") || t.has("offset"), t.has("equation"), t.has("points")];
+        match forms.iter().filter(|f| **f).count() {
+            0 => return Err(t.error("a plane needs one of: `normal` + `offset`, `equation`, or `points`")),
+            1 => {}
+            _ => {
+                let second = ["equation", "points"].into_iter().find(|k| t.has(k)).unwrap_or("points");
+                return Err(t.get(second).map_or_else(
+                    || t.error("give a plane in one form only"),
+                    |v| v.error("give a plane in one form only: `normal` + `offset`, `equation`, or `points`"),
+                ));
+            }
+        }
+        if forms[0] {
+            let nv = t.require("normal")?;
+            let n = nv.direction()?;
+            let offset = t.req("offset", |v| v.f32())?;
+            Plane::from_normal_offset(n, offset).map_err(|e| nv.error(e.to_string()))
+        } else if forms[1] {
+            let v = t.require("equation")?;
+            let [a, b, c, d] = v.floats::<4>()?;
+            Plane::from_equation(a, b, c, d).map_err(|e| v.error(format!("{e} ([a, b, c] of ax + by + cz + d = 0)")))
+        } else {
+            let v = t.require("points")?;
+            let items = v.array()?;
+            if items.len() != 3 {
+                return Err(v.error(format!("a plane through points needs exactly 3 points, found {}", items.len())));
+            }
+            let p = [items[0].vec3()?, items[1].vec3()?, items[2].vec3()?];
+            Plane::from_points(p[0], p[1], p[2]).map_err(|e| v.error(e.to_string()))
+        }
+    }
+}
