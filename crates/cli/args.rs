@@ -4,7 +4,11 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 
 #[derive(Parser)]
-#[command(name = "illum", version, about = "Local (Phong / Blinn-Phong) against global (Whitted) illumination: rendered, timed and measured")]
+#[command(
+    name = "illum",
+    version,
+    about = "Local (Phong / Blinn-Phong) against global (Whitted) illumination: rendered, timed and measured"
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,

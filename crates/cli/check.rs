@@ -20,13 +20,37 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
         s.max_depth,
         s.min_weight
     );
-    let objects: Vec<String> = loaded.objects_by_kind.iter().map(|(k, n)| format!("{n} {k}")).collect();
-    println!("  objects: {} ({} primitives)", if objects.is_empty() { "none".into() } else { objects.join(", ") }, scene.world.accel.len());
-    println!("  materials: {}", if loaded.material_names.is_empty() { "none".into() } else { loaded.material_names.join(", ") });
+    let objects: Vec<String> = loaded
+        .objects_by_kind
+        .iter()
+        .map(|(k, n)| format!("{n} {k}"))
+        .collect();
+    println!(
+        "  objects: {} ({} primitives)",
+        if objects.is_empty() {
+            "none".into()
+        } else {
+            objects.join(", ")
+        },
+        scene.world.accel.len()
+    );
+    println!(
+        "  materials: {}",
+        if loaded.material_names.is_empty() {
+            "none".into()
+        } else {
+            loaded.material_names.join(", ")
+        }
+    );
     println!("  lights: {}", scene.world.lights.len());
     println!("effect plan:");
     for d in EffectPlan::new(&scene.world, s).decisions {
-        println!("  [{}] {}: {}", if d.enabled { "on " } else { "off" }, d.effect, d.reason);
+        println!(
+            "  [{}] {}: {}",
+            if d.enabled { "on " } else { "off" },
+            d.effect,
+            d.reason
+        );
     }
     Ok(())
 }

@@ -21,11 +21,17 @@ pub struct Failure {
 impl Failure {
     /// Bad input or usage (exit 2).
     pub fn input(message: impl Into<String>) -> Failure {
-        Failure { code: 2, message: message.into() }
+        Failure {
+            code: 2,
+            message: message.into(),
+        }
     }
     /// The render or its output failed (exit 1).
     pub fn render(message: impl Into<String>) -> Failure {
-        Failure { code: 1, message: message.into() }
+        Failure {
+            code: 1,
+            message: message.into(),
+        }
     }
 }
 
@@ -42,7 +48,12 @@ fn main() -> ExitCode {
         args::Command::Check(a) => check::run(&a),
         args::Command::Completions { shell } => {
             use clap::CommandFactory;
-            clap_complete::generate(shell, &mut args::Cli::command(), "illum", &mut std::io::stdout());
+            clap_complete::generate(
+                shell,
+                &mut args::Cli::command(),
+                "illum",
+                &mut std::io::stdout(),
+            );
             Ok(())
         }
     };

@@ -38,7 +38,9 @@ pub fn apply_overrides(scene: &mut Scene, a: &SettingsArgs) -> Result<(), Failur
     }
     if let Some(w) = a.min_weight {
         if !(w >= 0.0 && w.is_finite()) {
-            return Err(Failure::input(format!("--min-weight must be a finite number ≥ 0, found {w}")));
+            return Err(Failure::input(format!(
+                "--min-weight must be a finite number ≥ 0, found {w}"
+            )));
         }
         s.min_weight = w;
     }
@@ -62,15 +64,29 @@ pub fn render_with_progress(scene: &Scene, pool: &rayon::ThreadPool, quiet: bool
     let total = scene.settings.window().area() as u64;
     let bar = indicatif::ProgressBar::with_draw_target(
         Some(total),
-        if show { indicatif::ProgressDrawTarget::stderr() } else { indicatif::ProgressDrawTarget::hidden() },
+        if show {
+            indicatif::ProgressDrawTarget::stderr()
+        } else {
+            indicatif::ProgressDrawTarget::hidden()
+        },
     );
     bar.set_style(
-        indicatif::ProgressStyle::with_template("{spinner} rendering [{bar:40}] {percent}% eta {eta}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        indicatif::ProgressStyle::with_template(
+            "{spinner} rendering [{bar:40}] {percent}% eta {eta}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     let progress = |done: u64, _total: u64| bar.set_position(done);
     let out = pool.install(|| {
-        illum_render::render(&scene.world, &scene.camera, &scene.settings, Hooks { progress: Some(&progress), cancel: None })
+        illum_render::render(
+            &scene.world,
+            &scene.camera,
+            &scene.settings,
+            Hooks {
+                progress: Some(&progress),
+                cancel: None,
+            },
+        )
     });
     bar.finish_and_clear();
     out
@@ -79,14 +95,27 @@ pub fn render_with_progress(scene: &Scene, pool: &rayon::ThreadPool, quiet: bool
 /// Checks the output path before any work: known extension, existing directory.
 pub fn check_output(path: &Path) -> Result<ImageFormat, Failure> {
     let format = ImageFormat::from_path(path).ok_or_else(|| {
-        Failure::input(format!("{}: unknown image format; use a .png or .exr file name", path.display()))
+        Failure::input(format!(
+            "{}: unknown image format; use a .png or .exr file name",
+            path.display()
+        ))
     })?;
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     if !dir.is_dir() {
-        return Err(Failure::input(format!("{}: the directory {} does not exist", path.display(), dir.display())));
+        return Err(Failure::input(format!(
+            "{}: the directory {} does not exist",
+            path.display(),
+            dir.display()
+        )));
     }
     if path.is_dir() {
-        return Err(Failure::input(format!("{}: is a directory", path.display())));
+        return Err(Failure::input(format!(
+            "{}: is a directory",
+            path.display()
+        )));
     }
     Ok(format)
 }
@@ -104,7 +133,13 @@ pub fn exr_attributes(scene: &Scene, out: &RenderOutput) -> Vec<(String, String)
         ("illum:seed".into(), s.seed.to_string()),
         ("illum:seconds".into(), format!("{:.6}", out.seconds)),
         ("illum:threads".into(), out.threads.to_string()),
-        ("illum:rays".into(), format!("camera={} shadow={} reflection={} refraction={}", r.camera, r.shadow, r.reflection, r.refraction)),
+        (
+            "illum:rays".into(),
+            format!(
+                "camera={} shadow={} reflection={} refraction={}",
+                r.camera, r.shadow, r.reflection, r.refraction
+            ),
+        ),
     ]
 }
 
@@ -117,7 +152,10 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
     let pool = thread_pool(a.settings.threads)?;
     let load_seconds = t0.elapsed().as_secs_f64();
     if a.verbose {
-        eprintln!("load: {load_seconds:.3} s ({} primitives)", scene.world.accel.len());
+        eprintln!(
+            "load: {load_seconds:.3} s ({} primitives)",
+            scene.world.accel.len()
+        );
     }
     let out = render_with_progress(scene, &pool, a.quiet);
     if a.verbose {
@@ -128,7 +166,12 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
         ImageFormat::Png => write_png(&a.output, &out.film),
         ImageFormat::Exr => write_exr(&a.output, &out.film, &exr_attributes(scene, &out)),
     };
-    written.map_err(|e| Failure::render(format!("{}: cannot write the image: {e}", a.output.display())))?;
+    written.map_err(|e| {
+        Failure::render(format!(
+            "{}: cannot write the image: {e}",
+            a.output.display()
+        ))
+    })?;
     let write_seconds = t_write.elapsed().as_secs_f64();
     if a.verbose {
         eprintln!("write: {write_seconds:.3} s -> {}", a.output.display());
@@ -137,7 +180,9 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
         let json = crate::stats_json::stats_json(scene, &out, load_seconds, write_seconds);
         let text = serde_json::to_string_pretty(&json).unwrap_or_default() + "\n";
         illum_render::output::write_atomic(path, |w| std::io::Write::write_all(w, text.as_bytes()))
-            .map_err(|e| Failure::render(format!("{}: cannot write statistics: {e}", path.display())))?;
+            .map_err(|e| {
+                Failure::render(format!("{}: cannot write statistics: {e}", path.display()))
+            })?;
     }
     Ok(())
 }

@@ -3,7 +3,12 @@
 use illum_render::{RenderOutput, Scene};
 use serde_json::{Value, json};
 
-pub fn stats_json(scene: &Scene, out: &RenderOutput, load_seconds: f64, write_seconds: f64) -> Value {
+pub fn stats_json(
+    scene: &Scene,
+    out: &RenderOutput,
+    load_seconds: f64,
+    write_seconds: f64,
+) -> Value {
     let s = &scene.settings;
     let st = &out.stats;
     json!({

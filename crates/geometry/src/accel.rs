@@ -59,7 +59,11 @@ impl Accel {
     /// `used[m]` is true when some primitive carries material `m` (of `material_count`).
     pub fn used_materials(&self, material_count: usize) -> Vec<bool> {
         let mut used = vec![false; material_count];
-        let all = self.unbounded.iter().map(|(p, _)| p).chain(self.bounded.iter());
+        let all = self
+            .unbounded
+            .iter()
+            .map(|(p, _)| p)
+            .chain(self.bounded.iter());
         for p in all {
             if let Some(u) = used.get_mut(p.material as usize) {
                 *u = true;
@@ -100,8 +104,13 @@ impl Accel {
 
     /// True when any surface lies on the segment `0 < t < t_max`.
     pub fn occluded(&self, ray: &Ray, t_max: f32) -> bool {
-        self.unbounded.iter().any(|(p, _)| p.shape.intersect(ray, t_max).is_some())
-            || self.bounded.iter().any(|p| p.shape.intersect(ray, t_max).is_some())
+        self.unbounded
+            .iter()
+            .any(|(p, _)| p.shape.intersect(ray, t_max).is_some())
+            || self
+                .bounded
+                .iter()
+                .any(|p| p.shape.intersect(ray, t_max).is_some())
     }
 
     /// Calls `visit(material, crossings)` for every primitive the segment `0 < t < t_max`
@@ -113,7 +122,11 @@ impl Accel {
         t_max: f32,
         mut visit: impl FnMut(MaterialId, u32) -> ControlFlow<()>,
     ) -> bool {
-        let all = self.unbounded.iter().map(|(p, _)| p).chain(self.bounded.iter());
+        let all = self
+            .unbounded
+            .iter()
+            .map(|(p, _)| p)
+            .chain(self.bounded.iter());
         for p in all {
             let n = p.shape.crossings(ray, t_max);
             if n > 0 && visit(p.material, n).is_break() {
@@ -132,8 +145,14 @@ mod tests {
 
     fn scene() -> Vec<Primitive> {
         vec![
-            Primitive { shape: Shape::Plane(Plane::from_equation(0.0, 1.0, 0.0, 0.0).unwrap()), material: 0 },
-            Primitive { shape: Shape::Sphere(Sphere::new(Vec3A::new(0.0, 1.0, 0.0), 1.0).unwrap()), material: 1 },
+            Primitive {
+                shape: Shape::Plane(Plane::from_equation(0.0, 1.0, 0.0, 0.0).unwrap()),
+                material: 0,
+            },
+            Primitive {
+                shape: Shape::Sphere(Sphere::new(Vec3A::new(0.0, 1.0, 0.0), 1.0).unwrap()),
+                material: 1,
+            },
         ]
     }
 

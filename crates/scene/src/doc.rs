@@ -18,7 +18,12 @@ pub struct Source<'t> {
 
 impl Source<'_> {
     pub fn error(&self, span: Range<usize>, key: &str, message: impl Into<String>) -> SceneError {
-        SceneError::new(self.file, Some(Location::from_span(self.text, span)), key, message)
+        SceneError::new(
+            self.file,
+            Some(Location::from_span(self.text, span)),
+            key,
+            message,
+        )
     }
 }
 
@@ -56,7 +61,10 @@ impl<'a, 'i> Value<'a, 'i> {
     }
 
     fn wrong_type(&self, expected: &str) -> SceneError {
-        self.error(format!("expected {expected}, found {}", type_name(self.value.get_ref())))
+        self.error(format!(
+            "expected {expected}, found {}",
+            type_name(self.value.get_ref())
+        ))
     }
 
     /// A finite number (integers accepted), representable as f32.
@@ -65,7 +73,10 @@ impl<'a, 'i> Value<'a, 'i> {
             DeValue::Integer(i) => i64::from_str_radix(i.as_str(), i.radix())
                 .map(|v| v as f64)
                 .map_err(|_| self.error("integer out of range"))?,
-            DeValue::Float(f) => f.as_str().parse::<f64>().map_err(|_| self.error("not a valid number"))?,
+            DeValue::Float(f) => f
+                .as_str()
+                .parse::<f64>()
+                .map_err(|_| self.error("not a valid number"))?,
             _ => return Err(self.wrong_type("a number")),
         };
         if !x.is_finite() {
@@ -81,8 +92,13 @@ impl<'a, 'i> Value<'a, 'i> {
     pub fn u32(&self) -> Result<u32> {
         match self.value.get_ref() {
             DeValue::Integer(i) => {
-                let v = i64::from_str_radix(i.as_str(), i.radix()).map_err(|_| self.error("integer out of range"))?;
-                u32::try_from(v).map_err(|_| self.error(format!("must be a non-negative integer below 2^32, found {v}")))
+                let v = i64::from_str_radix(i.as_str(), i.radix())
+                    .map_err(|_| self.error("integer out of range"))?;
+                u32::try_from(v).map_err(|_| {
+                    self.error(format!(
+                        "must be a non-negative integer below 2^32, found {v}"
+                    ))
+                })
             }
             _ => Err(self.wrong_type("an integer")),
         }
@@ -91,15 +107,20 @@ impl<'a, 'i> Value<'a, 'i> {
     pub fn u64(&self) -> Result<u64> {
         match self.value.get_ref() {
             DeValue::Integer(i) => {
-                let v = i64::from_str_radix(i.as_str(), i.radix()).map_err(|_| self.error("integer out of range"))?;
-                u64::try_from(v).map_err(|_| self.error(format!("must be a non-negative integer, found {v}")))
+                let v = i64::from_str_radix(i.as_str(), i.radix())
+                    .map_err(|_| self.error("integer out of range"))?;
+                u64::try_from(v)
+                    .map_err(|_| self.error(format!("must be a non-negative integer, found {v}")))
             }
             _ => Err(self.wrong_type("an integer")),
         }
     }
 
     pub fn bool(&self) -> Result<bool> {
-        self.value.get_ref().as_bool().ok_or_else(|| self.wrong_type("true or false"))
+        self.value
+            .get_ref()
+            .as_bool()
+            .ok_or_else(|| self.wrong_type("true or false"))
     }
 
     pub fn str(&self) -> Result<&'a str> {
@@ -115,7 +136,11 @@ impl<'a, 'i> Value<'a, 'i> {
             DeValue::Array(items) => Ok(items
                 .iter()
                 .enumerate()
-                .map(|(i, v)| Value { src: self.src, value: v, path: format!("{}[{i}]", self.path) })
+                .map(|(i, v)| Value {
+                    src: self.src,
+                    value: v,
+                    path: format!("{}[{i}]", self.path),
+                })
                 .collect()),
             _ => Err(self.wrong_type("an array")),
         }
@@ -124,7 +149,10 @@ impl<'a, 'i> Value<'a, 'i> {
     pub fn floats<const N: usize>(&self) -> Result<[f32; N]> {
         let items = self.array()?;
         if items.len() != N {
-            return Err(self.error(format!("expected an array of {N} numbers, found {} items", items.len())));
+            return Err(self.error(format!(
+                "expected an array of {N} numbers, found {} items",
+                items.len()
+            )));
         }
         let mut out = [0.0; N];
         for (o, item) in out.iter_mut().zip(&items) {
@@ -157,7 +185,12 @@ impl<'a, 'i> Value<'a, 'i> {
 
     pub fn table(&self) -> Result<Table<'a, 'i>> {
         match self.value.get_ref() {
-            DeValue::Table(map) => Ok(Table { src: self.src, map, span: self.value.span(), path: self.path.clone() }),
+            DeValue::Table(map) => Ok(Table {
+                src: self.src,
+                map,
+                span: self.value.span(),
+                path: self.path.clone(),
+            }),
             _ => Err(self.wrong_type("a table")),
         }
     }
@@ -165,7 +198,11 @@ impl<'a, 'i> Value<'a, 'i> {
 
 impl<'a, 'i> Table<'a, 'i> {
     pub fn key_path(&self, key: &str) -> String {
-        if self.path.is_empty() { key.to_string() } else { format!("{}.{key}", self.path) }
+        if self.path.is_empty() {
+            key.to_string()
+        } else {
+            format!("{}.{key}", self.path)
+        }
     }
 
     /// Error located at the table itself (e.g. a missing key).
@@ -178,7 +215,9 @@ impl<'a, 'i> Table<'a, 'i> {
         for (k, _) in self.map.iter() {
             let name: &str = k.get_ref();
             if !allowed.contains(&name) {
-                let mut e = self.src.error(k.span(), &self.key_path(name), "unknown key");
+                let mut e = self
+                    .src
+                    .error(k.span(), &self.key_path(name), "unknown key");
                 e = match nearest(name, allowed) {
                     Some(s) => e.with_help(format!("did you mean `{s}`?")),
                     None => e.with_help(format!("valid keys here: {}", allowed.join(", "))),
@@ -194,21 +233,42 @@ impl<'a, 'i> Table<'a, 'i> {
     }
 
     pub fn get(&self, key: &str) -> Option<Value<'a, 'i>> {
-        self.map.get(key).map(|v| Value { src: self.src, value: v, path: self.key_path(key) })
+        self.map.get(key).map(|v| Value {
+            src: self.src,
+            value: v,
+            path: self.key_path(key),
+        })
     }
 
     pub fn require(&self, key: &str) -> Result<Value<'a, 'i>> {
         self.get(key).ok_or_else(|| {
-            let what = if self.path.is_empty() { "the scene".to_string() } else { format!("`{}`", self.path) };
-            self.src.error(self.span.clone(), &self.key_path(key), format!("missing required key `{key}` in {what}"))
+            let what = if self.path.is_empty() {
+                "the scene".to_string()
+            } else {
+                format!("`{}`", self.path)
+            };
+            self.src.error(
+                self.span.clone(),
+                &self.key_path(key),
+                format!("missing required key `{key}` in {what}"),
+            )
         })
     }
 
-    pub fn opt<T>(&self, key: &str, f: impl FnOnce(&Value<'a, 'i>) -> Result<T>) -> Result<Option<T>> {
+    pub fn opt<T>(
+        &self,
+        key: &str,
+        f: impl FnOnce(&Value<'a, 'i>) -> Result<T>,
+    ) -> Result<Option<T>> {
         self.get(key).map(|v| f(&v)).transpose()
     }
 
-    pub fn or<T>(&self, key: &str, default: T, f: impl FnOnce(&Value<'a, 'i>) -> Result<T>) -> Result<T> {
+    pub fn or<T>(
+        &self,
+        key: &str,
+        default: T,
+        f: impl FnOnce(&Value<'a, 'i>) -> Result<T>,
+    ) -> Result<T> {
         Ok(self.opt(key, f)?.unwrap_or(default))
     }
 

@@ -19,14 +19,27 @@ pub struct Location {
 impl Location {
     /// Maps a byte span of `text` to a location.
     pub fn from_span(text: &str, span: Range<usize>) -> Location {
-        let start = span.start.min(text.len());
+        let mut start = span.start.min(text.len());
+        while !text.is_char_boundary(start) {
+            start -= 1;
+        }
         let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
         let line_end = text[start..].find('\n').map_or(text.len(), |i| start + i);
         let line = text[..start].matches('\n').count() + 1;
         let column = text[line_start..start].chars().count() + 1;
-        let end = span.end.clamp(start, line_end);
+        let mut end = span.end.clamp(start, line_end);
+        while !text.is_char_boundary(end) {
+            end += 1;
+        }
         let width = text[start..end].chars().count().max(1);
-        Location { line, column, source_line: text[line_start..line_end].trim_end_matches('\r').to_string(), width }
+        Location {
+            line,
+            column,
+            source_line: text[line_start..line_end]
+                .trim_end_matches('\r')
+                .to_string(),
+            width,
+        }
     }
 }
 
@@ -35,7 +48,7 @@ impl Location {
 pub struct SceneError {
     pub file: PathBuf,
     /// Where in the file, when the error has a place (not for "file not found").
-    pub location: Option<Location>,
+    pub location: Option<Box<Location>>,
     /// Dotted path of the offending key, e.g. `object[2].radius` (empty when not about a key).
     pub key: String,
     pub message: String,
@@ -44,8 +57,19 @@ pub struct SceneError {
 }
 
 impl SceneError {
-    pub fn new(file: &Path, location: Option<Location>, key: impl Into<String>, message: impl Into<String>) -> SceneError {
-        SceneError { file: file.to_path_buf(), location, key: key.into(), message: message.into(), help: None }
+    pub fn new(
+        file: &Path,
+        location: Option<Location>,
+        key: impl Into<String>,
+        message: impl Into<String>,
+    ) -> SceneError {
+        SceneError {
+            file: file.to_path_buf(),
+            location: location.map(Box::new),
+            key: key.into(),
+            message: message.into(),
+            help: None,
+        }
     }
 
     pub fn with_help(mut self, help: impl Into<String>) -> SceneError {
@@ -67,7 +91,16 @@ impl fmt::Display for SceneError {
         f.write_str(&self.message)?;
         if let Some(loc) = &self.location {
             let gutter = loc.line.to_string().len();
-            write!(f, "\n{:gutter$} |\n{} | {}\n{:gutter$} | {}{}", "", loc.line, loc.source_line, "", " ".repeat(loc.column - 1), "^".repeat(loc.width))?;
+            write!(
+                f,
+                "\n{:gutter$} |\n{} | {}\n{:gutter$} | {}{}",
+                "",
+                loc.line,
+                loc.source_line,
+                "",
+                " ".repeat(loc.column - 1),
+                "^".repeat(loc.width)
+            )?;
         }
         if let Some(help) = &self.help {
             write!(f, "\n  = help: {help}")?;
@@ -85,7 +118,9 @@ pub fn edit_distance(a: &str, b: &str) -> usize {
     for (i, ca) in a.chars().enumerate() {
         let mut cur = vec![i + 1; b.len() + 1];
         for (j, cb) in b.iter().enumerate() {
-            cur[j + 1] = (prev[j] + usize::from(ca != *cb)).min(prev[j + 1] + 1).min(cur[j] + 1);
+            cur[j + 1] = (prev[j] + usize::from(ca != *cb))
+                .min(prev[j + 1] + 1)
+                .min(cur[j] + 1);
         }
         prev = cur;
     }
@@ -116,9 +151,24 @@ mod tests {
     }
 
     #[test]
+    fn spans_inside_multibyte_characters_do_not_panic() {
+        let text = "a = \"é\"\n";
+        let loc = Location::from_span(text, 6..7);
+        assert_eq!((loc.line, loc.column), (1, 6));
+        let loc = Location::from_span("\u{fffd}\u{fffd}", 1..2);
+        assert_eq!((loc.line, loc.column), (1, 1));
+    }
+
+    #[test]
     fn suggestions() {
-        assert_eq!(nearest("raduis", &["center", "radius", "material"]), Some("radius"));
-        assert_eq!(nearest("shinyness", &["shininess", "specular"]), Some("shininess"));
+        assert_eq!(
+            nearest("raduis", &["center", "radius", "material"]),
+            Some("radius")
+        );
+        assert_eq!(
+            nearest("shinyness", &["shininess", "specular"]),
+            Some("shininess")
+        );
         assert_eq!(nearest("zzz", &["center", "radius"]), None);
         assert_eq!(edit_distance("kitten", "sitting"), 3);
     }
@@ -127,9 +177,20 @@ mod tests {
     fn display_points_at_the_text() {
         let text = "[[object]]\nradius = -2\n";
         let s = text.find("-2").unwrap();
-        let e = SceneError::new(Path::new("s.toml"), Some(Location::from_span(text, s..s + 2)), "object[0].radius", "must be > 0");
+        let e = SceneError::new(
+            Path::new("s.toml"),
+            Some(Location::from_span(text, s..s + 2)),
+            "object[0].radius",
+            "must be > 0",
+        );
         let shown = e.to_string();
-        assert!(shown.starts_with("s.toml:2:10: `object[0].radius`: must be > 0"), "{shown}");
-        assert!(shown.contains("2 | radius = -2") && shown.contains("^^"), "{shown}");
+        assert!(
+            shown.starts_with("s.toml:2:10: `object[0].radius`: must be > 0"),
+            "{shown}"
+        );
+        assert!(
+            shown.contains("2 | radius = -2") && shown.contains("^^"),
+            "{shown}"
+        );
     }
 }

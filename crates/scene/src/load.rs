@@ -38,14 +38,26 @@ pub fn load_file(path: &Path) -> std::result::Result<LoadedScene, SceneError> {
         return Err(SceneError::new(path, None, "", "not a regular file"));
     }
     if meta.len() > MAX_SCENE_BYTES {
-        return Err(SceneError::new(path, None, "", format!("{} bytes is larger than the {MAX_SCENE_BYTES}-byte limit for a scene file", meta.len())));
+        return Err(SceneError::new(
+            path,
+            None,
+            "",
+            format!(
+                "{} bytes is larger than the {MAX_SCENE_BYTES}-byte limit for a scene file",
+                meta.len()
+            ),
+        ));
     }
     let bytes = std::fs::read(path)
         .map_err(|e| SceneError::new(path, None, "", format!("cannot read the scene file: {e}")))?;
     let text = String::from_utf8(bytes).map_err(|e| {
         let offset = e.utf8_error().valid_up_to();
         let text = String::from_utf8_lossy(e.as_bytes()).into_owned();
-        Source { file: path, text: &text }.error(offset..offset + 1, "", "the scene file is not valid UTF-8")
+        Source {
+            file: path,
+            text: &text,
+        }
+        .error(offset..offset + 1, "", "the scene file is not valid UTF-8")
     })?;
     load_str(&text, path)
 }
@@ -55,9 +67,18 @@ pub fn load_str(text: &str, path: &Path) -> std::result::Result<LoadedScene, Sce
     let src = Source { file: path, text };
     let doc = DeTable::parse(text).map_err(|e| {
         let span = e.span().unwrap_or(0..0);
-        src.error(span, "", format!("TOML syntax error: {}", e.message().trim_end()))
+        src.error(
+            span,
+            "",
+            format!("TOML syntax error: {}", e.message().trim_end()),
+        )
     })?;
-    let root = Table { src: &src, map: doc.get_ref(), span: 0..0, path: String::new() };
+    let root = Table {
+        src: &src,
+        map: doc.get_ref(),
+        span: 0..0,
+        path: String::new(),
+    };
     Loader.scene(&root)
 }
 
@@ -65,11 +86,28 @@ pub fn load_str(text: &str, path: &Path) -> std::result::Result<LoadedScene, Sce
 struct Loader;
 
 const TOP_KEYS: &[&str] = &["render", "camera", "light", "materials", "object"];
-const RENDER_KEYS: &[&str] =
-    &["width", "height", "integrator", "model", "max_depth", "spp", "background", "min_weight", "seed"];
+const RENDER_KEYS: &[&str] = &[
+    "width",
+    "height",
+    "integrator",
+    "model",
+    "max_depth",
+    "spp",
+    "background",
+    "min_weight",
+    "seed",
+];
 const CAMERA_KEYS: &[&str] = &["kind", "eye", "look_at", "up", "fov_y", "view_height"];
-const LIGHT_KEYS: &[&str] =
-    &["kind", "position", "direction", "ambient", "diffuse", "specular", "attenuation", "cast_shadows"];
+const LIGHT_KEYS: &[&str] = &[
+    "kind",
+    "position",
+    "direction",
+    "ambient",
+    "diffuse",
+    "specular",
+    "attenuation",
+    "cast_shadows",
+];
 const MATERIAL_KEYS: &[&str] = &[
     "ambient",
     "diffuse",
@@ -92,7 +130,10 @@ fn choice<'w>(v: &Value<'_, '_>, options: &[&'w str]) -> Result<&'w str> {
     match options.iter().find(|o| **o == s) {
         Some(o) => Ok(o),
         None => {
-            let e = v.error(format!("unknown value \"{s}\"; expected one of: {}", options.join(", ")));
+            let e = v.error(format!(
+                "unknown value \"{s}\"; expected one of: {}",
+                options.join(", ")
+            ));
             Err(match nearest(s, options) {
                 Some(n) => e.with_help(format!("did you mean \"{n}\"?")),
                 None => e,
@@ -103,18 +144,32 @@ fn choice<'w>(v: &Value<'_, '_>, options: &[&'w str]) -> Result<&'w str> {
 
 fn positive(v: &Value<'_, '_>) -> Result<f32> {
     let x = v.f32()?;
-    if x > 0.0 { Ok(x) } else { Err(v.error(format!("must be > 0, found {x}"))) }
+    if x > 0.0 {
+        Ok(x)
+    } else {
+        Err(v.error(format!("must be > 0, found {x}")))
+    }
 }
 
 fn non_negative(v: &Value<'_, '_>) -> Result<f32> {
     let x = v.f32()?;
-    if x >= 0.0 { Ok(x) } else { Err(v.error(format!("must be ≥ 0, found {x}"))) }
+    if x >= 0.0 {
+        Ok(x)
+    } else {
+        Err(v.error(format!("must be ≥ 0, found {x}")))
+    }
 }
 
 /// An array of tables (`[[light]]`); a single table is not accepted.
 fn tables<'a, 'i>(t: &Table<'a, 'i>, key: &str) -> Result<Vec<Table<'a, 'i>>> {
-    let Some(v) = t.get(key) else { return Ok(Vec::new()) };
-    let items = v.array().map_err(|_| v.error(format!("expected an array of tables: write each entry as [[{key}]]")))?;
+    let Some(v) = t.get(key) else {
+        return Ok(Vec::new());
+    };
+    let items = v.array().map_err(|_| {
+        v.error(format!(
+            "expected an array of tables: write each entry as [[{key}]]"
+        ))
+    })?;
     items.iter().map(|item| item.table()).collect()
 }
 
@@ -140,7 +195,10 @@ impl Loader {
             }
         }
 
-        let lights = tables(root, "light")?.iter().map(|t| self.light(t)).collect::<Result<Vec<_>>>()?;
+        let lights = tables(root, "light")?
+            .iter()
+            .map(|t| self.light(t))
+            .collect::<Result<Vec<_>>>()?;
 
         let mut prims = Vec::new();
         let mut objects_by_kind = BTreeMap::new();
@@ -155,7 +213,15 @@ impl Loader {
             lights,
             background: settings.1,
         };
-        Ok(LoadedScene { scene: Scene { world, camera, settings: settings.0 }, objects_by_kind, material_names })
+        Ok(LoadedScene {
+            scene: Scene {
+                world,
+                camera,
+                settings: settings.0,
+            },
+            objects_by_kind,
+            material_names,
+        })
     }
 
     fn render_defaults(&self) -> (RenderSettings, Rgb) {
@@ -180,7 +246,11 @@ impl Loader {
         let (d, _) = self.render_defaults();
         let dimension = |v: &Value<'_, '_>| {
             let x = v.u32()?;
-            if x == 0 { Err(v.error("must be at least 1 pixel")) } else { Ok(x) }
+            if x == 0 {
+                Err(v.error("must be at least 1 pixel"))
+            } else {
+                Ok(x)
+            }
         };
         let settings = RenderSettings {
             width: t.or("width", d.width, dimension)?,
@@ -200,7 +270,11 @@ impl Loader {
             max_depth: t.or("max_depth", d.max_depth, |v| v.u32())?,
             spp: t.or("spp", d.spp, |v| {
                 let x = v.u32()?;
-                if x == 0 { Err(v.error("must be at least 1 sample per pixel")) } else { Ok(x) }
+                if x == 0 {
+                    Err(v.error("must be at least 1 sample per pixel"))
+                } else {
+                    Ok(x)
+                }
             })?,
             min_weight: t.or("min_weight", d.min_weight, non_negative)?,
             seed: t.or("seed", d.seed, |v| v.u64())?,
@@ -212,21 +286,35 @@ impl Loader {
 
     fn camera(&self, t: &Table<'_, '_>) -> Result<Camera> {
         t.check_keys(CAMERA_KEYS)?;
-        let ortho = t.or("kind", false, |v| Ok(choice(v, &["perspective", "orthographic"])? == "orthographic"))?;
+        let ortho = t.or("kind", false, |v| {
+            Ok(choice(v, &["perspective", "orthographic"])? == "orthographic")
+        })?;
         let eye = t.req("eye", |v| v.vec3())?;
         let look_at = t.req("look_at", |v| v.vec3())?;
         let up = t.or("up", Vec3A::Y, |v| v.direction())?;
-        let (wrong, right) = if ortho { ("fov_y", "an orthographic") } else { ("view_height", "a perspective") };
+        let (wrong, right) = if ortho {
+            ("fov_y", "an orthographic")
+        } else {
+            ("view_height", "a perspective")
+        };
         if let Some(v) = t.get(wrong) {
             return Err(v.error(format!("`{wrong}` does not apply to {right} camera")));
         }
         let projection = if ortho {
-            Projection::Orthographic { view_height: t.or("view_height", 2.0, positive)? }
+            Projection::Orthographic {
+                view_height: t.or("view_height", 2.0, positive)?,
+            }
         } else {
             Projection::Perspective {
                 fov_y_deg: t.or("fov_y", 60.0, |v| {
                     let x = v.f32()?;
-                    if x > 0.0 && x < 180.0 { Ok(x) } else { Err(v.error(format!("must lie strictly between 0 and 180 degrees, found {x}"))) }
+                    if x > 0.0 && x < 180.0 {
+                        Ok(x)
+                    } else {
+                        Err(v.error(format!(
+                            "must lie strictly between 0 and 180 degrees, found {x}"
+                        )))
+                    }
                 })?,
             }
         };
@@ -234,7 +322,13 @@ impl Loader {
             let key = match e {
                 illum_render::camera::CameraError::NoViewDirection => "look_at",
                 illum_render::camera::CameraError::UpParallelToView => "up",
-                illum_render::camera::CameraError::BadExtent => if ortho { "view_height" } else { "fov_y" },
+                illum_render::camera::CameraError::BadExtent => {
+                    if ortho {
+                        "view_height"
+                    } else {
+                        "fov_y"
+                    }
+                }
             };
             match t.get(key) {
                 Some(v) => v.error(e.to_string()),
@@ -250,14 +344,18 @@ impl Loader {
                 if let Some(v) = t.get("direction") {
                     return Err(v.error("a point light has a `position`, not a `direction`"));
                 }
-                LightKind::Point { position: t.req("position", |v| v.vec3())? }
+                LightKind::Point {
+                    position: t.req("position", |v| v.vec3())?,
+                }
             }
             _ => {
                 if let Some(v) = t.get("position") {
                     return Err(v.error("a directional light has a `direction`, not a `position`"));
                 }
                 let d = t.req("direction", |v| v.direction())?;
-                LightKind::Directional { direction: illum_math::vector::normalize_or(d, -Vec3A::Y) }
+                LightKind::Directional {
+                    direction: illum_math::vector::normalize_or(d, -Vec3A::Y),
+                }
             }
         };
         let attenuation = t.or("attenuation", [1.0, 0.0, 0.0], |v| {
@@ -266,7 +364,9 @@ impl Loader {
                 return Err(v.error("attenuation coefficients [a, b, c] must not be negative"));
             }
             if a.iter().all(|x| *x == 0.0) {
-                return Err(v.error("attenuation [0, 0, 0] would divide by zero; use [1, 0, 0] for none"));
+                return Err(
+                    v.error("attenuation [0, 0, 0] would divide by zero; use [1, 0, 0] for none")
+                );
             }
             Ok(a)
         })?;
@@ -283,16 +383,15 @@ impl Loader {
     fn material(&self, t: &Table<'_, '_>) -> Result<Material> {
         t.check_keys(MATERIAL_KEYS)?;
         let shininess = t.req("shininess", non_negative)?;
-        let checker = t
-            .opt("checker", |v| {
-                let c = v.table()?;
-                c.check_keys(CHECKER_KEYS)?;
-                Ok(Checker {
-                    color_a: c.req("color_a", |v| v.rgb())?,
-                    color_b: c.req("color_b", |v| v.rgb())?,
-                    size: c.req("size", positive)?,
-                })
-            })?;
+        let checker = t.opt("checker", |v| {
+            let c = v.table()?;
+            c.check_keys(CHECKER_KEYS)?;
+            Ok(Checker {
+                color_a: c.req("color_a", |v| v.rgb())?,
+                color_b: c.req("color_b", |v| v.rgb())?,
+                size: c.req("size", positive)?,
+            })
+        })?;
         Ok(Material {
             ambient: t.req("ambient", |v| v.rgb())?,
             diffuse: t.req("diffuse", |v| v.rgb())?,
@@ -318,7 +417,9 @@ impl Loader {
                 let refs: Vec<&str> = names.iter().map(String::as_str).collect();
                 Err(match nearest(name, &refs) {
                     Some(n) => e.with_help(format!("did you mean \"{n}\"?")),
-                    None if names.is_empty() => e.with_help("define it in a [materials.NAME] table"),
+                    None if names.is_empty() => {
+                        e.with_help("define it in a [materials.NAME] table")
+                    }
                     None => e.with_help(format!("defined materials: {}", refs.join(", "))),
                 })
             }
@@ -326,7 +427,12 @@ impl Loader {
     }
 
     /// Adds the primitives of one `[[object]]`; returns its kind.
-    fn object(&self, t: &Table<'_, '_>, names: &[String], prims: &mut Vec<Primitive>) -> Result<&'static str> {
+    fn object(
+        &self,
+        t: &Table<'_, '_>,
+        names: &[String],
+        prims: &mut Vec<Primitive>,
+    ) -> Result<&'static str> {
         let kind = choice(&t.require("kind")?, OBJECT_KINDS)?;
         let common = ["kind", "material", "name"];
         let keys: Vec<&str> = match kind {
@@ -348,13 +454,16 @@ impl Loader {
                 let v = t.require("vertices")?;
                 let items = v.array()?;
                 if items.len() != 3 {
-                    return Err(v.error(format!("a triangle has 3 vertices, found {}", items.len())));
+                    return Err(
+                        v.error(format!("a triangle has 3 vertices, found {}", items.len()))
+                    );
                 }
                 let p = [items[0].vec3()?, items[1].vec3()?, items[2].vec3()?];
-                Shape::Triangle(
-                    Triangle::new(p[0], p[1], p[2])
-                        .ok_or_else(|| v.error("the three vertices are collinear or coincide: the triangle has no area"))?,
-                )
+                Shape::Triangle(Triangle::new(p[0], p[1], p[2]).ok_or_else(|| {
+                    v.error(
+                        "the three vertices are collinear or coincide: the triangle has no area",
+                    )
+                })?)
             }
         };
         prims.push(Primitive { shape, material });
@@ -362,12 +471,23 @@ impl Loader {
     }
 
     fn plane(&self, t: &Table<'_, '_>) -> Result<Plane> {
-        let forms = [t.has("normal") || t.has("offset"), t.has("equation"), t.has("points")];
+        let forms = [
+            t.has("normal") || t.has("offset"),
+            t.has("equation"),
+            t.has("points"),
+        ];
         match forms.iter().filter(|f| **f).count() {
-            0 => return Err(t.error("a plane needs one of: `normal` + `offset`, `equation`, or `points`")),
+            0 => {
+                return Err(
+                    t.error("a plane needs one of: `normal` + `offset`, `equation`, or `points`")
+                );
+            }
             1 => {}
             _ => {
-                let second = ["equation", "points"].into_iter().find(|k| t.has(k)).unwrap_or("points");
+                let second = ["equation", "points"]
+                    .into_iter()
+                    .find(|k| t.has(k))
+                    .unwrap_or("points");
                 return Err(t.get(second).map_or_else(
                     || t.error("give a plane in one form only"),
                     |v| v.error("give a plane in one form only: `normal` + `offset`, `equation`, or `points`"),
@@ -382,12 +502,16 @@ impl Loader {
         } else if forms[1] {
             let v = t.require("equation")?;
             let [a, b, c, d] = v.floats::<4>()?;
-            Plane::from_equation(a, b, c, d).map_err(|e| v.error(format!("{e} ([a, b, c] of ax + by + cz + d = 0)")))
+            Plane::from_equation(a, b, c, d)
+                .map_err(|e| v.error(format!("{e} ([a, b, c] of ax + by + cz + d = 0)")))
         } else {
             let v = t.require("points")?;
             let items = v.array()?;
             if items.len() != 3 {
-                return Err(v.error(format!("a plane through points needs exactly 3 points, found {}", items.len())));
+                return Err(v.error(format!(
+                    "a plane through points needs exactly 3 points, found {}",
+                    items.len()
+                )));
             }
             let p = [items[0].vec3()?, items[1].vec3()?, items[2].vec3()?];
             Plane::from_points(p[0], p[1], p[2]).map_err(|e| v.error(e.to_string()))

@@ -1,0 +1,355 @@
+//! Bad input: every class of mistake exits with code 2, names the file, the line and the key,
+//! and never panics.
+
+mod common;
+use common::*;
+
+const BASE: &str = r#"[render]
+width = 16
+height = 12
+
+[camera]
+eye = [0.0, 1.0, 5.0]
+look_at = [0.0, 0.0, 0.0]
+
+[[light]]
+kind = "point"
+position = [1.0, 4.0, 2.0]
+
+[materials.m]
+ambient = [0.1, 0.1, 0.1]
+diffuse = [0.5, 0.5, 0.5]
+specular = [0.5, 0.5, 0.5]
+shininess = 10.0
+
+[[object]]
+kind = "sphere"
+center = [0.0, 0.0, 0.0]
+radius = 1.0
+material = "m"
+"#;
+
+/// A broken scene: `BASE` with `from` replaced by `to`; the error must name `line` and `key`.
+struct Case {
+    name: &'static str,
+    from: &'static str,
+    to: &'static str,
+    key: &'static str,
+    /// Text that must appear in the message.
+    says: &'static str,
+}
+
+fn line_of(text: &str, needle: &str) -> usize {
+    let at = text
+        .find(needle)
+        .unwrap_or_else(|| panic!("marker {needle:?} not in scene"));
+    text[..at].matches('\n').count() + 1
+}
+
+const CASES: &[Case] = &[
+    Case {
+        name: "unknown key with suggestion",
+        from: "radius = 1.0",
+        to: "raduis = 1.0",
+        key: "object[0].raduis",
+        says: "did you mean `radius`",
+    },
+    Case {
+        name: "missing required key",
+        from: "shininess = 10.0\n",
+        to: "\n",
+        key: "materials.m.shininess",
+        says: "missing required key",
+    },
+    Case {
+        name: "wrong type",
+        from: "radius = 1.0",
+        to: "radius = \"big\"",
+        key: "object[0].radius",
+        says: "expected a number",
+    },
+    Case {
+        name: "undefined material",
+        from: "material = \"m\"",
+        to: "material = \"mm\"",
+        key: "object[0].material",
+        says: "undefined material",
+    },
+    Case {
+        name: "non-finite number",
+        from: "radius = 1.0",
+        to: "radius = nan",
+        key: "object[0].radius",
+        says: "finite",
+    },
+    Case {
+        name: "infinite coordinate",
+        from: "center = [0.0, 0.0, 0.0]",
+        to: "center = [0.0, inf, 0.0]",
+        key: "object[0].center[1]",
+        says: "finite",
+    },
+    Case {
+        name: "radius not positive",
+        from: "radius = 1.0",
+        to: "radius = -0.5",
+        key: "object[0].radius",
+        says: "must be > 0",
+    },
+    Case {
+        name: "zero-length normal",
+        from: "kind = \"sphere\"\ncenter = [0.0, 0.0, 0.0]\nradius = 1.0",
+        to: "kind = \"plane\"\nnormal = [0.0, 0.0, 0.0]\noffset = 1.0",
+        key: "object[0].normal",
+        says: "non-zero",
+    },
+    Case {
+        name: "collinear plane points",
+        from: "kind = \"sphere\"\ncenter = [0.0, 0.0, 0.0]\nradius = 1.0",
+        to: "kind = \"plane\"\npoints = [[0.0, 0.0, 0.0], [1.0, 1.0, 1.0], [2.0, 2.0, 2.0]]",
+        key: "object[0].points",
+        says: "collinear",
+    },
+    Case {
+        name: "two plane forms",
+        from: "kind = \"sphere\"\ncenter = [0.0, 0.0, 0.0]\nradius = 1.0",
+        to: "kind = \"plane\"\nnormal = [0.0, 1.0, 0.0]\noffset = 0.0\nequation = [0.0, 1.0, 0.0, 0.0]",
+        key: "object[0].equation",
+        says: "one form only",
+    },
+    Case {
+        name: "degenerate triangle",
+        from: "kind = \"sphere\"\ncenter = [0.0, 0.0, 0.0]\nradius = 1.0",
+        to: "kind = \"triangle\"\nvertices = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]]",
+        key: "object[0].vertices",
+        says: "no area",
+    },
+    Case {
+        name: "unknown object kind",
+        from: "kind = \"sphere\"",
+        to: "kind = \"spere\"",
+        key: "object[0].kind",
+        says: "did you mean \"sphere\"",
+    },
+    Case {
+        name: "wrong array length",
+        from: "center = [0.0, 0.0, 0.0]",
+        to: "center = [0.0, 0.0]",
+        key: "object[0].center",
+        says: "3 numbers",
+    },
+    Case {
+        name: "negative colour",
+        from: "diffuse = [0.5, 0.5, 0.5]",
+        to: "diffuse = [0.5, -0.5, 0.5]",
+        key: "materials.m.diffuse",
+        says: "negative",
+    },
+    Case {
+        name: "TOML syntax error",
+        from: "radius = 1.0",
+        to: "radius = = 1.0",
+        key: "",
+        says: "TOML syntax error",
+    },
+    Case {
+        name: "field of view out of range",
+        from: "look_at = [0.0, 0.0, 0.0]",
+        to: "look_at = [0.0, 0.0, 0.0]\nfov_y = 200.0",
+        key: "camera.fov_y",
+        says: "between 0 and 180",
+    },
+    Case {
+        name: "up parallel to view",
+        from: "look_at = [0.0, 0.0, 0.0]",
+        to: "look_at = [0.0, 0.0, 0.0]\nup = [0.0, -1.0, -5.0]",
+        key: "camera.up",
+        says: "parallel",
+    },
+    Case {
+        name: "zero width",
+        from: "width = 16",
+        to: "width = 0",
+        key: "render.width",
+        says: "at least 1",
+    },
+    Case {
+        name: "unknown integrator",
+        from: "width = 16",
+        to: "integrator = \"whited\"",
+        key: "render.integrator",
+        says: "did you mean \"whitted\"",
+    },
+    Case {
+        name: "light without position",
+        from: "position = [1.0, 4.0, 2.0]",
+        to: "ambient = [0.1, 0.1, 0.1]",
+        key: "light[0].position",
+        says: "missing required key",
+    },
+    Case {
+        name: "zero attenuation",
+        from: "position = [1.0, 4.0, 2.0]",
+        to: "position = [1.0, 4.0, 2.0]\nattenuation = [0.0, 0.0, 0.0]",
+        key: "light[0].attenuation",
+        says: "divide by zero",
+    },
+    Case {
+        name: "unknown top-level table",
+        from: "[render]",
+        to: "[rendr]",
+        key: "rendr",
+        says: "did you mean `render`",
+    },
+];
+
+#[test]
+fn every_error_class_names_file_line_and_key() {
+    let dir = scratch("bad_input");
+    let out = dir.join("never.png");
+    for (i, case) in CASES.iter().enumerate() {
+        assert!(
+            BASE.contains(case.from),
+            "{}: marker missing from the base scene",
+            case.name
+        );
+        let text = BASE.replacen(case.from, case.to, 1);
+        let file = format!("case{i}.toml");
+        let path = write(&dir, &file, &text);
+        let o = run(&[
+            "render",
+            path.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        let err = stderr(&o);
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "{}: exit code 2 expected; stderr: {err}",
+            case.name
+        );
+        assert!(!err.contains("panicked"), "{}: panicked: {err}", case.name);
+        // The line of the offending text: the first line of the replacement that holds the key
+        // (or, for a missing key, the table header that lacks it).
+        let marker = case
+            .key
+            .rsplit('.')
+            .next()
+            .unwrap()
+            .split('[')
+            .next()
+            .unwrap();
+        let line = if case.says == "missing required key" {
+            let header = if case.key.starts_with("light") {
+                "[[light]]"
+            } else {
+                "[materials.m]"
+            };
+            line_of(&text, header)
+        } else if case.key.is_empty() {
+            line_of(&text, case.to)
+        } else {
+            let start = text.find(case.to).unwrap();
+            start_line(&text, start, marker)
+        };
+        let at = format!("{}:{line}:", path.display());
+        assert!(
+            err.contains(&at),
+            "{}: message must name {at}; got: {err}",
+            case.name
+        );
+        if !case.key.is_empty() {
+            assert!(
+                err.contains(&format!("`{}`", case.key)),
+                "{}: message must name key `{}`; got: {err}",
+                case.name,
+                case.key
+            );
+        }
+        assert!(
+            err.contains(case.says),
+            "{}: message must say {:?}; got: {err}",
+            case.name,
+            case.says
+        );
+    }
+}
+
+/// Line of the first occurrence of `marker` at or after byte `from`, falling back to `from`.
+fn start_line(text: &str, from: usize, marker: &str) -> usize {
+    let at = text[from..].find(marker).map_or(from, |i| from + i);
+    text[..at].matches('\n').count() + 1
+}
+
+#[test]
+fn file_level_errors() {
+    let dir = scratch("bad_files");
+    let out = dir.join("x.png");
+    let missing = dir.join("missing.toml");
+    let o = run(&[
+        "render",
+        missing.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "missing scene file");
+    assert!(
+        stderr(&o).contains("missing.toml") && stderr(&o).contains("cannot read"),
+        "{}",
+        stderr(&o)
+    );
+
+    let o = run(&["render", dir.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "a directory is not a scene");
+    assert!(stderr(&o).contains("not a regular file"), "{}", stderr(&o));
+
+    let scene = write(&dir, "ok.toml", BASE);
+    let o = run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        dir.join("x.jpg").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "unknown output extension");
+    assert!(stderr(&o).contains(".png or .exr"), "{}", stderr(&o));
+
+    let o = run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        dir.join("no/such/dir/x.png").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "output directory missing");
+
+    let o = run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--spp",
+        "0",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "bad flag value");
+    let o = run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--min-weight",
+        "nan",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "non-finite flag value");
+    assert!(!out.exists(), "no image is written on bad input");
+
+    std::fs::write(dir.join("bin.toml"), [0xffu8, 0xfe, 0x00]).unwrap();
+    let o = run(&[
+        "render",
+        dir.join("bin.toml").to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "binary file");
+    assert!(stderr(&o).contains("bin.toml:1:1"), "{}", stderr(&o));
+}

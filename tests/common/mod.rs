@@ -1,0 +1,75 @@
+//! Helpers shared by the integration tests: run the real binary, read its images.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+pub fn illum() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_illum"))
+}
+
+/// A fresh scratch directory under the target dir, unique per test.
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+pub fn write(dir: &Path, file: &str, text: &str) -> PathBuf {
+    let p = dir.join(file);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+pub fn run(args: &[&str]) -> Output {
+    illum().args(args).output().expect("illum runs")
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Renders `scene` to `out` with extra flags, asserting success.
+pub fn render(scene: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--quiet",
+    ];
+    args.extend_from_slice(extra);
+    let o = run(&args);
+    assert!(
+        o.status.success(),
+        "render of {} failed: {}",
+        scene.display(),
+        stderr(&o)
+    );
+    o
+}
+
+/// A linear RGB image read from an EXR file: (width, height, pixels row-major).
+pub fn read_exr(path: &Path) -> (usize, usize, Vec<[f32; 3]>) {
+    use exr::prelude::*;
+    let image = read_first_rgba_layer_from_file(
+        path,
+        |res, _| {
+            (
+                res.width(),
+                res.height(),
+                vec![[0.0f32; 3]; res.width() * res.height()],
+            )
+        },
+        |(w, _, px), pos, (r, g, b, _a): (f32, f32, f32, f32)| {
+            px[pos.y() * *w + pos.x()] = [r, g, b]
+        },
+    )
+    .expect("readable EXR");
+    image.layer_data.channel_data.pixels
+}
+
+pub fn read_png(path: &Path) -> image::RgbImage {
+    image::open(path).expect("readable PNG").to_rgb8()
+}
