@@ -97,6 +97,7 @@ impl Accel {
             geom_normal: g.geom_normal,
             shading_normal: g.shading_normal,
             uv: g.uv,
+            front_face: g.front_face,
             prim: id,
             material: p.material,
         })

@@ -18,6 +18,10 @@ pub struct SurfaceHit {
     pub geom_normal: Vec3A,
     /// Unit shading normal, on the same side as `geom_normal` (equal to it for analytic shapes).
     pub shading_normal: Vec3A,
+    /// The ray arrived from the side `geom_normal` points to (entering a closed shape). For
+    /// spheres this comes from the root chosen, not from an f32 `n·d` that can be wrong at
+    /// grazing angles.
+    pub front_face: bool,
     /// Surface parameters (shape-specific; barycentrics for triangles).
     pub uv: Vec2,
     /// Index of the primitive in the accelerator's input order.

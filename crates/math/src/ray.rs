@@ -21,10 +21,24 @@ impl Ray {
         if !origin.is_finite() {
             return None;
         }
+        // |d|² over- or underflows (or turns subnormal and loses its precision) outside about
+        // 1e±19: rescale by the largest component first so the result is unit to an ulp.
+        let len2 = dir.length_squared();
+        let dir = if (1e-30..=1e30).contains(&len2) {
+            dir.try_normalize()?
+        } else {
+            let m = dir.abs().max_element();
+            if !(m > 0.0 && m.is_finite()) {
+                return None;
+            }
+            (dir / m).try_normalize()?
+        };
         // `+ Vec3A::ZERO` turns −0.0 components into +0.0: obvhs's CWBVH misses with −0.0
         // (obvhs.md pitfall 1). IEEE: −0 + +0 = +0 in round-to-nearest.
-        let dir = dir.try_normalize()? + Vec3A::ZERO;
-        Some(Ray { origin, dir })
+        Some(Ray {
+            origin,
+            dir: dir + Vec3A::ZERO,
+        })
     }
 
     /// The point at parameter `t`.
@@ -56,6 +70,22 @@ mod tests {
             Ray::new(Vec3A::ZERO, Vec3A::new(f32::INFINITY, 0.0, 0.0)).is_none(),
             "inf dir"
         );
+    }
+
+    #[test]
+    fn tiny_and_huge_directions_become_unit() {
+        for d in [
+            Vec3A::new(9.9237377e-23, 0.0, 0.0),
+            Vec3A::new(1e-40, 1e-41, 0.0),
+            Vec3A::new(3e38, -3e38, 1.0),
+        ] {
+            let r = Ray::new(Vec3A::ZERO, d).expect("finite non-zero direction");
+            assert!(
+                (r.dir.length() - 1.0).abs() < 1e-6,
+                "{d} → {} is unit",
+                r.dir
+            );
+        }
     }
 
     #[test]

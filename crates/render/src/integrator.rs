@@ -30,7 +30,8 @@ struct Oriented {
 }
 
 fn orient(hit: &SurfaceHit, dir: Vec3A, m: &Material) -> Oriented {
-    let entering = hit.geom_normal.dot(dir) < 0.0;
+    let _ = dir;
+    let entering = hit.front_face;
     if entering || !m.two_sided {
         Oriented {
             geom: hit.geom_normal,

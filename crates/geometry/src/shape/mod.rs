@@ -4,7 +4,7 @@ mod plane;
 mod sphere;
 mod triangle;
 
-pub use plane::{Plane, PlaneError};
+pub use plane::{Plane, PlaneError, orthonormal_basis};
 pub use sphere::Sphere;
 pub use triangle::Triangle;
 
@@ -17,6 +17,10 @@ pub struct ShapeHit {
     pub t: f32,
     /// Shape-specific parameters carried to [`Shape::surface`] (triangle barycentrics b1, b2).
     pub uv: Vec2,
+    /// For closed shapes: the hit is the near root of a ray starting outside (the ray enters).
+    /// Decided by the root chosen, not by the sign of `n·d`, which an f32 normal can get wrong
+    /// at grazing angles (robustness.md hard case 10). Open shapes fill it from `n·d`.
+    pub front_face: bool,
 }
 
 /// Geometry of a hit, before the accelerator adds its ids.
@@ -27,6 +31,8 @@ pub struct SurfaceGeometry {
     pub geom_normal: Vec3A,
     pub shading_normal: Vec3A,
     pub uv: Vec2,
+    /// The ray arrived from the side `geom_normal` points to.
+    pub front_face: bool,
 }
 
 /// Every kind of surface illum can intersect.
@@ -65,7 +71,11 @@ impl Shape {
         match self {
             Shape::Sphere(s) => s.surface(ray, hit),
             Shape::Plane(p) => p.surface(ray, hit),
-            Shape::Triangle(t) => t.surface(hit),
+            Shape::Triangle(t) => {
+                let mut g = t.surface(hit);
+                g.front_face = g.geom_normal.dot(ray.dir) < 0.0;
+                g
+            }
         }
     }
 

@@ -101,7 +101,11 @@ impl Plane {
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<ShapeHit> {
         let denom = self.normal.dot(ray.dir);
         let t = (self.offset - self.normal.dot(ray.origin)) / denom;
-        (t > 0.0 && t < t_max).then_some(ShapeHit { t, uv: Vec2::ZERO })
+        (t > 0.0 && t < t_max).then_some(ShapeHit {
+            t,
+            uv: Vec2::ZERO,
+            front_face: denom < 0.0,
+        })
     }
 
     pub fn surface(&self, ray: &Ray, hit: ShapeHit) -> SurfaceGeometry {
@@ -121,6 +125,7 @@ impl Plane {
             geom_normal: n,
             shading_normal: n,
             uv,
+            front_face: hit.front_face,
         }
     }
 }

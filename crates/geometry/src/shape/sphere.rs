@@ -55,14 +55,19 @@ impl Sphere {
     #[inline]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<ShapeHit> {
         let (t0, t1) = self.roots(ray)?;
-        let t = if t0 > 0.0 && t0 < t_max {
-            t0
-        } else if t1 > 0.0 && t1 < t_max {
-            t1
+        // The near root is positive only when the origin is outside: that hit enters the sphere.
+        let (t, front_face) = if t0 > 0.0 {
+            (t0, true)
+        } else if t1 > 0.0 {
+            (t1, false)
         } else {
             return None;
         };
-        Some(ShapeHit { t, uv: Vec2::ZERO })
+        (t < t_max).then_some(ShapeHit {
+            t,
+            uv: Vec2::ZERO,
+            front_face,
+        })
     }
 
     #[inline]
@@ -94,6 +99,7 @@ impl Sphere {
             geom_normal: n,
             shading_normal: n,
             uv: Vec2::new(u, v),
+            front_face: hit.front_face,
         }
     }
 

@@ -101,9 +101,11 @@ impl Triangle {
         if !(t > delta_t && t < t_max) {
             return None;
         }
+        // Which side was hit is decided against the normal in `Shape::surface`.
         Some(ShapeHit {
             t,
             uv: Vec2::new(b1, b2),
+            front_face: false,
         })
     }
 
@@ -121,6 +123,7 @@ impl Triangle {
             geom_normal: n,
             shading_normal: n,
             uv: hit.uv,
+            front_face: hit.front_face,
         }
     }
 
