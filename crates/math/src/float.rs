@@ -22,16 +22,22 @@ pub fn difference_of_products(a: f32, b: f32, c: f32, d: f32) -> f32 {
     dop + err
 }
 
-/// The next f32 toward +∞ (pbrt `NextFloatUp`); `+∞` and NaN map to themselves.
+/// The next f32 toward +∞ (pbrt `NextFloatUp`) for finite `v`: one integer step on the bit
+/// pattern (−0 is treated as +0). Spawned-ray origins are always finite, so the NaN/∞ checks of
+/// `f32::next_up` are not needed on this path; ∞ and NaN are still returned unchanged.
 #[inline]
 pub fn next_float_up(v: f32) -> f32 {
-    v.next_up()
+    if !v.is_finite() {
+        return v;
+    }
+    let bits = (v + 0.0).to_bits(); // −0 + 0 = +0
+    f32::from_bits(if v >= 0.0 { bits + 1 } else { bits - 1 })
 }
 
-/// The next f32 toward −∞ (pbrt `NextFloatDown`).
+/// The next f32 toward −∞ (pbrt `NextFloatDown`) for finite `v`.
 #[inline]
 pub fn next_float_down(v: f32) -> f32 {
-    v.next_down()
+    -next_float_up(-v)
 }
 
 #[cfg(test)]
@@ -84,6 +90,14 @@ mod tests {
                 (got - exact).abs() <= 2.0 * ulp.max(f64::from(f32::MIN_POSITIVE)),
                 "DoP({a},{b},{c},{d}) = {got}, f64 {exact}: more than 2 ulp"
             );
+        }
+    }
+
+    #[test]
+    fn next_float_matches_std() {
+        for v in [0.0f32, -0.0, 1.0, -1.0, 1e-45, -1e-45, f32::MAX, -f32::MAX, 3.5e6, -2.25e-38] {
+            assert_eq!(next_float_up(v).to_bits(), v.next_up().to_bits(), "next up of {v:e}");
+            assert_eq!(next_float_down(v).to_bits(), v.next_down().to_bits(), "next down of {v:e}");
         }
     }
 

@@ -24,19 +24,28 @@ pub const MIN_SPAWN_OFFSET: f32 = 1.0 / 65536.0;
 #[inline]
 pub fn offset_ray_origin(p: Vec3A, p_error: Vec3A, n_geom: Vec3A, w: Vec3A) -> Vec3A {
     let d = n_geom.abs().dot(p_error).max(MIN_SPAWN_OFFSET);
-    let mut offset = n_geom * d;
-    if w.dot(n_geom) < 0.0 {
-        offset = -offset;
-    }
-    let mut po = p + offset;
-    for i in 0..3 {
-        if offset[i] > 0.0 {
-            po[i] = next_float_up(po[i]);
-        } else if offset[i] < 0.0 {
-            po[i] = next_float_down(po[i]);
-        }
-    }
-    po
+    let offset = if w.dot(n_geom) < 0.0 {
+        -(n_geom * d)
+    } else {
+        n_geom * d
+    };
+    let po = p + offset;
+    // Round each component away from p so the offset survives the addition.
+    let up = Vec3A::new(
+        next_float_up(po.x),
+        next_float_up(po.y),
+        next_float_up(po.z),
+    );
+    let down = Vec3A::new(
+        next_float_down(po.x),
+        next_float_down(po.y),
+        next_float_down(po.z),
+    );
+    Vec3A::select(
+        offset.cmpgt(Vec3A::ZERO),
+        up,
+        Vec3A::select(offset.cmplt(Vec3A::ZERO), down, po),
+    )
 }
 
 /// A ray leaving the surface at `p` in direction `dir`.

@@ -6,7 +6,7 @@
 //! evaluate the *same* 2D edge functions on the *same* vertex values, with ties resolved in f64.
 
 use super::{ShapeHit, SurfaceGeometry};
-use illum_math::float::{difference_of_products, gamma};
+use illum_math::float::gamma;
 use illum_math::{Ray, Vec2, Vec3A};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -16,9 +16,15 @@ pub struct Triangle {
     pub p2: Vec3A,
 }
 
+/// Rotates the axes so that `kz` becomes z (kx = kz+1, ky = kz+2 mod 3, as in pbrt-v4).
 #[inline]
-fn permute(v: Vec3A, x: usize, y: usize, z: usize) -> Vec3A {
-    Vec3A::new(v[x], v[y], v[z])
+fn permute(v: Vec3A, kz: usize) -> Vec3A {
+    use glam::Vec3Swizzles;
+    match kz {
+        0 => v.yzx(),
+        1 => v.zxy(),
+        _ => v,
+    }
 }
 
 impl Triangle {
@@ -37,12 +43,10 @@ impl Triangle {
         let d = ray.dir;
         // Translate to the ray origin, permute so that z is the dominant direction axis.
         let kz = d.abs().max_position();
-        let kx = if kz == 2 { 0 } else { kz + 1 };
-        let ky = if kx == 2 { 0 } else { kx + 1 };
-        let d = permute(d, kx, ky, kz);
-        let mut p0 = permute(self.p0 - ray.origin, kx, ky, kz);
-        let mut p1 = permute(self.p1 - ray.origin, kx, ky, kz);
-        let mut p2 = permute(self.p2 - ray.origin, kx, ky, kz);
+        let d = permute(d, kz);
+        let mut p0 = permute(self.p0 - ray.origin, kz);
+        let mut p1 = permute(self.p1 - ray.origin, kz);
+        let mut p2 = permute(self.p2 - ray.origin, kz);
         // Shear so the ray runs along +z.
         let sx = -d.x / d.z;
         let sy = -d.y / d.z;
@@ -53,18 +57,23 @@ impl Triangle {
         p1.y += sy * p1.z;
         p2.x += sx * p2.z;
         p2.y += sy * p2.z;
-        // 2D edge functions.
-        let mut e0 = difference_of_products(p1.x, p2.y, p1.y, p2.x);
-        let mut e1 = difference_of_products(p2.x, p0.y, p2.y, p0.x);
-        let mut e2 = difference_of_products(p0.x, p1.y, p0.y, p1.x);
-        if e0 == 0.0 || e1 == 0.0 || e2 == 0.0 {
-            // The ray passes (numerically) through an edge or vertex: decide in f64 so that both
-            // triangles sharing the edge see a consistent sign.
-            let (p0, p1, p2) = (p0.as_dvec3(), p1.as_dvec3(), p2.as_dvec3());
-            e0 = (p1.x * p2.y - p1.y * p2.x) as f32;
-            e1 = (p2.x * p0.y - p2.y * p0.x) as f32;
-            e2 = (p0.x * p1.y - p0.y * p1.x) as f32;
-        }
+        // 2D edge functions in f64. The product of two f32 values is exact in f64, so each
+        // edge function is rounded once and its *sign is exact*: two triangles sharing an edge
+        // see exactly opposite values, which is what makes the test watertight (Woop et al.
+        // 2013 §3). pbrt-v4 gets there with an FMA-based DifferenceOfProducts and an f64 redo
+        // on zeros; on generic x86-64 FMA is a library call, while f64 products are as cheap
+        // as f32 ones (benches/robust_vs_naive.rs).
+        let (x0, y0, x1, y1, x2, y2) = (
+            f64::from(p0.x),
+            f64::from(p0.y),
+            f64::from(p1.x),
+            f64::from(p1.y),
+            f64::from(p2.x),
+            f64::from(p2.y),
+        );
+        let e0 = x1 * y2 - y1 * x2;
+        let e1 = x2 * y0 - y2 * x0;
+        let e2 = x0 * y1 - y0 * x1;
         if (e0 < 0.0 || e1 < 0.0 || e2 < 0.0) && (e0 > 0.0 || e1 > 0.0 || e2 > 0.0) {
             return None;
         }
@@ -73,32 +82,38 @@ impl Triangle {
             return None;
         }
         // Scaled distance, range-checked against t_max·det without a division.
-        p0.z *= sz;
-        p1.z *= sz;
-        p2.z *= sz;
-        let t_scaled = e0 * p0.z + e1 * p1.z + e2 * p2.z;
-        if det < 0.0 && (t_scaled >= 0.0 || t_scaled < t_max * det) {
+        let (z0, z1, z2) = (
+            f64::from(p0.z * sz),
+            f64::from(p1.z * sz),
+            f64::from(p2.z * sz),
+        );
+        let t_scaled = e0 * z0 + e1 * z1 + e2 * z2;
+        let t_max_det = f64::from(t_max) * det;
+        if det < 0.0 && (t_scaled >= 0.0 || t_scaled < t_max_det) {
             return None;
         }
-        if det > 0.0 && (t_scaled <= 0.0 || t_scaled > t_max * det) {
+        if det > 0.0 && (t_scaled <= 0.0 || t_scaled > t_max_det) {
             return None;
         }
         let inv_det = 1.0 / det;
-        let b1 = e1 * inv_det;
-        let b2 = e2 * inv_det;
-        let t = t_scaled * inv_det;
-        // Conservative t > 0 (pbrt-v4 shapes.cpp): reject hits within the error bound of t.
-        let max_zt = Vec3A::new(p0.z, p1.z, p2.z).abs().max_element();
-        let delta_z = gamma(3) * max_zt;
-        let max_xt = Vec3A::new(p0.x, p1.x, p2.x).abs().max_element();
-        let max_yt = Vec3A::new(p0.y, p1.y, p2.y).abs().max_element();
-        let delta_x = gamma(5) * (max_xt + max_zt);
-        let delta_y = gamma(5) * (max_yt + max_zt);
-        let delta_e = 2.0 * (gamma(2) * max_xt * max_yt + delta_y * max_xt + delta_x * max_yt);
-        let max_e = Vec3A::new(e0, e1, e2).abs().max_element();
+        let b1 = (e1 * inv_det) as f32;
+        let b2 = (e2 * inv_det) as f32;
+        let t64 = t_scaled * inv_det;
+        let t = t64 as f32;
+        // Conservative t > 0 (pbrt-v4 shapes.cpp, its error terms for the f32 translate, shear
+        // and scale; the f64 edge functions only make the true bound smaller).
+        let g = |n: i32| f64::from(gamma(n));
+        let max_zt = z0.abs().max(z1.abs()).max(z2.abs());
+        let delta_z = g(3) * max_zt;
+        let max_xt = x0.abs().max(x1.abs()).max(x2.abs());
+        let max_yt = y0.abs().max(y1.abs()).max(y2.abs());
+        let delta_x = g(5) * (max_xt + max_zt);
+        let delta_y = g(5) * (max_yt + max_zt);
+        let delta_e = 2.0 * (g(2) * max_xt * max_yt + delta_y * max_xt + delta_x * max_yt);
+        let max_e = e0.abs().max(e1.abs()).max(e2.abs());
         let delta_t =
-            3.0 * (gamma(3) * max_e * max_zt + delta_e * max_zt + delta_z * max_e) * inv_det.abs();
-        if !(t > delta_t && t < t_max) {
+            3.0 * (g(3) * max_e * max_zt + delta_e * max_zt + delta_z * max_e) * inv_det.abs();
+        if !(t64 > delta_t && t < t_max) {
             return None;
         }
         // Which side was hit is decided against the normal in `Shape::surface`.
