@@ -13,14 +13,21 @@ pub struct SurfaceHit {
     /// Conservative per-component bound on the absolute error of `point` (pbrt-v4 §6.8); spawned
     /// rays leave the surface by at least this much.
     pub point_error: Vec3A,
-    /// Unit geometric normal with the shape's own orientation: outward for spheres, the plane's
-    /// normal as written, `(v1−v0)×(v2−v0)` for triangles. Not flipped toward the ray.
+    /// Unit geometric normal with the shape's own orientation: outward for spheres and tori, the
+    /// plane's normal as written, `(v1−v0)×(v2−v0)` for triangles, `∂p/∂u × ∂p/∂v` for
+    /// parametric surfaces. Not flipped toward the ray.
     pub geom_normal: Vec3A,
     /// Unit shading normal, on the same side as `geom_normal` (equal to it for analytic shapes).
     pub shading_normal: Vec3A,
-    /// Surface parameters (shape-specific; barycentrics for triangles).
+    /// Surface parameters (shape-specific; barycentrics for triangles, the normalised `(u, v)`
+    /// in `[0, 1]²` for parametric surfaces).
     pub uv: Vec2,
     /// Index of the primitive in the accelerator's input order.
     pub prim: u32,
     pub material: MaterialId,
+    /// A parametric surface's exact refinement did not apply and a documented fallback
+    /// produced this hit or its normal (see `shape::parametric`): Newton did not converge or
+    /// left its cell, or the normal was degenerate (a pole, a collapsed patch edge). Always
+    /// `false` for other shapes. Renderers sum it for `--stats`.
+    pub refine_fallback: bool,
 }

@@ -2,18 +2,25 @@
 //!
 //! Owns the shapes ([`shape`]), each with a robust intersection routine and an analytic normal
 //! (the lecture's three ways: a plane's equation, an implicit surface's gradient, a parametric
-//! surface's `∂p/∂u × ∂p/∂v`), the [`SurfaceHit`] record every shape fills the same way, and
-//! the single accelerator ([`Accel`]) that answers closest-hit and shadow queries for the whole
-//! scene. Shapes know their material only as an opaque [`MaterialId`]: materials live one crate up.
+//! surface's `∂p/∂u × ∂p/∂v`), the [`SurfaceHit`] record every shape fills the same way, the
+//! affine [`Transform`] the scene loader places shapes with, and the single accelerator
+//! ([`Accel`], one obvhs BVH) that answers closest-hit and shadow queries for the whole scene,
+//! with a brute-force reference ([`accel::BruteForce`]) it is tested against. Shapes know their
+//! material only as an opaque [`MaterialId`]: materials live one crate up.
 #![forbid(unsafe_code)]
 
 pub mod accel;
 pub mod hit;
 pub mod shape;
+pub mod transform;
 
-pub use accel::{Accel, Primitive};
+pub use accel::{Accel, BruteForce, BuildSettings, BuildStats, BvhQuality, Primitive};
 pub use hit::SurfaceHit;
-pub use shape::{Plane, PlaneError, Shape, Sphere, Triangle};
+pub use shape::{
+    BezierPatch, NewellError, Parametric, ParametricSphere, Plane, PlaneError, Shape, Sphere,
+    Surface, Torus, Triangle,
+};
+pub use transform::{Transform, TransformError};
 
 /// Index of a material in the scene's material table (owned by the shading crate's users).
 pub type MaterialId = u32;

@@ -43,7 +43,10 @@ mod tests {
         for n in [1, 3, 5, 7] {
             let eps = f64::from(f32::EPSILON) / 2.0;
             let reference = n as f64 * eps / (1.0 - n as f64 * eps);
-            assert!((f64::from(gamma(n)) - reference).abs() < 1e-12, "gamma({n})");
+            assert!(
+                (f64::from(gamma(n)) - reference).abs() < 1e-12,
+                "gamma({n})"
+            );
         }
     }
 
@@ -54,7 +57,10 @@ mod tests {
         let exact = f64::from(a) * f64::from(b) - f64::from(c) * f64::from(d);
         let dop = difference_of_products(a, b, c, d);
         assert_eq!(a * b - c * d, 0.0, "naive form cancels to zero");
-        assert!((f64::from(dop) - exact).abs() <= exact.abs() * 1e-7, "{dop} vs {exact}");
+        assert!(
+            (f64::from(dop) - exact).abs() <= exact.abs() * 1e-7,
+            "{dop} vs {exact}"
+        );
     }
 
     #[test]
@@ -62,7 +68,9 @@ mod tests {
         // Deterministic LCG: the same sample set on every run.
         let mut state = 0x2545_F491_4F6C_DD1Du64;
         let mut next = || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             let unit = (state >> 40) as f32 / (1u64 << 24) as f32; // [0,1)
             let exponent = ((state >> 20) % 17) as i32 - 8;
             (unit * 2.0 - 1.0) * 10f32.powi(exponent)

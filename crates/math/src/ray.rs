@@ -40,17 +40,32 @@ mod tests {
 
     #[test]
     fn rejects_degenerate_rays() {
-        assert!(Ray::new(Vec3A::ZERO, Vec3A::ZERO).is_none(), "zero direction");
-        assert!(Ray::new(Vec3A::ZERO, Vec3A::new(f32::NAN, 0.0, 1.0)).is_none(), "NaN direction");
-        assert!(Ray::new(Vec3A::new(f32::INFINITY, 0.0, 0.0), Vec3A::X).is_none(), "inf origin");
-        assert!(Ray::new(Vec3A::ZERO, Vec3A::new(f32::INFINITY, 0.0, 0.0)).is_none(), "inf dir");
+        assert!(
+            Ray::new(Vec3A::ZERO, Vec3A::ZERO).is_none(),
+            "zero direction"
+        );
+        assert!(
+            Ray::new(Vec3A::ZERO, Vec3A::new(f32::NAN, 0.0, 1.0)).is_none(),
+            "NaN direction"
+        );
+        assert!(
+            Ray::new(Vec3A::new(f32::INFINITY, 0.0, 0.0), Vec3A::X).is_none(),
+            "inf origin"
+        );
+        assert!(
+            Ray::new(Vec3A::ZERO, Vec3A::new(f32::INFINITY, 0.0, 0.0)).is_none(),
+            "inf dir"
+        );
     }
 
     #[test]
     fn normalises_and_clears_negative_zero() {
         let r = Ray::new(Vec3A::ZERO, Vec3A::new(-0.0, -0.0, -2.0)).unwrap();
         assert_eq!(r.dir, Vec3A::new(0.0, 0.0, -1.0));
-        assert!(r.dir.x.is_sign_positive() && r.dir.y.is_sign_positive(), "−0.0 removed");
+        assert!(
+            r.dir.x.is_sign_positive() && r.dir.y.is_sign_positive(),
+            "−0.0 removed"
+        );
         assert!((r.dir.length() - 1.0).abs() < 1e-7);
     }
 }

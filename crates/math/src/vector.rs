@@ -58,11 +58,21 @@ mod tests {
         let fb = Vec3A::Z;
         assert_eq!(normalize_or(Vec3A::ZERO, fb), fb, "zero vector → fallback");
         let tiny = normalize_or(Vec3A::new(1e-23, 0.0, 0.0), fb);
-        assert!((tiny - Vec3A::X).length() < 1e-6, "tiny vector rescaled: {tiny}");
+        assert!(
+            (tiny - Vec3A::X).length() < 1e-6,
+            "tiny vector rescaled: {tiny}"
+        );
         let huge = normalize_or(Vec3A::new(1e20, 1e20, 0.0), fb);
         let expect = Vec3A::new(1.0, 1.0, 0.0).normalize();
-        assert!((huge - expect).length() < 1e-6, "huge vector rescaled: {huge}");
-        assert_eq!(normalize_or(Vec3A::new(f32::NAN, 0.0, 0.0), fb), fb, "NaN → fallback");
+        assert!(
+            (huge - expect).length() < 1e-6,
+            "huge vector rescaled: {huge}"
+        );
+        assert_eq!(
+            normalize_or(Vec3A::new(f32::NAN, 0.0, 0.0), fb),
+            fb,
+            "NaN → fallback"
+        );
     }
 
     #[test]
@@ -87,13 +97,19 @@ mod tests {
     #[test]
     fn total_internal_reflection_beyond_critical_angle() {
         let critical = (1.0f64 / 1.5).asin().to_degrees();
-        assert!((critical - 41.8103).abs() < 1e-4, "critical angle {critical}");
+        assert!(
+            (critical - 41.8103).abs() < 1e-4,
+            "critical angle {critical}"
+        );
         let n = Vec3A::Y;
         let at = |deg: f64| {
             let th = deg.to_radians();
             Vec3A::new(th.sin() as f32, -(th.cos() as f32), 0.0)
         };
-        assert!(refract(at(41.7), n, 1.5).is_some(), "just inside the critical angle");
+        assert!(
+            refract(at(41.7), n, 1.5).is_some(),
+            "just inside the critical angle"
+        );
         assert!(refract(at(41.9), n, 1.5).is_none(), "TIR just beyond it");
         assert!(refract(at(89.9), n, 1.5).is_none(), "TIR at grazing");
     }

@@ -37,7 +37,9 @@ pub enum CameraError {
 impl fmt::Display for CameraError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {
-            CameraError::NoViewDirection => "look_at equals eye, so the camera has no view direction",
+            CameraError::NoViewDirection => {
+                "look_at equals eye, so the camera has no view direction"
+            }
             CameraError::UpParallelToView => "up is zero or parallel to the view direction",
             CameraError::BadExtent => {
                 "fov_y must lie strictly between 0 and 180 degrees, view_height must be positive"
@@ -49,20 +51,39 @@ impl fmt::Display for CameraError {
 impl std::error::Error for CameraError {}
 
 impl Camera {
-    pub fn new(eye: Vec3A, look_at: Vec3A, up: Vec3A, projection: Projection) -> Result<Camera, CameraError> {
-        let forward = (look_at - eye).try_normalize().ok_or(CameraError::NoViewDirection)?;
-        let right = forward.cross(up).try_normalize().ok_or(CameraError::UpParallelToView)?;
+    pub fn new(
+        eye: Vec3A,
+        look_at: Vec3A,
+        up: Vec3A,
+        projection: Projection,
+    ) -> Result<Camera, CameraError> {
+        let forward = (look_at - eye)
+            .try_normalize()
+            .ok_or(CameraError::NoViewDirection)?;
+        let right = forward
+            .cross(up)
+            .try_normalize()
+            .ok_or(CameraError::UpParallelToView)?;
         let true_up = right.cross(forward);
         let half_height = match projection {
             Projection::Perspective { fov_y_deg } if fov_y_deg > 0.0 && fov_y_deg < 180.0 => {
                 (fov_y_deg.to_radians() * 0.5).tan()
             }
-            Projection::Orthographic { view_height } if view_height > 0.0 && view_height.is_finite() => {
+            Projection::Orthographic { view_height }
+                if view_height > 0.0 && view_height.is_finite() =>
+            {
                 view_height * 0.5
             }
             _ => return Err(CameraError::BadExtent),
         };
-        Ok(Camera { eye, forward, right, up: true_up, projection, half_height })
+        Ok(Camera {
+            eye,
+            forward,
+            right,
+            up: true_up,
+            projection,
+            half_height,
+        })
     }
 
     /// The ray through film position `(x, y)` in pixels (`x` right, `y` down, pixel `(c, r)`
@@ -89,15 +110,27 @@ mod tests {
 
     #[test]
     fn right_handed_frame() {
-        let cam = Camera::new(Vec3A::ZERO, -Vec3A::Z, Vec3A::Y, Projection::Perspective { fov_y_deg: 90.0 })
-            .unwrap();
-        assert_eq!(cam.right, Vec3A::X, "looking down −z with +y up, +x is on the right");
+        let cam = Camera::new(
+            Vec3A::ZERO,
+            -Vec3A::Z,
+            Vec3A::Y,
+            Projection::Perspective { fov_y_deg: 90.0 },
+        )
+        .unwrap();
+        assert_eq!(
+            cam.right,
+            Vec3A::X,
+            "looking down −z with +y up, +x is on the right"
+        );
         assert_eq!(cam.up, Vec3A::Y);
         // The centre of the rightmost column looks right; fov 90° spans ±1 vertically.
         let r = cam.ray(3.5, 2.0, 4, 4).unwrap();
         assert!(r.dir.x > 0.0 && r.dir.y.abs() < 1e-7);
         let top = cam.ray(2.0, 0.0, 4, 4).unwrap();
-        assert!((top.dir - Vec3A::new(0.0, 1.0, -1.0).normalize()).length() < 1e-6, "top edge at 45°");
+        assert!(
+            (top.dir - Vec3A::new(0.0, 1.0, -1.0).normalize()).length() < 1e-6,
+            "top edge at 45°"
+        );
     }
 
     #[test]
@@ -119,9 +152,18 @@ mod tests {
     #[test]
     fn degenerate_cameras_are_rejected() {
         let p = Projection::Perspective { fov_y_deg: 60.0 };
-        assert_eq!(Camera::new(Vec3A::ONE, Vec3A::ONE, Vec3A::Y, p), Err(CameraError::NoViewDirection));
-        assert_eq!(Camera::new(Vec3A::ZERO, Vec3A::Y, Vec3A::Y, p), Err(CameraError::UpParallelToView));
+        assert_eq!(
+            Camera::new(Vec3A::ONE, Vec3A::ONE, Vec3A::Y, p),
+            Err(CameraError::NoViewDirection)
+        );
+        assert_eq!(
+            Camera::new(Vec3A::ZERO, Vec3A::Y, Vec3A::Y, p),
+            Err(CameraError::UpParallelToView)
+        );
         let bad = Projection::Perspective { fov_y_deg: 180.0 };
-        assert_eq!(Camera::new(Vec3A::ZERO, Vec3A::Z, Vec3A::Y, bad), Err(CameraError::BadExtent));
+        assert_eq!(
+            Camera::new(Vec3A::ZERO, Vec3A::Z, Vec3A::Y, bad),
+            Err(CameraError::BadExtent)
+        );
     }
 }

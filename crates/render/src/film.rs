@@ -13,7 +13,12 @@ pub struct PixelWindow {
 
 impl PixelWindow {
     pub fn full(width: u32, height: u32) -> PixelWindow {
-        PixelWindow { x0: 0, y0: 0, x1: width, y1: height }
+        PixelWindow {
+            x0: 0,
+            y0: 0,
+            x1: width,
+            y1: height,
+        }
     }
     pub fn width(&self) -> u32 {
         self.x1 - self.x0
@@ -37,7 +42,12 @@ pub struct Film {
 
 impl Film {
     pub fn new(full_width: u32, full_height: u32, window: PixelWindow) -> Film {
-        Film { full_width, full_height, window, pixels: vec![Rgb::ZERO; window.area()] }
+        Film {
+            full_width,
+            full_height,
+            window,
+            pixels: vec![Rgb::ZERO; window.area()],
+        }
     }
 
     pub fn width(&self) -> u32 {

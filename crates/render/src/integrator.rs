@@ -32,9 +32,17 @@ struct Oriented {
 fn orient(hit: &SurfaceHit, dir: Vec3A, m: &Material) -> Oriented {
     let entering = hit.geom_normal.dot(dir) < 0.0;
     if entering || !m.two_sided {
-        Oriented { geom: hit.geom_normal, shading: hit.shading_normal, entering }
+        Oriented {
+            geom: hit.geom_normal,
+            shading: hit.shading_normal,
+            entering,
+        }
     } else {
-        Oriented { geom: -hit.geom_normal, shading: -hit.shading_normal, entering }
+        Oriented {
+            geom: -hit.geom_normal,
+            shading: -hit.shading_normal,
+            entering,
+        }
     }
 }
 
@@ -61,16 +69,32 @@ impl Tracer<'_> {
             return color;
         }
 
-        let mut kr = if self.plan.reflection { m.reflect } else { Rgb::ZERO };
-        let mut kt = if self.plan.refraction { m.transmit } else { Rgb::ZERO };
+        let mut kr = if self.plan.reflection {
+            m.reflect
+        } else {
+            Rgb::ZERO
+        };
+        let mut kt = if self.plan.refraction {
+            m.transmit
+        } else {
+            Rgb::ZERO
+        };
         if kr == Rgb::ZERO && kt == Rgb::ZERO {
             return color;
         }
         // The normal facing the incoming ray decides entering/leaving; the shape's own geometric
         // normal says which side is inside.
-        let n_in = if o.entering { hit.shading_normal } else { -hit.shading_normal };
+        let n_in = if o.entering {
+            hit.shading_normal
+        } else {
+            -hit.shading_normal
+        };
         let eta = if o.entering { 1.0 / m.ior } else { m.ior };
-        let refracted = if kt != Rgb::ZERO { refract(ray.dir, n_in, eta) } else { None };
+        let refracted = if kt != Rgb::ZERO {
+            refract(ray.dir, n_in, eta)
+        } else {
+            None
+        };
         if m.fresnel {
             let cos_i = -ray.dir.dot(n_in);
             let f = fresnel::dielectric(cos_i, 1.0 / eta);
@@ -132,14 +156,23 @@ impl Tracer<'_> {
 
     /// The local model at a hit, summed over lights:
     /// `Σ ka·La + att·T·(kd·Ld·max(l·n,0) + ks·Ls·S)`, with `T` the shadow transmittance.
-    fn shade_local(&self, hit: &SurfaceHit, o: &Oriented, v: Vec3A, m: &Material, stats: &mut RenderStats) -> Rgb {
+    fn shade_local(
+        &self,
+        hit: &SurfaceHit,
+        o: &Oriented,
+        v: Vec3A,
+        m: &Material,
+        stats: &mut RenderStats,
+    ) -> Rgb {
         let model = self.settings.model;
         let (ka, kd) = m.ambient_diffuse_at(hit.point);
         let mut out = Rgb::ZERO;
         for (i, light) in self.world.lights.iter().enumerate() {
             // Ambient: neither attenuated nor shadowed.
             out += ka * light.ambient;
-            let Some(inc) = light.incidence(hit.point) else { continue };
+            let Some(inc) = light.incidence(hit.point) else {
+                continue;
+            };
             let direct = model.direct(kd, m, light, o.shading, inc.l, v);
             // No highlight and no diffuse here (l·n ≤ 0, or kd = ks = 0): no shadow ray either.
             if direct == Rgb::ZERO || inc.attenuation == 0.0 {
@@ -168,7 +201,9 @@ impl Tracer<'_> {
         stats: &mut RenderStats,
     ) -> Rgb {
         let spawned = match kind {
-            LightKind::Point { position } => spawn_ray_to(hit.point, hit.point_error, o.geom, position),
+            LightKind::Point { position } => {
+                spawn_ray_to(hit.point, hit.point_error, o.geom, position)
+            }
             LightKind::Directional { .. } => {
                 spawn_ray(hit.point, hit.point_error, o.geom, l).map(|r| (r, f32::INFINITY))
             }
@@ -179,14 +214,26 @@ impl Tracer<'_> {
         stats.rays.shadow += 1;
         let accel = &self.world.accel;
         if !self.plan.transmitted_shadows {
-            return if accel.occluded(&ray, t_max) { Rgb::ZERO } else { Rgb::ONE };
+            return if accel.occluded(&ray, t_max) {
+                Rgb::ZERO
+            } else {
+                Rgb::ONE
+            };
         }
         let materials = &self.world.materials;
         let mut t = Rgb::ONE;
         accel.visit_crossings(&ray, t_max, |mat, crossings| {
             let kt = materials[mat as usize].transmit;
-            t *= Rgb::new(kt.x.powi(crossings as i32), kt.y.powi(crossings as i32), kt.z.powi(crossings as i32));
-            if t.max_element() > 0.0 { ControlFlow::Continue(()) } else { ControlFlow::Break(()) }
+            t *= Rgb::new(
+                kt.x.powi(crossings as i32),
+                kt.y.powi(crossings as i32),
+                kt.z.powi(crossings as i32),
+            );
+            if t.max_element() > 0.0 {
+                ControlFlow::Continue(())
+            } else {
+                ControlFlow::Break(())
+            }
         });
         if t.max_element() > 0.0 { t } else { Rgb::ZERO }
     }

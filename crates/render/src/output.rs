@@ -10,8 +10,16 @@ use std::path::{Path, PathBuf};
 /// The sRGB transfer function (IEC 61966-2-1) of a linear value clamped to [0, 1], as 8 bits.
 #[inline]
 pub fn srgb_encode(linear: f32) -> u8 {
-    let v = if linear.is_nan() { 0.0 } else { linear.clamp(0.0, 1.0) };
-    let e = if v <= 0.003_130_8 { 12.92 * v } else { 1.055 * v.powf(1.0 / 2.4) - 0.055 };
+    let v = if linear.is_nan() {
+        0.0
+    } else {
+        linear.clamp(0.0, 1.0)
+    };
+    let e = if v <= 0.003_130_8 {
+        12.92 * v
+    } else {
+        1.055 * v.powf(1.0 / 2.4) - 0.055
+    };
     (e * 255.0 + 0.5).floor().clamp(0.0, 255.0) as u8
 }
 
@@ -19,7 +27,11 @@ pub fn srgb_encode(linear: f32) -> u8 {
 #[inline]
 pub fn srgb_decode(encoded: u8) -> f32 {
     let e = f32::from(encoded) / 255.0;
-    if e <= 0.040_45 { e / 12.92 } else { ((e + 0.055) / 1.055).powf(2.4) }
+    if e <= 0.040_45 {
+        e / 12.92
+    } else {
+        ((e + 0.055) / 1.055).powf(2.4)
+    }
 }
 
 /// File formats illum writes, chosen by extension.
@@ -40,12 +52,18 @@ impl ImageFormat {
 }
 
 fn temp_path(target: &Path) -> PathBuf {
-    let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = target
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     target.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
 }
 
 /// Writes `target` through `write`, atomically.
-pub fn write_atomic(target: &Path, write: impl FnOnce(&mut BufWriter<File>) -> io::Result<()>) -> io::Result<()> {
+pub fn write_atomic(
+    target: &Path,
+    write: impl FnOnce(&mut BufWriter<File>) -> io::Result<()>,
+) -> io::Result<()> {
     let tmp = temp_path(target);
     let result = (|| {
         let mut w = BufWriter::new(File::create(&tmp)?);
@@ -65,7 +83,10 @@ pub fn write_atomic(target: &Path, write: impl FnOnce(&mut BufWriter<File>) -> i
 
 /// 8-bit sRGB bytes, row-major RGB.
 pub fn film_to_srgb8(film: &Film) -> Vec<u8> {
-    film.pixels.iter().flat_map(|p| [srgb_encode(p.x), srgb_encode(p.y), srgb_encode(p.z)]).collect()
+    film.pixels
+        .iter()
+        .flat_map(|p| [srgb_encode(p.x), srgb_encode(p.y), srgb_encode(p.z)])
+        .collect()
 }
 
 pub fn write_png(target: &Path, film: &Film) -> io::Result<()> {
@@ -73,7 +94,12 @@ pub fn write_png(target: &Path, film: &Film) -> io::Result<()> {
     let bytes = film_to_srgb8(film);
     write_atomic(target, |w| {
         image::codecs::png::PngEncoder::new(w)
-            .write_image(&bytes, film.width(), film.height(), image::ExtendedColorType::Rgb8)
+            .write_image(
+                &bytes,
+                film.width(),
+                film.height(),
+                image::ExtendedColorType::Rgb8,
+            )
             .map_err(io::Error::other)
     })
 }
@@ -89,8 +115,12 @@ pub fn write_exr(target: &Path, film: &Film, attributes: &[(String, String)]) ->
     layer_attributes.layer_position = Vec2(film.window.x0 as i32, film.window.y0 as i32);
     layer_attributes.software_name = Some(Text::from("illum"));
     for (k, v) in attributes {
-        let (Some(key), Some(value)) = (Text::new_or_none(k), Text::new_or_none(v)) else { continue };
-        layer_attributes.other.insert(key, AttributeValue::Text(value));
+        let (Some(key), Some(value)) = (Text::new_or_none(k), Text::new_or_none(v)) else {
+            continue;
+        };
+        layer_attributes
+            .other
+            .insert(key, AttributeValue::Text(value));
     }
     let pixels = &film.pixels;
     let layer = Layer::new(
@@ -103,9 +133,17 @@ pub fn write_exr(target: &Path, film: &Film, attributes: &[(String, String)]) ->
         }),
     );
     let mut image = Image::from_layer(layer);
-    image.attributes.display_window =
-        IntegerBounds::new((0, 0), (film.full_width as usize, film.full_height as usize));
-    write_atomic(target, |out| image.write().non_parallel().to_buffered(out).map_err(io::Error::other))
+    image.attributes.display_window = IntegerBounds::new(
+        (0, 0),
+        (film.full_width as usize, film.full_height as usize),
+    );
+    write_atomic(target, |out| {
+        image
+            .write()
+            .non_parallel()
+            .to_buffered(out)
+            .map_err(io::Error::other)
+    })
 }
 
 #[cfg(test)]

@@ -31,14 +31,25 @@ pub struct EffectPlan {
 impl EffectPlan {
     pub fn new(world: &World, settings: &RenderSettings) -> EffectPlan {
         let used = world.accel.used_materials(world.materials.len());
-        let mats = || world.materials.iter().zip(&used).filter(|(_, u)| **u).map(|(m, _)| m);
+        let mats = || {
+            world
+                .materials
+                .iter()
+                .zip(&used)
+                .filter(|(_, u)| **u)
+                .map(|(m, _)| m)
+        };
         let whitted = settings.integrator == IntegratorKind::Whitted;
         let any_reflect = mats().any(|m| m.reflects() || (m.fresnel && m.transmits()));
         let any_transmit = mats().any(|m| m.transmits());
         let any_specular = mats().any(|m| m.specular.max_element() > 0.0);
         let mut decisions = Vec::new();
         let mut decide = |effect: &str, enabled: bool, reason: String| {
-            decisions.push(Decision { effect: effect.to_string(), enabled, reason });
+            decisions.push(Decision {
+                effect: effect.to_string(),
+                enabled,
+                reason,
+            });
             enabled
         };
         let secondary_reason = |any: bool, what: &str| -> String {
@@ -74,7 +85,11 @@ impl EffectPlan {
         let specular = decide(
             "specular highlights",
             any_specular,
-            if any_specular { "a material in use has ks > 0".into() } else { "every ks is 0".into() },
+            if any_specular {
+                "a material in use has ks > 0".into()
+            } else {
+                "every ks is 0".into()
+            },
         );
         let mut shadow_rays = Vec::with_capacity(world.lights.len());
         for (i, light) in world.lights.iter().enumerate() {
@@ -82,7 +97,10 @@ impl EffectPlan {
             let (on, why) = if !light.cast_shadows {
                 (false, "cast_shadows = false".to_string())
             } else if !lit {
-                (false, "the light has no diffuse or specular intensity".to_string())
+                (
+                    false,
+                    "the light has no diffuse or specular intensity".to_string(),
+                )
             } else if world.accel.is_empty() {
                 (false, "the scene has no surfaces".to_string())
             } else {
@@ -93,15 +111,30 @@ impl EffectPlan {
             decide(
                 &format!("distance attenuation, light {i}"),
                 att,
-                if att { "attenuation differs from [1, 0, 0]".into() } else { "attenuation is [1, 0, 0] or the light is directional".into() },
+                if att {
+                    "attenuation differs from [1, 0, 0]".into()
+                } else {
+                    "attenuation is [1, 0, 0] or the light is directional".into()
+                },
             );
         }
         let aa = settings.spp > 1;
         decide(
             "supersampling",
             aa,
-            if aa { format!("spp = {}", settings.spp) } else { "spp = 1: one ray through each pixel centre".into() },
+            if aa {
+                format!("spp = {}", settings.spp)
+            } else {
+                "spp = 1: one ray through each pixel centre".into()
+            },
         );
-        EffectPlan { reflection, refraction, transmitted_shadows, shadow_rays, specular, decisions }
+        EffectPlan {
+            reflection,
+            refraction,
+            transmitted_shadows,
+            shadow_rays,
+            specular,
+            decisions,
+        }
     }
 }

@@ -61,10 +61,19 @@ pub fn tiles(window: PixelWindow) -> Vec<PixelWindow> {
 }
 
 /// Renders on the current rayon pool (wrap in `ThreadPool::install` to choose the thread count).
-pub fn render(world: &World, camera: &Camera, settings: &RenderSettings, hooks: Hooks<'_>) -> RenderOutput {
+pub fn render(
+    world: &World,
+    camera: &Camera,
+    settings: &RenderSettings,
+    hooks: Hooks<'_>,
+) -> RenderOutput {
     let start = Instant::now();
     let plan = EffectPlan::new(world, settings);
-    let tracer = Tracer { world, settings, plan: &plan };
+    let tracer = Tracer {
+        world,
+        settings,
+        plan: &plan,
+    };
     let window = settings.window();
     let tile_list = tiles(window);
     let total = window.area() as u64;
@@ -90,7 +99,9 @@ pub fn render(world: &World, camera: &Camera, settings: &RenderSettings, hooks: 
     let fw = window.width() as usize;
     for (tile, result) in tile_list.iter().zip(results) {
         tiles_done.push(result.is_some());
-        let Some((pixels, tile_stats)) = result else { continue };
+        let Some((pixels, tile_stats)) = result else {
+            continue;
+        };
         stats.merge(&tile_stats);
         let tw = tile.width() as usize;
         for (row, chunk) in pixels.chunks_exact(tw).enumerate() {
@@ -133,7 +144,13 @@ fn render_tile(tracer: &Tracer<'_>, camera: &Camera, tile: PixelWindow) -> (Vec<
 
 /// One camera sample at film position `(fx, fy)`: never NaN or infinite.
 #[inline]
-pub(crate) fn sample(tracer: &Tracer<'_>, camera: &Camera, fx: f32, fy: f32, stats: &mut RenderStats) -> Rgb {
+pub(crate) fn sample(
+    tracer: &Tracer<'_>,
+    camera: &Camera,
+    fx: f32,
+    fy: f32,
+    stats: &mut RenderStats,
+) -> Rgb {
     let s = tracer.settings;
     stats.samples += 1;
     let Some(ray) = camera.ray(fx, fy, s.width, s.height) else {
@@ -159,7 +176,12 @@ mod tests {
 
     #[test]
     fn tiles_cover_the_window_exactly_once() {
-        let w = PixelWindow { x0: 3, y0: 5, x1: 50, y1: 41 };
+        let w = PixelWindow {
+            x0: 3,
+            y0: 5,
+            x1: 50,
+            y1: 41,
+        };
         let mut count = vec![0u8; 64 * 64];
         for t in tiles(w) {
             assert!(t.width() <= TILE_SIZE && t.height() <= TILE_SIZE);

@@ -73,12 +73,20 @@ mod tests {
         let mut seen = [false; 16];
         for i in 0..16 {
             let (x, y) = sample_offset(i, 16, &mut a);
-            assert_eq!((x, y), sample_offset(i, 16, &mut b), "same pixel, same seed, same samples");
+            assert_eq!(
+                (x, y),
+                sample_offset(i, 16, &mut b),
+                "same pixel, same seed, same samples"
+            );
             assert!((0.0..1.0).contains(&x) && (0.0..1.0).contains(&y));
             seen[(y * 4.0) as usize * 4 + (x * 4.0) as usize] = true;
         }
         assert!(seen.iter().all(|&s| s), "every stratum sampled once");
         let mut c = PixelRng::new(3, 7, 1);
-        assert_ne!(c.next_f32(), PixelRng::new(3, 7, 0).next_f32(), "the seed changes samples");
+        assert_ne!(
+            c.next_f32(),
+            PixelRng::new(3, 7, 0).next_f32(),
+            "the seed changes samples"
+        );
     }
 }

@@ -40,7 +40,10 @@ pub struct RenderStats {
 
 impl RenderStats {
     pub fn with_depth(max_depth: u32) -> RenderStats {
-        RenderStats { depth_histogram: vec![0; max_depth as usize + 1], ..Default::default() }
+        RenderStats {
+            depth_histogram: vec![0; max_depth as usize + 1],
+            ..Default::default()
+        }
     }
 
     pub fn merge(&mut self, o: &RenderStats) {

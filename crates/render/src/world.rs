@@ -56,7 +56,8 @@ pub struct RenderSettings {
 
 impl RenderSettings {
     pub fn window(&self) -> PixelWindow {
-        self.window.unwrap_or(PixelWindow::full(self.width, self.height))
+        self.window
+            .unwrap_or(PixelWindow::full(self.width, self.height))
     }
 }
 

@@ -29,7 +29,10 @@ mod tests {
     use super::dielectric;
 
     fn close(got: f32, want: f64, what: &str) {
-        assert!((f64::from(got) - want).abs() < 1e-6, "{what}: {got} vs {want}");
+        assert!(
+            (f64::from(got) - want).abs() < 1e-6,
+            "{what}: {got} vs {want}"
+        );
     }
 
     #[test]
@@ -37,11 +40,27 @@ mod tests {
         // robustness.md hard case 16 (Mitsuba test_fresnel.py; hyperphysics).
         close(dielectric(1.0, 1.5), 0.04, "F(0°, 1.5)");
         close(dielectric(0.0, 1.5), 1.0, "F(90°, 1.5)");
-        close(dielectric(45f32.to_radians().cos(), 1.5), 0.0502399, "F(45°, 1.5)");
-        close(dielectric(45f32.to_radians().cos(), 1.0 / 1.5), 1.0, "F(45°, 1/1.5): TIR");
-        close(dielectric(10f32.to_radians().cos(), 1.0 / 1.5), 0.0400830, "F(10°, 1/1.5)");
+        close(
+            dielectric(45f32.to_radians().cos(), 1.5),
+            0.0502399,
+            "F(45°, 1.5)",
+        );
+        close(
+            dielectric(45f32.to_radians().cos(), 1.0 / 1.5),
+            1.0,
+            "F(45°, 1/1.5): TIR",
+        );
+        close(
+            dielectric(10f32.to_radians().cos(), 1.0 / 1.5),
+            0.0400830,
+            "F(10°, 1/1.5)",
+        );
         // From the inside: cos_i < 0 inverts eta.
-        close(dielectric(-(10f32.to_radians().cos()), 1.5), 0.0400830, "inside, 10°");
+        close(
+            dielectric(-(10f32.to_radians().cos()), 1.5),
+            0.0400830,
+            "inside, 10°",
+        );
     }
 
     #[test]

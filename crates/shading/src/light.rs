@@ -55,9 +55,11 @@ impl Light {
     #[inline]
     pub fn incidence(&self, p: Vec3A) -> Option<Incidence> {
         match self.kind {
-            LightKind::Directional { direction } => {
-                Some(Incidence { l: -direction, distance: f32::INFINITY, attenuation: 1.0 })
-            }
+            LightKind::Directional { direction } => Some(Incidence {
+                l: -direction,
+                distance: f32::INFINITY,
+                attenuation: 1.0,
+            }),
             LightKind::Point { position } => {
                 let to = position - p;
                 let distance = to.length();
@@ -70,8 +72,11 @@ impl Light {
                 } else {
                     self.attenuation_at(distance)
                 };
-                (attenuation.is_finite() && attenuation >= 0.0)
-                    .then_some(Incidence { l, distance, attenuation })
+                (attenuation.is_finite() && attenuation >= 0.0).then_some(Incidence {
+                    l,
+                    distance,
+                    attenuation,
+                })
             }
         }
     }
@@ -83,7 +88,9 @@ mod tests {
 
     fn point(att: [f32; 3]) -> Light {
         Light {
-            kind: LightKind::Point { position: Vec3A::new(0.0, 4.0, 0.0) },
+            kind: LightKind::Point {
+                position: Vec3A::new(0.0, 4.0, 0.0),
+            },
             ambient: Rgb::ZERO,
             diffuse: Rgb::ONE,
             specular: Rgb::ONE,
@@ -99,25 +106,46 @@ mod tests {
         assert_eq!(inc.distance, 4.0);
         assert_eq!(inc.l, Vec3A::Y);
         // 1/(1 + 0.5·4 + 0.25·16) = 1/7
-        assert!((inc.attenuation - 1.0 / 7.0).abs() < 1e-7, "{}", inc.attenuation);
-        assert_eq!(point([1.0, 0.0, 0.0]).incidence(Vec3A::ZERO).unwrap().attenuation, 1.0);
+        assert!(
+            (inc.attenuation - 1.0 / 7.0).abs() < 1e-7,
+            "{}",
+            inc.attenuation
+        );
+        assert_eq!(
+            point([1.0, 0.0, 0.0])
+                .incidence(Vec3A::ZERO)
+                .unwrap()
+                .attenuation,
+            1.0
+        );
     }
 
     #[test]
     fn degenerate_positions_light_nothing() {
         let l = point([0.0, 0.0, 1.0]);
-        assert!(l.incidence(Vec3A::new(0.0, 4.0, 0.0)).is_none(), "light at the point");
+        assert!(
+            l.incidence(Vec3A::new(0.0, 4.0, 0.0)).is_none(),
+            "light at the point"
+        );
         let near = l.incidence(Vec3A::new(0.0, 4.0 - 1e-30, 0.0));
-        assert!(near.is_none_or(|i| i.attenuation.is_finite()), "never infinite");
+        assert!(
+            near.is_none_or(|i| i.attenuation.is_finite()),
+            "never infinite"
+        );
     }
 
     #[test]
     fn directional_light_points_against_its_travel() {
         let l = Light {
-            kind: LightKind::Directional { direction: -Vec3A::Y },
+            kind: LightKind::Directional {
+                direction: -Vec3A::Y,
+            },
             ..point([1.0, 0.0, 0.0])
         };
         let inc = l.incidence(Vec3A::new(100.0, 3.0, -7.0)).unwrap();
-        assert_eq!((inc.l, inc.distance, inc.attenuation), (Vec3A::Y, f32::INFINITY, 1.0));
+        assert_eq!(
+            (inc.l, inc.distance, inc.attenuation),
+            (Vec3A::Y, f32::INFINITY, 1.0)
+        );
     }
 }

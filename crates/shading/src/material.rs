@@ -24,7 +24,11 @@ impl Checker {
         let cell = (p / self.size + Vec3A::splat(Self::EPSILON)).floor();
         // Cells can exceed i64 only for absurd coordinates; f64 keeps the parity exact to 2^53.
         let sum = f64::from(cell.x) + f64::from(cell.y) + f64::from(cell.z);
-        if sum.rem_euclid(2.0) == 0.0 { self.color_a } else { self.color_b }
+        if sum.rem_euclid(2.0) == 0.0 {
+            self.color_a
+        } else {
+            self.color_b
+        }
     }
 }
 
@@ -103,13 +107,37 @@ mod tests {
 
     #[test]
     fn checker_parity_and_floor_bias() {
-        let c = Checker { color_a: Rgb::X, color_b: Rgb::Y, size: 1.0 };
-        assert_eq!(c.factor(Vec3A::new(0.5, 0.0, 0.5)), Rgb::X, "cell (0,0,0) is even");
-        assert_eq!(c.factor(Vec3A::new(1.5, 0.0, 0.5)), Rgb::Y, "cell (1,0,0) is odd");
-        assert_eq!(c.factor(Vec3A::new(-0.5, 0.0, 0.5)), Rgb::Y, "cell (−1,0,0) is odd");
+        let c = Checker {
+            color_a: Rgb::X,
+            color_b: Rgb::Y,
+            size: 1.0,
+        };
+        assert_eq!(
+            c.factor(Vec3A::new(0.5, 0.0, 0.5)),
+            Rgb::X,
+            "cell (0,0,0) is even"
+        );
+        assert_eq!(
+            c.factor(Vec3A::new(1.5, 0.0, 0.5)),
+            Rgb::Y,
+            "cell (1,0,0) is odd"
+        );
+        assert_eq!(
+            c.factor(Vec3A::new(-0.5, 0.0, 0.5)),
+            Rgb::Y,
+            "cell (−1,0,0) is odd"
+        );
         // A floor point that rounds just below y = 0 stays in the y = 0 cell.
-        assert_eq!(c.factor(Vec3A::new(0.5, -1e-7, 0.5)), Rgb::X, "ε keeps y≈0 in one cell");
-        let big = Checker { color_a: Rgb::X, color_b: Rgb::Y, size: 2.0 };
+        assert_eq!(
+            c.factor(Vec3A::new(0.5, -1e-7, 0.5)),
+            Rgb::X,
+            "ε keeps y≈0 in one cell"
+        );
+        let big = Checker {
+            color_a: Rgb::X,
+            color_b: Rgb::Y,
+            size: 2.0,
+        };
         assert_eq!(big.factor(Vec3A::new(1.9, 0.0, 0.0)), Rgb::X);
         assert_eq!(big.factor(Vec3A::new(2.1, 0.0, 0.0)), Rgb::Y);
     }
@@ -117,7 +145,11 @@ mod tests {
     #[test]
     fn checker_scales_ambient_and_diffuse_only() {
         let mut m = Material::local(Rgb::splat(0.1), Rgb::splat(0.8), Rgb::ONE, 10.0);
-        m.checker = Some(Checker { color_a: Rgb::new(1.0, 0.5, 0.0), color_b: Rgb::ZERO, size: 1.0 });
+        m.checker = Some(Checker {
+            color_a: Rgb::new(1.0, 0.5, 0.0),
+            color_b: Rgb::ZERO,
+            size: 1.0,
+        });
         let (ka, kd) = m.ambient_diffuse_at(Vec3A::new(0.5, 0.0, 0.5));
         assert_eq!(ka, Rgb::new(0.1, 0.05, 0.0));
         assert_eq!(kd, Rgb::new(0.8, 0.4, 0.0));

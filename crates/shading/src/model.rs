@@ -70,12 +70,19 @@ mod tests {
     use crate::light::LightKind;
 
     fn mat(alpha: f32) -> Material {
-        Material::local(Rgb::splat(0.1), Rgb::new(0.8, 0.4, 0.2), Rgb::splat(0.5), alpha)
+        Material::local(
+            Rgb::splat(0.1),
+            Rgb::new(0.8, 0.4, 0.2),
+            Rgb::splat(0.5),
+            alpha,
+        )
     }
 
     fn white_light() -> Light {
         Light {
-            kind: LightKind::Directional { direction: -Vec3A::Y },
+            kind: LightKind::Directional {
+                direction: -Vec3A::Y,
+            },
             ambient: Rgb::splat(0.2),
             diffuse: Rgb::ONE,
             specular: Rgb::ONE,
@@ -100,7 +107,10 @@ mod tests {
         let direct = ReflectionModel::Phong.direct(m.diffuse, &m, &white_light(), n, l, v);
         let diffuse = [0.8, 0.4, 0.2].map(|k| k * 0.5f64.sqrt());
         for c in 0..3 {
-            assert!((f64::from(direct[c]) - (diffuse[c] + expect)).abs() < 1e-6, "channel {c}");
+            assert!(
+                (f64::from(direct[c]) - (diffuse[c] + expect)).abs() < 1e-6,
+                "channel {c}"
+            );
         }
     }
 
@@ -125,9 +135,16 @@ mod tests {
         let v = Vec3A::new(-0.6, 0.8, 0.0); // the mirror direction of l would be a highlight
         for model in [ReflectionModel::Phong, ReflectionModel::Blinn] {
             assert_eq!(model.specular_lobe(n, l, v, &m), 0.0, "{model:?}: l·n < 0");
-            assert_eq!(model.direct(m.diffuse, &m, &white_light(), n, l, v), Rgb::ZERO);
+            assert_eq!(
+                model.direct(m.diffuse, &m, &white_light(), n, l, v),
+                Rgb::ZERO
+            );
             let grazing = Vec3A::X;
-            assert_eq!(model.direct(m.diffuse, &m, &white_light(), n, grazing, v), Rgb::ZERO, "l·n = 0");
+            assert_eq!(
+                model.direct(m.diffuse, &m, &white_light(), n, grazing, v),
+                Rgb::ZERO,
+                "l·n = 0"
+            );
         }
     }
 

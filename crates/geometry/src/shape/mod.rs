@@ -1,13 +1,16 @@
 //! Shapes: one file each, dispatched by `match` on [`Shape`] (no trait objects in the hot loop).
 
+pub mod parametric;
 mod plane;
 mod sphere;
 mod triangle;
 
-pub use plane::{Plane, PlaneError};
+pub use parametric::{BezierPatch, NewellError, Parametric, ParametricSphere, Surface, Torus};
+pub use plane::{Plane, PlaneError, orthonormal_basis};
 pub use sphere::Sphere;
 pub use triangle::Triangle;
 
+use crate::transform::{Transform, TransformError};
 use illum_math::{Ray, Vec2, Vec3A};
 
 /// The cheap part of a hit: enough to pick the closest one. The full [`crate::SurfaceHit`] is
@@ -15,8 +18,27 @@ use illum_math::{Ray, Vec2, Vec3A};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ShapeHit {
     pub t: f32,
-    /// Shape-specific parameters carried to [`Shape::surface`] (triangle barycentrics b1, b2).
+    /// Shape-specific parameters carried to [`Shape::surface`] (triangle barycentrics b1, b2;
+    /// refined parametric hits: the normalised surface parameters).
     pub uv: Vec2,
+    /// Which part of a composite shape was hit (a parametric surface's grid triangle); 0 else.
+    /// Also the last tie-breaker between hits at the same `t`, so that every traversal order
+    /// picks the same one.
+    pub sub: u32,
+    /// A parametric refinement fell back (see [`parametric`]); `uv` then holds barycentrics.
+    pub fallback: bool,
+}
+
+impl ShapeHit {
+    #[inline]
+    pub fn new(t: f32, uv: Vec2) -> ShapeHit {
+        ShapeHit {
+            t,
+            uv,
+            sub: 0,
+            fallback: false,
+        }
+    }
 }
 
 /// Geometry of a hit, before the accelerator adds its ids.
@@ -27,14 +49,18 @@ pub struct SurfaceGeometry {
     pub geom_normal: Vec3A,
     pub shading_normal: Vec3A,
     pub uv: Vec2,
+    /// See [`crate::SurfaceHit::refine_fallback`].
+    pub refine_fallback: bool,
 }
 
 /// Every kind of surface illum can intersect.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Shape {
     Sphere(Sphere),
     Plane(Plane),
     Triangle(Triangle),
+    /// Parametric sphere, torus or Bézier patch: tessellated, then refined by Newton's method.
+    Parametric(Parametric),
 }
 
 impl Shape {
@@ -45,6 +71,7 @@ impl Shape {
             Shape::Sphere(s) => s.intersect(ray, t_max),
             Shape::Plane(p) => p.intersect(ray, t_max),
             Shape::Triangle(t) => t.intersect(ray, t_max),
+            Shape::Parametric(p) => p.intersect(ray, t_max),
         }
     }
 
@@ -56,6 +83,7 @@ impl Shape {
             Shape::Sphere(s) => s.crossings(ray, t_max),
             Shape::Plane(p) => u32::from(p.intersect(ray, t_max).is_some()),
             Shape::Triangle(t) => u32::from(t.intersect(ray, t_max).is_some()),
+            Shape::Parametric(p) => p.crossings(ray, t_max),
         }
     }
 
@@ -66,6 +94,7 @@ impl Shape {
             Shape::Sphere(s) => s.surface(ray, hit),
             Shape::Plane(p) => p.surface(ray, hit),
             Shape::Triangle(t) => t.surface(hit),
+            Shape::Parametric(p) => p.cell_surface(ray, hit),
         }
     }
 
@@ -75,6 +104,50 @@ impl Shape {
             Shape::Sphere(s) => Some(s.bounds()),
             Shape::Plane(_) => None,
             Shape::Triangle(t) => Some(t.bounds()),
+            Shape::Parametric(p) => Some(p.bounds()),
+        }
+    }
+
+    /// The shape under the affine map `tr` (for the scene loader).
+    ///
+    /// - Triangles and Bézier patches: any invertible map; vertices and control points are
+    ///   mapped. A mirroring map (`det < 0`) would turn the cross-product normal to the other
+    ///   side of the surface (`Ma × Mb = det M · M⁻ᵀ(a × b)`), so it also reverses the triangle's
+    ///   winding (swaps `p1`, `p2`) or transposes the patch's control grid.
+    /// - Planes: any invertible map; the normal goes through `M⁻ᵀ` (a point on the plane
+    ///   through `M`).
+    /// - Spheres (implicit and parametric) and tori: similarities only (rotation, reflection,
+    ///   uniform scale, translation), since they are stored by centre and radii and an ellipsoid
+    ///   is neither. Anything else is [`TransformError::NotSimilarity`]; tessellate such a shape
+    ///   into a mesh or a patch first.
+    pub fn transformed(&self, tr: &Transform) -> Result<Shape, TransformError> {
+        match self {
+            Shape::Sphere(s) => {
+                let scale = tr.similarity_scale().ok_or(TransformError::NotSimilarity)?;
+                Sphere::new(tr.point(s.center), s.radius * scale)
+                    .map(Shape::Sphere)
+                    .ok_or(TransformError::Degenerate)
+            }
+            Shape::Plane(p) => {
+                let n = tr.normal(p.normal);
+                let on_plane = tr.point(p.normal * p.offset);
+                let offset = f64::from(n.x) * f64::from(on_plane.x)
+                    + f64::from(n.y) * f64::from(on_plane.y)
+                    + f64::from(n.z) * f64::from(on_plane.z);
+                Plane::from_normal_offset(n, offset as f32)
+                    .map(Shape::Plane)
+                    .map_err(|_| TransformError::Degenerate)
+            }
+            Shape::Triangle(t) => {
+                let (p0, mut p1, mut p2) = (tr.point(t.p0), tr.point(t.p1), tr.point(t.p2));
+                if tr.determinant() < 0.0 {
+                    std::mem::swap(&mut p1, &mut p2);
+                }
+                Triangle::new(p0, p1, p2)
+                    .map(Shape::Triangle)
+                    .ok_or(TransformError::Degenerate)
+            }
+            Shape::Parametric(p) => p.transformed(tr).map(Shape::Parametric),
         }
     }
 }

@@ -46,8 +46,15 @@ fn from_f64(n: [f64; 3], offset: f64) -> Result<Plane, PlaneError> {
     if len == 0.0 || !len.is_finite() {
         return Err(PlaneError::ZeroNormal);
     }
-    let normal = Vec3A::new((n[0] / len) as f32, (n[1] / len) as f32, (n[2] / len) as f32);
-    Ok(Plane { normal, offset: (offset / len) as f32 })
+    let normal = Vec3A::new(
+        (n[0] / len) as f32,
+        (n[1] / len) as f32,
+        (n[2] / len) as f32,
+    );
+    Ok(Plane {
+        normal,
+        offset: (offset / len) as f32,
+    })
 }
 
 fn f64s(v: Vec3A) -> [f64; 3] {
@@ -75,7 +82,11 @@ impl Plane {
         }
         let u = [c[0] - a[0], c[1] - a[1], c[2] - a[2]]; // p2 − p0
         let v = [b[0] - a[0], b[1] - a[1], b[2] - a[2]]; // p1 − p0
-        let n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
+        let n = [
+            u[1] * v[2] - u[2] * v[1],
+            u[2] * v[0] - u[0] * v[2],
+            u[0] * v[1] - u[1] * v[0],
+        ];
         if n == [0.0; 3] {
             return Err(PlaneError::CollinearPoints);
         }
@@ -90,7 +101,7 @@ impl Plane {
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<ShapeHit> {
         let denom = self.normal.dot(ray.dir);
         let t = (self.offset - self.normal.dot(ray.origin)) / denom;
-        (t > 0.0 && t < t_max).then_some(ShapeHit { t, uv: Vec2::ZERO })
+        (t > 0.0 && t < t_max).then_some(ShapeHit::new(t, Vec2::ZERO))
     }
 
     pub fn surface(&self, ray: &Ray, hit: ShapeHit) -> SurfaceGeometry {
@@ -104,7 +115,14 @@ impl Plane {
         // (u, v): coordinates in an orthonormal basis of the plane (Duff et al. 2017).
         let (s, t) = orthonormal_basis(n);
         let uv = Vec2::new(s.dot(point), t.dot(point));
-        SurfaceGeometry { point, point_error, geom_normal: n, shading_normal: n, uv }
+        SurfaceGeometry {
+            point,
+            point_error,
+            geom_normal: n,
+            shading_normal: n,
+            uv,
+            refine_fallback: false,
+        }
     }
 }
 
@@ -154,8 +172,14 @@ mod tests {
 
     #[test]
     fn rejects_degenerate_descriptions() {
-        assert_eq!(Plane::from_normal_offset(Vec3A::ZERO, 1.0), Err(PlaneError::ZeroNormal));
-        assert_eq!(Plane::from_equation(0.0, 0.0, 0.0, 1.0), Err(PlaneError::ZeroNormal));
+        assert_eq!(
+            Plane::from_normal_offset(Vec3A::ZERO, 1.0),
+            Err(PlaneError::ZeroNormal)
+        );
+        assert_eq!(
+            Plane::from_equation(0.0, 0.0, 0.0, 1.0),
+            Err(PlaneError::ZeroNormal)
+        );
         let col = Plane::from_points(Vec3A::ZERO, Vec3A::X, Vec3A::X * 2.0);
         assert_eq!(col, Err(PlaneError::CollinearPoints));
         let nan = Plane::from_equation(f32::NAN, 1.0, 0.0, 0.0);
@@ -166,9 +190,15 @@ mod tests {
     fn parallel_and_in_plane_rays_miss() {
         let p = Plane::from_equation(0.0, 1.0, 0.0, 0.0).unwrap();
         let in_plane = Ray::new(Vec3A::ZERO, Vec3A::X).unwrap();
-        assert!(p.intersect(&in_plane, f32::INFINITY).is_none(), "0/0 = NaN rejected");
+        assert!(
+            p.intersect(&in_plane, f32::INFINITY).is_none(),
+            "0/0 = NaN rejected"
+        );
         let above = Ray::new(Vec3A::Y, Vec3A::X).unwrap();
-        assert!(p.intersect(&above, f32::INFINITY).is_none(), "−1/0 = −inf rejected");
+        assert!(
+            p.intersect(&above, f32::INFINITY).is_none(),
+            "−1/0 = −inf rejected"
+        );
         let tiny = Ray::new(Vec3A::Y, Vec3A::new(1.0, -1e-30, 0.0)).unwrap();
         let hit = p.intersect(&tiny, f32::INFINITY);
         assert!(hit.is_none_or(|h| h.t.is_finite()), "never NaN");
@@ -186,7 +216,11 @@ mod tests {
 
     #[test]
     fn basis_is_orthonormal() {
-        for n in [Vec3A::Z, -Vec3A::Z, Vec3A::new(0.00038527316, 0.00038460016, -0.99999988079)] {
+        for n in [
+            Vec3A::Z,
+            -Vec3A::Z,
+            Vec3A::new(0.00038527316, 0.00038460016, -0.99999988079),
+        ] {
             let n = n.normalize();
             let (s, t) = orthonormal_basis(n);
             assert!(s.dot(t).abs() < 1e-6 && s.dot(n).abs() < 1e-6 && t.dot(n).abs() < 1e-6);

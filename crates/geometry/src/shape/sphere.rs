@@ -13,7 +13,8 @@ pub struct Sphere {
 impl Sphere {
     /// `None` unless the centre is finite and `0 < radius < ∞`.
     pub fn new(center: Vec3A, radius: f32) -> Option<Sphere> {
-        (center.is_finite() && radius > 0.0 && radius.is_finite()).then_some(Sphere { center, radius })
+        (center.is_finite() && radius > 0.0 && radius.is_finite())
+            .then_some(Sphere { center, radius })
     }
 
     /// Both roots `t0 ≤ t1` of `|o + t·d − c|² = r²` for a unit `d`, or `None` for a miss.
@@ -36,7 +37,11 @@ impl Sphere {
         }
         let sqrt_disc = disc.sqrt();
         // sign(0) = +1 (Rust's `signum(±0)` is ±1; q must never be 0 for c/q, hard case 9).
-        let q = if b < 0.0 { -b + sqrt_disc } else { -b - sqrt_disc };
+        let q = if b < 0.0 {
+            -b + sqrt_disc
+        } else {
+            -b - sqrt_disc
+        };
         let f_len = f.length();
         let c = (f_len - r) * (f_len + r);
         if q == 0.0 {
@@ -57,7 +62,7 @@ impl Sphere {
         } else {
             return None;
         };
-        Some(ShapeHit { t, uv: Vec2::ZERO })
+        Some(ShapeHit::new(t, Vec2::ZERO))
     }
 
     #[inline]
@@ -83,7 +88,14 @@ impl Sphere {
         // Spherical coordinates: u = azimuth about +y in [0,1), v = polar angle from +y in [0,1].
         let u = (n.z.atan2(n.x) / std::f32::consts::TAU).rem_euclid(1.0);
         let v = n.y.clamp(-1.0, 1.0).acos() / std::f32::consts::PI;
-        SurfaceGeometry { point, point_error, geom_normal: n, shading_normal: n, uv: Vec2::new(u, v) }
+        SurfaceGeometry {
+            point,
+            point_error,
+            geom_normal: n,
+            shading_normal: n,
+            uv: Vec2::new(u, v),
+            refine_fallback: false,
+        }
     }
 
     pub fn bounds(&self) -> (Vec3A, Vec3A) {
@@ -104,8 +116,14 @@ mod tests {
     fn centre_origin_gives_symmetric_roots() {
         let s = Sphere::new(Vec3A::ZERO, 1.0).unwrap();
         let (t0, t1) = s.roots(&ray([0.0; 3], [0.3, -0.2, 0.9])).unwrap();
-        assert_eq!((t0, t1), (-1.0, 1.0), "camera at the centre: t = ∓r exactly");
-        let hit = s.intersect(&ray([0.0; 3], [0.3, -0.2, 0.9]), f32::INFINITY).unwrap();
+        assert_eq!(
+            (t0, t1),
+            (-1.0, 1.0),
+            "camera at the centre: t = ∓r exactly"
+        );
+        let hit = s
+            .intersect(&ray([0.0; 3], [0.3, -0.2, 0.9]), f32::INFINITY)
+            .unwrap();
         assert_eq!(hit.t, 1.0);
     }
 
@@ -114,7 +132,11 @@ mod tests {
         let s = Sphere::new(Vec3A::ZERO, 1.0).unwrap();
         let (t0, t1) = s.roots(&ray([-5.0, 1.0, 0.0], [1.0, 0.0, 0.0])).unwrap();
         assert_eq!((t0, t1), (5.0, 5.0), "tangent: double root at t = 5");
-        assert!(s.roots(&ray([-5.0, 1.0001, 0.0], [1.0, 0.0, 0.0])).is_none(), "just above: miss");
+        assert!(
+            s.roots(&ray([-5.0, 1.0001, 0.0], [1.0, 0.0, 0.0]))
+                .is_none(),
+            "just above: miss"
+        );
     }
 
     #[test]
@@ -125,7 +147,9 @@ mod tests {
         for i in 0..200 {
             let y = -0.99 + 1.98 * (i as f32) / 199.0;
             let r = ray([0.0, 0.0, 0.0], [0.0, y * 1e-4, 1.0]);
-            let hit = s.intersect(&r, f32::INFINITY).expect("clear hit must not be lost");
+            let hit = s
+                .intersect(&r, f32::INFINITY)
+                .expect("clear hit must not be lost");
             // f64 reference from the same f32 inputs.
             let (o, d, c) = (r.origin.as_dvec3(), r.dir.as_dvec3(), s.center.as_dvec3());
             // The f32 direction is unit only to within rounding: keep a = |d|² in the reference.

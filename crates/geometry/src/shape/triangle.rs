@@ -101,7 +101,7 @@ impl Triangle {
         if !(t > delta_t && t < t_max) {
             return None;
         }
-        Some(ShapeHit { t, uv: Vec2::new(b1, b2) })
+        Some(ShapeHit::new(t, Vec2::new(b1, b2)))
     }
 
     /// Barycentric hit point `b0·p0 + b1·p1 + b2·p2` with its bound `γ7·Σ|b_i·p_i|` (pbrt-v4).
@@ -112,7 +112,14 @@ impl Triangle {
         let point = a + b + c;
         let point_error = gamma(7) * (a.abs() + b.abs() + c.abs());
         let n = self.geometric_normal();
-        SurfaceGeometry { point, point_error, geom_normal: n, shading_normal: n, uv: hit.uv }
+        SurfaceGeometry {
+            point,
+            point_error,
+            geom_normal: n,
+            shading_normal: n,
+            uv: hit.uv,
+            refine_fallback: false,
+        }
     }
 
     /// Unit `(p1 − p0) × (p2 − p0)`: counter-clockwise vertices face the viewer (OBJ's
@@ -123,13 +130,19 @@ impl Triangle {
             Some(n) => n,
             None => {
                 let (a, b, c) = (self.p0.as_dvec3(), self.p1.as_dvec3(), self.p2.as_dvec3());
-                (b - a).cross(c - a).try_normalize().map_or(Vec3A::Z, |n| n.as_vec3a())
+                (b - a)
+                    .cross(c - a)
+                    .try_normalize()
+                    .map_or(Vec3A::Z, |n| n.as_vec3a())
             }
         }
     }
 
     pub fn bounds(&self) -> (Vec3A, Vec3A) {
-        (self.p0.min(self.p1).min(self.p2), self.p0.max(self.p1).max(self.p2))
+        (
+            self.p0.min(self.p1).min(self.p2),
+            self.p0.max(self.p1).max(self.p2),
+        )
     }
 }
 
@@ -149,7 +162,11 @@ mod tests {
             let dir = if o[2] < 0.0 { Vec3A::Z } else { -Vec3A::Z };
             let r = Ray::new(Vec3A::from(o), dir).unwrap();
             let hit = tri.intersect(&r, f32::INFINITY);
-            assert_eq!(hit.map(|h| h.t), Some(1.0), "ray from {o:?} must hit at t = 1");
+            assert_eq!(
+                hit.map(|h| h.t),
+                Some(1.0),
+                "ray from {o:?} must hit at t = 1"
+            );
         }
     }
 
@@ -160,7 +177,10 @@ mod tests {
         let tol = 16.0 * f32::EPSILON;
         for i in 0..16 {
             for j in 0..16 {
-                let (u, v) = (0.001 + 0.998 * i as f32 / 15.0, 0.001 + 0.998 * j as f32 / 15.0);
+                let (u, v) = (
+                    0.001 + 0.998 * i as f32 / 15.0,
+                    0.001 + 0.998 * j as f32 / 15.0,
+                );
                 if u + v > 0.999 {
                     continue;
                 }
@@ -169,10 +189,19 @@ mod tests {
                 let r = Ray::new(o, target - o).unwrap();
                 let hit = tri.intersect(&r, f32::INFINITY).expect("interior ray hits");
                 let t_ref = (target - o).as_dvec3().length();
-                assert!((f64::from(hit.t) - t_ref).abs() <= f64::from(tol) * t_ref, "t at ({u},{v})");
-                assert!((hit.uv.x - u).abs() <= tol && (hit.uv.y - v).abs() <= tol, "uv at ({u},{v})");
+                assert!(
+                    (f64::from(hit.t) - t_ref).abs() <= f64::from(tol) * t_ref,
+                    "t at ({u},{v})"
+                );
+                assert!(
+                    (hit.uv.x - u).abs() <= tol && (hit.uv.y - v).abs() <= tol,
+                    "uv at ({u},{v})"
+                );
                 let g = tri.surface(hit);
-                assert!((g.point - target).abs().max_element() <= tol, "point at ({u},{v})");
+                assert!(
+                    (g.point - target).abs().max_element() <= tol,
+                    "point at ({u},{v})"
+                );
                 assert_eq!(g.geom_normal, Vec3A::Z);
             }
         }
@@ -189,13 +218,22 @@ mod tests {
         let d = Vec3A::new(-32.1072998, -183.355865, -144.607635);
         let len = d.length();
         let r = Ray::new(o, d).unwrap();
-        assert!(tri.intersect(&r, 0.9999 * len).is_none(), "pbrt Triangle.BadCases must miss");
+        assert!(
+            tri.intersect(&r, 0.9999 * len).is_none(),
+            "pbrt Triangle.BadCases must miss"
+        );
     }
 
     #[test]
     fn degenerate_triangles_are_rejected() {
-        assert!(Triangle::new(Vec3A::ZERO, Vec3A::X, Vec3A::X * 2.0).is_none(), "collinear");
-        assert!(Triangle::new(Vec3A::ZERO, Vec3A::ZERO, Vec3A::Y).is_none(), "coincident");
+        assert!(
+            Triangle::new(Vec3A::ZERO, Vec3A::X, Vec3A::X * 2.0).is_none(),
+            "collinear"
+        );
+        assert!(
+            Triangle::new(Vec3A::ZERO, Vec3A::ZERO, Vec3A::Y).is_none(),
+            "coincident"
+        );
         assert!(Triangle::new(Vec3A::ZERO, Vec3A::X, Vec3A::new(f32::NAN, 0.0, 0.0)).is_none());
         let needle = Triangle::new(Vec3A::ZERO, Vec3A::X, Vec3A::new(0.5, 1e-30, 0.0));
         assert!(needle.is_some(), "non-zero area needles are kept");

@@ -1,0 +1,575 @@
+//! The accelerator: the one place that answers "what does this ray hit?" for a whole scene.
+//!
+//! One obvhs BVH (a compressed 8-wide CWBVH, Ylitie, Karras, Laine, HPG 2017, built by PLOC,
+//! Meister & Bittner 2018) over every bounded primitive — spheres, triangles and the grid
+//! triangles of parametric surfaces — built once. Primitives are stored in the BVH's leaf order
+//! (obvhs `primitive_indices`), so a leaf's primitives are read contiguously with no index
+//! indirection (obvhs.md: indirection costs 10–17 %); each keeps its input index for
+//! [`SurfaceHit::prim`]. Planes (unbounded) are tested in a short list beside the BVH.
+//! Queries:
+//! - [`Accel::closest_hit`]: the nearest surface with `0 < t < t_max`;
+//! - [`Accel::occluded`]: any surface on the segment (the shadow query; stops at the first);
+//! - [`Accel::visit_crossings`]: every surface on the segment with its crossing count, for
+//!   shadows through transmissive materials.
+//!
+//! Guards against obvhs 0.4.0's traps (obvhs.md §4), each tested in `tests.rs`:
+//! - −0.0 direction components: removed by `illum_math::Ray::new` (`d + 0.0`);
+//! - the `1/d` clamp, the 1e-4 near clamp and unwidened boxes: our own obvhs ray and padded
+//!   boxes ([`frame`]);
+//! - Möller–Trumbore cracks: never used; the closure runs illum's watertight test;
+//! - identical primitives (chain trees): bit-identical duplicates are dropped at build and
+//!   reported in [`BuildStats::duplicates_dropped`];
+//! - the CWBVH's fixed 32-entry traversal stack: the tree's depth is measured after the build,
+//!   and a tree too deep for it is traversed as the BVH2 it was converted from (whose stack is
+//!   sized from the depth) instead;
+//! - pre-split duplicates in `primitive_indices`: none, since the build runs PLOC on our own
+//!   boxes (obvhs only pre-splits triangles in `build_cwbvh_from_tris`); checked at build.
+//!
+//! Ties: hits at the same `t` are ordered by (input index, grid slot), so the BVH returns
+//! exactly what the brute-force reference [`BruteForce`] returns, in any traversal order.
+
+mod brute;
+mod frame;
+mod prim;
+#[cfg(test)]
+mod tests;
+
+pub use brute::BruteForce;
+pub use frame::PAD_RELATIVE;
+
+use crate::shape::{Parametric, Plane, Shape, ShapeHit};
+use crate::{MaterialId, SurfaceHit};
+use frame::{Prepared, RayFrame};
+use illum_math::Ray;
+use obvhs::BvhBuildParams;
+use obvhs::aabb::Aabb;
+use obvhs::bvh2::Bvh2;
+use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
+use obvhs::cwbvh::CwBvh;
+use obvhs::cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh;
+use obvhs::ploc::PlocBuilder;
+use obvhs::ray::RayHit;
+use prim::{Dup, Prim};
+use std::ops::ControlFlow;
+use std::time::Instant;
+
+/// A shape with its material.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Primitive {
+    pub shape: Shape,
+    pub material: MaterialId,
+}
+
+/// BVH build effort, mapped to obvhs's presets (`BvhBuildParams::{fast,medium,slow}_build`).
+/// obvhs.md measured `slow` at ≈1.7× `medium`'s build time with no traversal gain; `fast`
+/// builds ≈10–20 % quicker. `slow`'s triangle pre-splitting does not apply (our build is over
+/// boxes), so no primitive is ever referenced twice.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum BvhQuality {
+    Fast,
+    #[default]
+    Medium,
+    Slow,
+}
+
+impl BvhQuality {
+    pub fn params(self) -> BvhBuildParams {
+        match self {
+            BvhQuality::Fast => BvhBuildParams::fast_build(),
+            BvhQuality::Medium => BvhBuildParams::medium_build(),
+            BvhQuality::Slow => BvhBuildParams::slow_build(),
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            BvhQuality::Fast => "fast",
+            BvhQuality::Medium => "medium",
+            BvhQuality::Slow => "slow",
+        }
+    }
+}
+
+/// How to build the accelerator.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct BuildSettings {
+    pub quality: BvhQuality,
+}
+
+/// Which tree the queries traverse.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum TreeLayout {
+    /// No bounded primitive.
+    #[default]
+    Empty,
+    /// The CWBVH (the normal case).
+    Wide,
+    /// The BVH2, because the CWBVH was at least 32 levels deep (its traversal stack has 32
+    /// entries and silently drops subtrees beyond that, obvhs.md §4.5).
+    Binary,
+}
+
+/// What the build did, for `--stats`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BuildStats {
+    /// Wall time of [`Accel::build_with`]: expansion, tessellation, boxes, BVH, reordering.
+    pub build_seconds: f64,
+    /// Nodes of the traversed tree.
+    pub node_count: usize,
+    /// Primitives in the BVH (after expansion into grid triangles and deduplication).
+    pub primitive_count: usize,
+    /// Input primitives that were bit-identical copies of an earlier one (a duplicated
+    /// parametric surface counts once per grid triangle).
+    pub duplicates_dropped: usize,
+    /// Input planes, tested beside the BVH.
+    pub plane_count: usize,
+    /// Parametric surfaces and the grid triangles they contributed.
+    pub surface_count: usize,
+    pub grid_triangles: usize,
+    /// Depth of the traversed tree (inner-node levels below the root).
+    pub tree_depth: u32,
+    pub layout: TreeLayout,
+    pub quality: BvhQuality,
+    /// Box padding used, world units (see `frame`).
+    pub box_padding: f32,
+}
+
+#[derive(Clone, Default)]
+enum Tree {
+    #[default]
+    Empty,
+    Wide(CwBvh),
+    Binary(Bvh2),
+}
+
+impl std::fmt::Debug for Tree {
+    // obvhs's `Bvh2` has no `Debug`; the node arrays are not worth printing anyway.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Tree::Empty => f.write_str("Tree::Empty"),
+            Tree::Wide(b) => write!(f, "Tree::Wide({} nodes)", b.nodes.len()),
+            Tree::Binary(b) => write!(f, "Tree::Binary({} nodes)", b.nodes.len()),
+        }
+    }
+}
+
+/// The scene's geometry, ready for queries. Immutable once built, so it is shared by all render
+/// threads without locks.
+#[derive(Clone, Debug)]
+pub struct Accel {
+    tree: Tree,
+    /// Bounded primitives in BVH leaf order.
+    prims: Vec<Prim>,
+    /// Dropped duplicates, grouped by the primitive they duplicate (`Prim::dup_start`).
+    dups: Vec<Dup>,
+    surfaces: Vec<Parametric>,
+    planes: Vec<(Plane, MaterialId, u32)>,
+    frame: RayFrame,
+    input_len: usize,
+    stats: BuildStats,
+}
+
+impl Default for Accel {
+    fn default() -> Accel {
+        Accel::build(&[])
+    }
+}
+
+/// The running closest hit: ordered by `(t, input, sub)` so that every visiting order agrees.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Best {
+    t_max: f32,
+    hit: Option<(ShapeHit, u32, usize)>,
+}
+
+impl Best {
+    #[inline(always)]
+    pub fn new(t_max: f32) -> Best {
+        Best { t_max, hit: None }
+    }
+
+    /// The `t_max` to test the next primitive with: a hit at exactly the current best `t` must
+    /// still be returned, to be compared by index.
+    #[inline(always)]
+    pub fn limit(&self) -> f32 {
+        match &self.hit {
+            Some((h, _, _)) => h.t.next_up(),
+            None => self.t_max,
+        }
+    }
+
+    /// Offers a hit of primitive `slot` (input index `input`); true when it became the best.
+    #[inline(always)]
+    pub fn offer(&mut self, h: ShapeHit, input: u32, slot: usize) -> bool {
+        let better = match &self.hit {
+            None => true,
+            Some((b, bi, _)) => (h.t, input, h.sub) < (b.t, *bi, b.sub),
+        };
+        if better {
+            self.hit = Some((h, input, slot));
+        }
+        better
+    }
+}
+
+/// Iterative depth of a CWBVH (inner levels below the root), as `CwBvh::validate` counts it.
+fn cwbvh_depth(bvh: &CwBvh) -> u32 {
+    if bvh.nodes.is_empty() {
+        return 0;
+    }
+    let mut max = 0;
+    let mut stack = vec![(0u32, 0u32)];
+    while let Some((node, depth)) = stack.pop() {
+        max = max.max(depth);
+        let n = &bvh.nodes[node as usize];
+        for ch in 0..8 {
+            if n.child_meta[ch] != 0 && n.imask & (1 << ch) != 0 {
+                stack.push((n.child_node_index(ch), depth + 1));
+            }
+        }
+    }
+    max
+}
+
+/// Iterative depth of a BVH2 (edges on the longest root-to-leaf path).
+fn bvh2_depth(bvh: &Bvh2) -> u32 {
+    if bvh.nodes.is_empty() {
+        return 0;
+    }
+    let mut max = 0;
+    let mut stack = vec![(0u32, 0u32)];
+    while let Some((node, depth)) = stack.pop() {
+        max = max.max(depth);
+        let n = &bvh.nodes[node as usize];
+        if !n.is_leaf() {
+            stack.push((n.first_index, depth + 1));
+            stack.push((n.first_index + 1, depth + 1));
+        }
+    }
+    max
+}
+
+/// obvhs's CWBVH traversal stack size (`cwbvh::TRAVERSAL_STACK_SIZE`, obvhs 0.4.0).
+const CWBVH_STACK: u32 = 32;
+
+impl Accel {
+    /// Builds the accelerator over `prims` with the default settings (medium quality);
+    /// [`SurfaceHit::prim`] indexes into this slice.
+    pub fn build(prims: &[Primitive]) -> Accel {
+        Accel::build_with(prims, BuildSettings::default())
+    }
+
+    pub fn build_with(prims: &[Primitive], settings: BuildSettings) -> Accel {
+        let start = Instant::now();
+        let ex = prim::expand(prims, true);
+        let raw: Vec<_> = ex.prims.iter().map(|p| p.bounds(&ex.surfaces)).collect();
+        let frame = RayFrame::new(raw.iter());
+        let boxes: Vec<Aabb> = raw.iter().map(|(lo, hi)| frame.pad_box(*lo, *hi)).collect();
+
+        let (tree, order) = Self::build_tree(&boxes, settings.quality);
+        // Reorder to leaf order; regroup duplicates behind their kept primitive.
+        let mut new_slot = vec![0usize; ex.prims.len()];
+        for (slot, &old) in order.iter().enumerate() {
+            new_slot[old as usize] = slot;
+        }
+        let mut prims_sorted: Vec<Prim> = order.iter().map(|&i| ex.prims[i as usize]).collect();
+        let mut dup_lists: Vec<(usize, Dup)> =
+            ex.dups.iter().map(|&(k, d)| (new_slot[k], d)).collect();
+        dup_lists.sort_by_key(|&(slot, d)| (slot, d.input));
+        let mut dups = Vec::with_capacity(dup_lists.len());
+        for (slot, d) in dup_lists {
+            let p = &mut prims_sorted[slot];
+            if p.dup_count == 0 {
+                p.dup_start = dups.len() as u32;
+            }
+            p.dup_count += 1;
+            dups.push(d);
+        }
+
+        let (node_count, tree_depth, layout) = match &tree {
+            Tree::Empty => (0, 0, TreeLayout::Empty),
+            Tree::Wide(b) => (b.nodes.len(), cwbvh_depth(b), TreeLayout::Wide),
+            Tree::Binary(b) => (b.nodes.len(), bvh2_depth(b), TreeLayout::Binary),
+        };
+        let stats = BuildStats {
+            build_seconds: 0.0,
+            node_count,
+            primitive_count: prims_sorted.len(),
+            duplicates_dropped: dups.len(),
+            plane_count: ex.planes.len(),
+            surface_count: ex.surfaces.len(),
+            grid_triangles: ex.grid_triangles,
+            tree_depth,
+            layout,
+            quality: settings.quality,
+            box_padding: frame.pad(),
+        };
+        let mut accel = Accel {
+            tree,
+            prims: prims_sorted,
+            dups,
+            surfaces: ex.surfaces,
+            planes: ex.planes,
+            frame,
+            input_len: prims.len(),
+            stats,
+        };
+        accel.stats.build_seconds = start.elapsed().as_secs_f64();
+        accel
+    }
+
+    /// PLOC → reinsertion → CWBVH conversion, as obvhs's `build_cwbvh` does, but with the depth
+    /// check between (obvhs's builders `validate()` in debug builds, which panics on the very
+    /// trees we want to catch). Returns the tree and the leaf order of the input boxes.
+    fn build_tree(boxes: &[Aabb], quality: BvhQuality) -> (Tree, Vec<u32>) {
+        if boxes.is_empty() {
+            return (Tree::Empty, Vec::new());
+        }
+        let params = quality.params();
+        let indices: Vec<u32> = (0..boxes.len() as u32).collect();
+        let mut bvh2 = PlocBuilder::with_capacity(boxes.len()).build(
+            params.ploc_search_distance,
+            boxes,
+            indices,
+            params.sort_precision,
+            params.search_depth_threshold,
+        );
+        ReinsertionOptimizer::default().run(&mut bvh2, params.reinsertion_batch_ratio, None);
+        let check_permutation = |order: &[u32]| {
+            let mut seen = vec![false; boxes.len()];
+            for &i in order {
+                assert!(
+                    !std::mem::replace(&mut seen[i as usize], true),
+                    "primitive {i} referenced twice"
+                );
+            }
+            assert!(seen.iter().all(|&s| s), "every primitive is in the BVH");
+        };
+        if boxes.len() > 1 {
+            let wide = bvh2_to_cwbvh(&bvh2, params.max_prims_per_leaf.clamp(1, 3), true, false);
+            if cwbvh_depth(&wide) < CWBVH_STACK {
+                check_permutation(&wide.primitive_indices);
+                let order = wide.primitive_indices.clone();
+                return (Tree::Wide(wide), order);
+            }
+        }
+        bvh2.max_depth = bvh2_depth(&bvh2) as usize + 1;
+        check_permutation(&bvh2.primitive_indices);
+        let order = bvh2.primitive_indices.clone();
+        // Leaves index `primitive_indices` slots; after reordering slot = primitive.
+        (Tree::Binary(bvh2), order)
+    }
+
+    /// What the build did.
+    pub fn stats(&self) -> &BuildStats {
+        &self.stats
+    }
+
+    /// Number of input primitives, bounded and unbounded (dropped duplicates included).
+    pub fn len(&self) -> usize {
+        self.input_len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// `used[m]` is true when some primitive carries material `m` (of `material_count`).
+    pub fn used_materials(&self, material_count: usize) -> Vec<bool> {
+        let mut used = vec![false; material_count];
+        let all = self
+            .planes
+            .iter()
+            .map(|p| p.1)
+            .chain(self.prims.iter().map(|p| p.material))
+            .chain(self.dups.iter().map(|d| d.material));
+        for m in all {
+            if let Some(u) = used.get_mut(m as usize) {
+                *u = true;
+            }
+        }
+        used
+    }
+
+    /// Runs obvhs's own structural checks on the built tree (panics on a violation) and
+    /// returns its depth. For tests: it walks every node.
+    pub fn validate(&self) -> u32 {
+        let boxes: Vec<Aabb> = self
+            .prims
+            .iter()
+            .map(|p| {
+                let (lo, hi) = p.bounds(&self.surfaces);
+                self.frame.pad_box(lo, hi)
+            })
+            .collect();
+        match &self.tree {
+            Tree::Empty => 0,
+            Tree::Wide(b) => b.validate(&boxes, true).max_depth,
+            Tree::Binary(b) => {
+                b.validate(&boxes, true, false);
+                bvh2_depth(b)
+            }
+        }
+    }
+
+    /// Closest bounded hit on the prepared ray (`t` on `prep.ray`), as `(hit, slot)`.
+    #[inline]
+    fn closest_bounded(&self, prep: &Prepared) -> Option<(ShapeHit, usize)> {
+        let mut best = Best::new(prep.t_max);
+        let (prims, surfaces, ray, kappa) = (&self.prims, &self.surfaces, &prep.ray, prep.kappa);
+        let mut closure = |_: &obvhs::ray::Ray, slot: usize| -> f32 {
+            let p = &prims[slot];
+            if let Some(h) = p.intersect(surfaces, ray, best.limit())
+                && best.offer(h, p.input, slot)
+            {
+                return h.t * kappa;
+            }
+            f32::INFINITY
+        };
+        let mut rh = RayHit::none();
+        match &self.tree {
+            Tree::Empty => {}
+            Tree::Wide(b) => {
+                b.ray_traverse(prep.bvh, &mut rh, &mut closure);
+            }
+            Tree::Binary(b) => {
+                b.ray_traverse(prep.bvh, &mut rh, &mut closure);
+            }
+        }
+        best.hit.map(|(h, _, slot)| (h, slot))
+    }
+
+    /// The nearest hit with `0 < t < t_max`.
+    pub fn closest_hit(&self, ray: &Ray, t_max: f32) -> Option<SurfaceHit> {
+        let bounded = self.frame.prepare(ray, t_max).and_then(|prep| {
+            let (h, slot) = self.closest_bounded(&prep)?;
+            let t = prep.shift + h.t;
+            (t < t_max).then_some((prep, h, slot, t))
+        });
+        finish_closest(ray, t_max, bounded, &self.planes, |slot| {
+            (&self.prims[slot], &self.surfaces[..])
+        })
+    }
+
+    /// True when any surface lies on the segment `0 < t < t_max`.
+    pub fn occluded(&self, ray: &Ray, t_max: f32) -> bool {
+        if self
+            .planes
+            .iter()
+            .any(|(p, _, _)| p.intersect(ray, t_max).is_some())
+        {
+            return true;
+        }
+        let Some(prep) = self.frame.prepare(ray, t_max) else {
+            return false;
+        };
+        let (prims, surfaces, pray) = (&self.prims, &self.surfaces, &prep.ray);
+        let closure = |_: &obvhs::ray::Ray, slot: usize| -> f32 {
+            match prims[slot].intersect(surfaces, pray, prep.t_max) {
+                Some(h) if prep.shift + h.t < t_max => 0.0,
+                _ => f32::INFINITY,
+            }
+        };
+        match &self.tree {
+            Tree::Empty => false,
+            Tree::Wide(b) => !b.ray_traverse_miss(prep.bvh, closure),
+            Tree::Binary(b) => !b.ray_traverse_miss(prep.bvh, closure),
+        }
+    }
+
+    /// Calls `visit(material, crossings)` for every primitive the segment `0 < t < t_max`
+    /// crosses (in no particular order; each primitive once, a dropped duplicate with its own
+    /// material); stops as soon as `visit` breaks. Returns `true` when the walk completed.
+    pub fn visit_crossings(
+        &self,
+        ray: &Ray,
+        t_max: f32,
+        mut visit: impl FnMut(MaterialId, u32) -> ControlFlow<()>,
+    ) -> bool {
+        for (p, m, _) in &self.planes {
+            if p.intersect(ray, t_max).is_some() && visit(*m, 1).is_break() {
+                return false;
+            }
+        }
+        let Some(prep) = self.frame.prepare(ray, t_max) else {
+            return true;
+        };
+        let (prims, surfaces, dups, pray) = (&self.prims, &self.surfaces, &self.dups, &prep.ray);
+        let closure = |_: &obvhs::ray::Ray, slot: usize| -> f32 {
+            let p = &prims[slot];
+            let n = p.crossings(surfaces, pray, prep.t_max);
+            if n > 0 {
+                if visit(p.material, n).is_break() {
+                    return 0.0;
+                }
+                let range = p.dup_start as usize..(p.dup_start + p.dup_count) as usize;
+                for d in &dups[range] {
+                    if visit(d.material, n).is_break() {
+                        return 0.0;
+                    }
+                }
+            }
+            f32::INFINITY
+        };
+        match &self.tree {
+            Tree::Empty => true,
+            Tree::Wide(b) => b.ray_traverse_miss(prep.bvh, closure),
+            Tree::Binary(b) => b.ray_traverse_miss(prep.bvh, closure),
+        }
+    }
+}
+
+/// Shared by [`Accel`] and [`BruteForce`]: planes against the best bounded hit, then the full
+/// record for the winner.
+#[inline]
+pub(crate) fn finish_closest<'a>(
+    ray: &Ray,
+    t_max: f32,
+    bounded: Option<(Prepared, ShapeHit, usize, f32)>,
+    planes: &[(Plane, MaterialId, u32)],
+    prim_at: impl Fn(usize) -> (&'a Prim, &'a [Parametric]),
+) -> Option<SurfaceHit> {
+    // Planes compete in the caller's t; a plane at exactly the bounded t wins on a lower input.
+    let mut best_plane: Option<(ShapeHit, usize)> = None;
+    let mut best_key = bounded
+        .as_ref()
+        .map(|(_, _, slot, t)| (*t, prim_at(*slot).0.input));
+    for (k, (p, _, input)) in planes.iter().enumerate() {
+        let limit = best_key.map_or(t_max, |(t, _)| t.next_up());
+        if let Some(h) = p.intersect(ray, limit)
+            && best_key.is_none_or(|b| (h.t, *input) < b)
+        {
+            best_key = Some((h.t, *input));
+            best_plane = Some((h, k));
+        }
+    }
+    if let Some((h, k)) = best_plane {
+        let (p, material, input) = &planes[k];
+        let g = p.surface(ray, h);
+        return Some(SurfaceHit {
+            t: h.t,
+            point: g.point,
+            point_error: g.point_error,
+            geom_normal: g.geom_normal,
+            shading_normal: g.shading_normal,
+            uv: g.uv,
+            prim: *input,
+            material: *material,
+            refine_fallback: false,
+        });
+    }
+    let (prep, h, slot, t) = bounded?;
+    let (p, surfaces) = prim_at(slot);
+    let g = p.surface(surfaces, &prep.ray, h);
+    Some(SurfaceHit {
+        t,
+        point: g.point,
+        point_error: g.point_error,
+        geom_normal: g.geom_normal,
+        shading_normal: g.shading_normal,
+        uv: g.uv,
+        prim: p.input,
+        material: p.material,
+        refine_fallback: g.refine_fallback,
+    })
+}

@@ -1,0 +1,220 @@
+//! The accelerator's internal primitives: what the input [`Primitive`]s expand to.
+//!
+//! Spheres and triangles stay one primitive each; a parametric surface becomes one primitive per
+//! non-degenerate grid triangle, each knowing its surface and grid slot; planes go to a side
+//! list. The same expansion feeds the BVH and the brute-force reference.
+
+use super::Primitive;
+use crate::MaterialId;
+use crate::shape::{Parametric, Plane, Shape, ShapeHit, Sphere, SurfaceGeometry, Triangle};
+use illum_math::{Ray, Vec3A};
+use std::collections::HashMap;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum PrimShape {
+    Sphere(Sphere),
+    Triangle(Triangle),
+    /// Grid triangle `sub` of parametric surface `surface`.
+    Cell {
+        tri: Triangle,
+        surface: u32,
+        sub: u32,
+    },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Prim {
+    pub shape: PrimShape,
+    pub material: MaterialId,
+    /// Index in the caller's input slice ([`crate::SurfaceHit::prim`]).
+    pub input: u32,
+    /// Exact duplicates dropped in favour of this primitive: `dups[dup_start..dup_start + dup_count]`.
+    pub dup_start: u32,
+    pub dup_count: u32,
+}
+
+/// A dropped exact duplicate: it is still reported by `visit_crossings` (its material may
+/// differ) and counted by `used_materials`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Dup {
+    pub material: MaterialId,
+    pub input: u32,
+}
+
+impl Prim {
+    #[inline(always)]
+    pub fn intersect(&self, surfaces: &[Parametric], ray: &Ray, t_max: f32) -> Option<ShapeHit> {
+        match &self.shape {
+            PrimShape::Sphere(s) => s.intersect(ray, t_max),
+            PrimShape::Triangle(t) => t.intersect(ray, t_max),
+            PrimShape::Cell { tri, surface, sub } => {
+                surfaces[*surface as usize].intersect_cell(*sub, tri, ray, t_max)
+            }
+        }
+    }
+
+    #[inline]
+    pub fn crossings(&self, surfaces: &[Parametric], ray: &Ray, t_max: f32) -> u32 {
+        match &self.shape {
+            PrimShape::Sphere(s) => s.crossings(ray, t_max),
+            _ => u32::from(self.intersect(surfaces, ray, t_max).is_some()),
+        }
+    }
+
+    pub fn surface(&self, surfaces: &[Parametric], ray: &Ray, hit: ShapeHit) -> SurfaceGeometry {
+        match &self.shape {
+            PrimShape::Sphere(s) => s.surface(ray, hit),
+            PrimShape::Triangle(t) => t.surface(hit),
+            PrimShape::Cell { surface, .. } => surfaces[*surface as usize].cell_surface(ray, hit),
+        }
+    }
+
+    /// Conservative world bounds, before the BVH's padding.
+    pub fn bounds(&self, surfaces: &[Parametric]) -> (Vec3A, Vec3A) {
+        match &self.shape {
+            PrimShape::Sphere(s) => {
+                // c ± r rounded outward: the f32 sum may round inward by half an ulp.
+                let (lo, hi) = s.bounds();
+                let down = Vec3A::new(lo.x.next_down(), lo.y.next_down(), lo.z.next_down());
+                let up = Vec3A::new(hi.x.next_up(), hi.y.next_up(), hi.z.next_up());
+                (down, up)
+            }
+            PrimShape::Triangle(t) => t.bounds(),
+            PrimShape::Cell { tri, surface, sub } => {
+                surfaces[*surface as usize].cell_bounds(*sub, tri)
+            }
+        }
+    }
+}
+
+/// The expanded scene. `prims` are in input order (cells of one surface in slot order).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Expanded {
+    pub prims: Vec<Prim>,
+    pub dups: Vec<(usize, Dup)>,
+    pub surfaces: Vec<Parametric>,
+    pub planes: Vec<(Plane, MaterialId, u32)>,
+    pub grid_triangles: usize,
+}
+
+/// Exact-duplicate key: the primitive's defining f32 bits (so only bit-identical copies match;
+/// a triangle with rotated vertices is a different primitive to the watertight test).
+#[derive(Clone, PartialEq, Eq, Hash)]
+enum Key {
+    Sphere([u32; 4]),
+    Triangle([u32; 9]),
+    Surface(Vec<u32>),
+}
+
+fn bits(v: Vec3A) -> [u32; 3] {
+    [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()]
+}
+
+fn surface_key(p: &Parametric) -> Key {
+    use crate::shape::Surface;
+    let mut k = vec![p.tessellation(), u32::from(p.exact())];
+    match p.surface() {
+        Surface::Sphere(s) => {
+            k.push(0);
+            k.extend(bits(s.center));
+            k.push(s.radius.to_bits());
+        }
+        Surface::Torus(t) => {
+            k.push(1);
+            k.extend(bits(t.center));
+            k.extend(bits(t.axis));
+            k.push(t.major_radius.to_bits());
+            k.push(t.minor_radius.to_bits());
+        }
+        Surface::Bezier(b) => {
+            k.push(2);
+            for p in &b.points {
+                k.extend(bits(*p));
+            }
+        }
+    }
+    Key::Surface(k)
+}
+
+/// Expands `input`; with `dedupe`, bit-identical bounded primitives after the first are dropped
+/// (recorded in `dups`). Identical primitives make obvhs's PLOC build a chain tree: depth ≈ N,
+/// quadratic build time and a CWBVH deeper than its 32-entry traversal stack (obvhs.md §4.5).
+pub(crate) fn expand(input: &[Primitive], dedupe: bool) -> Expanded {
+    let mut ex = Expanded::default();
+    // First prim index of a kept key (and for surfaces: its prim range).
+    let mut seen: HashMap<Key, (usize, usize)> = HashMap::new();
+    for (i, p) in input.iter().enumerate() {
+        let input_id = i as u32;
+        let prim = |shape| Prim {
+            shape,
+            material: p.material,
+            input: input_id,
+            dup_start: 0,
+            dup_count: 0,
+        };
+        let single = |shape: PrimShape,
+                      key: Key,
+                      ex: &mut Expanded,
+                      seen: &mut HashMap<Key, (usize, usize)>| {
+            if dedupe && let Some(&(first, _)) = seen.get(&key) {
+                ex.dups.push((
+                    first,
+                    Dup {
+                        material: p.material,
+                        input: input_id,
+                    },
+                ));
+                return;
+            }
+            if dedupe {
+                seen.insert(key, (ex.prims.len(), ex.prims.len() + 1));
+            }
+            ex.prims.push(prim(shape));
+        };
+        match &p.shape {
+            Shape::Plane(pl) => ex.planes.push((*pl, p.material, input_id)),
+            Shape::Sphere(s) => {
+                let key = Key::Sphere([
+                    s.center.x.to_bits(),
+                    s.center.y.to_bits(),
+                    s.center.z.to_bits(),
+                    s.radius.to_bits(),
+                ]);
+                single(PrimShape::Sphere(*s), key, &mut ex, &mut seen);
+            }
+            Shape::Triangle(t) => {
+                let [a, b, c] = [bits(t.p0), bits(t.p1), bits(t.p2)];
+                let key = Key::Triangle([a[0], a[1], a[2], b[0], b[1], b[2], c[0], c[1], c[2]]);
+                single(PrimShape::Triangle(*t), key, &mut ex, &mut seen);
+            }
+            Shape::Parametric(param) => {
+                let key = surface_key(param);
+                if dedupe && let Some(&(first, end)) = seen.get(&key) {
+                    for k in first..end {
+                        ex.dups.push((
+                            k,
+                            Dup {
+                                material: p.material,
+                                input: input_id,
+                            },
+                        ));
+                    }
+                    continue;
+                }
+                let surface = ex.surfaces.len() as u32;
+                ex.surfaces.push(param.clone());
+                let start = ex.prims.len();
+                for sub in 0..param.triangle_slots() {
+                    if let Some(tri) = param.cell_triangle(sub) {
+                        ex.prims.push(prim(PrimShape::Cell { tri, surface, sub }));
+                    }
+                }
+                ex.grid_triangles += ex.prims.len() - start;
+                if dedupe {
+                    seen.insert(key, (start, ex.prims.len()));
+                }
+            }
+        }
+    }
+    ex
+}

@@ -1,0 +1,757 @@
+//! Parametric surfaces `p(u, v)` — the lecture's third way to a normal, `n = ∂p/∂u × ∂p/∂v` —
+//! intersected by *tessellate, then refine*:
+//!
+//! 1. The domain is cut into a grid of cells, each split into two triangles whose corners are
+//!    the surface evaluated (in f64, rounded once to f32) at the grid vertices. Neighbouring cells
+//!    share those vertices bit for bit, so the grid is watertight under the watertight triangle
+//!    test. The triangles go into the scene BVH like any mesh ([`crate::Accel`]).
+//! 2. A ray that hits a grid triangle seeds Newton's method on `S(u, v) − o − t·d = 0` in
+//!    `(u, v, t)` (Kajiya-style numerical refinement; Martin, Cohen, Fish, Shirley, "Practical ray
+//!    tracing of trimmed NURBS surfaces", JGT 5(1), 2000, use the same seed-from-a-bounding-
+//!    structure scheme), in f64, at most [`MAX_NEWTON_STEPS`] steps, until
+//!    `|F|∞ ≤ ulp_f32(max|p|)/16`. The hit is the converged point; its normal is the normalised
+//!    `∂p/∂u × ∂p/∂v` there.
+//! 3. Fallbacks, each reported through `SurfaceHit::refine_fallback`:
+//!    - Newton does not converge, leaves the domain, or lands more than a quarter cell outside
+//!      its seed cell (the cell's BVH box covers only that much): the sphere falls back to its
+//!      implicit root (`Sphere::roots`), tori and patches to the grid triangle's hit, with the
+//!      normal from the implicit gradient (torus) or the interpolated grid normals (patch);
+//!    - the refined normal is degenerate (sphere poles, collapsed patch edges such as the
+//!      teapot's lid and bottom): the implicit gradient (sphere, torus) or the derivative a
+//!      little inside the domain (patch).
+//!
+//! With `exact = false` the grid triangles with interpolated grid normals *are* the surface.
+//!
+//! The known limit of the method: a ray that passes between the grid's silhouette and the true
+//! silhouette of a convex region hits nothing (the grid lies inside). Finer tessellation shrinks
+//! that band quadratically.
+
+mod bezier;
+mod interval;
+mod sphere;
+pub mod teapot;
+mod torus;
+
+pub use bezier::{BezierPatch, NewellError, parse_newell, teapot, teapot_newell_text};
+pub use sphere::ParametricSphere;
+pub use torus::Torus;
+
+use super::{ShapeHit, SurfaceGeometry, Triangle};
+use crate::transform::{Transform, TransformError};
+use glam::DVec3;
+use illum_math::float::gamma;
+use illum_math::{Ray, Vec2, Vec3A};
+use std::sync::Arc;
+
+/// Newton's step cap. Started from a grid hit, a regular point converges in 2–4 steps.
+pub const MAX_NEWTON_STEPS: u32 = 10;
+
+/// Grid cells per unit of the `tessellation` setting's default.
+pub const DEFAULT_TESSELLATION: u32 = 16;
+
+/// Largest accepted `tessellation` (keeps triangle ids within u32).
+pub const MAX_TESSELLATION: u32 = 4096;
+
+/// How far (in cells) a refined point may land outside its seed cell; the cell's BVH box is the
+/// surface's bounds over the cell grown by this much, so every accepted refined point lies in it.
+const CELL_DILATION: f64 = 0.25;
+
+/// Point and derivatives with respect to the normalised parameters `(s, t) ∈ [0, 1]²`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Eval {
+    pub p: DVec3,
+    pub ps: DVec3,
+    pub pt: DVec3,
+}
+
+/// The surface families. Every one is evaluated on the normalised domain `[0, 1]²`; the
+/// `uv` a hit reports is that normalised pair.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Surface {
+    Sphere(ParametricSphere),
+    Torus(Torus),
+    /// Shared so that a `Shape` stays small and cheap to clone.
+    Bezier(Arc<BezierPatch>),
+}
+
+impl Surface {
+    #[inline]
+    pub(crate) fn eval(&self, s: f64, t: f64) -> Eval {
+        match self {
+            Surface::Sphere(x) => x.eval(s, t),
+            Surface::Torus(x) => x.eval(s, t),
+            Surface::Bezier(x) => x.eval(s, t),
+        }
+    }
+
+    /// Whether `s` and `t` wrap around (longitude, the torus's two angles).
+    #[inline]
+    fn periodic(&self) -> [bool; 2] {
+        match self {
+            Surface::Sphere(_) => [false, true],
+            Surface::Torus(_) => [true, true],
+            Surface::Bezier(_) => [false, false],
+        }
+    }
+
+    /// Grid cells `(nu, nv)` for a tessellation `n`: the sphere's longitude spans twice its
+    /// latitude's angle and the torus's major circle is the long way round, so they get `2n`.
+    fn grid_dims(&self, n: u32) -> (u32, u32) {
+        match self {
+            Surface::Sphere(_) => (n, 2 * n),
+            Surface::Torus(_) => (2 * n, n),
+            Surface::Bezier(_) => (n, n),
+        }
+    }
+
+    fn grid_point(&self, i: u32, j: u32, nu: u32, nv: u32) -> DVec3 {
+        match self {
+            Surface::Sphere(x) => x.grid_point(i, j, nu, nv),
+            Surface::Torus(x) => x.grid_point(i, j, nu, nv),
+            Surface::Bezier(x) => {
+                x.eval(f64::from(i) / f64::from(nu), f64::from(j) / f64::from(nv))
+                    .p
+            }
+        }
+    }
+
+    fn bounds_over(&self, s: (f64, f64), t: (f64, f64)) -> (DVec3, DVec3) {
+        match self {
+            Surface::Sphere(x) => x.bounds_over(s, t),
+            Surface::Torus(x) => x.bounds_over(s, t),
+            Surface::Bezier(x) => x.bounds_over(s, t),
+        }
+    }
+
+    /// The implicit form's unit gradient, for the surfaces that have one.
+    fn implicit_normal(&self, p: DVec3) -> Option<DVec3> {
+        match self {
+            Surface::Sphere(x) => x.implicit_normal(p),
+            Surface::Torus(x) => x.implicit_normal(p),
+            Surface::Bezier(_) => None,
+        }
+    }
+
+    /// Spheres and tori: similarities only (they are stored by centre and radii). Patches: any
+    /// affine map (Bézier patches are affinely invariant: transforming the control points
+    /// transforms the surface); a mirroring map transposes the control grid so that
+    /// `∂p/∂u × ∂p/∂v` keeps pointing to the same side of the surface (u and v swap roles).
+    pub fn transformed(&self, tr: &Transform) -> Result<Surface, TransformError> {
+        match self {
+            Surface::Sphere(x) => {
+                let scale = tr.similarity_scale().ok_or(TransformError::NotSimilarity)?;
+                ParametricSphere::new(tr.point(x.center), x.radius * scale)
+                    .map(Surface::Sphere)
+                    .ok_or(TransformError::Degenerate)
+            }
+            Surface::Torus(x) => {
+                let scale = tr.similarity_scale().ok_or(TransformError::NotSimilarity)?;
+                // A similarity maps the axis like any direction (for it, M⁻ᵀ ∝ M).
+                Torus::new(
+                    tr.point(x.center),
+                    tr.vector(x.axis),
+                    x.major_radius * scale,
+                    x.minor_radius * scale,
+                )
+                .map(Surface::Torus)
+                .ok_or(TransformError::Degenerate)
+            }
+            Surface::Bezier(x) => {
+                let mut points = x.points;
+                for p in &mut points {
+                    *p = tr.point(*p);
+                }
+                let patch = BezierPatch::new(points).ok_or(TransformError::NonFinite)?;
+                let patch = if tr.determinant() < 0.0 {
+                    patch.transposed()
+                } else {
+                    patch
+                };
+                Ok(Surface::Bezier(Arc::new(patch)))
+            }
+        }
+    }
+}
+
+/// Result of one Newton solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NewtonResult {
+    pub s: f64,
+    pub t: f64,
+    pub tau: f64,
+    /// Steps taken (each one evaluation and one 3×3 solve); never more than [`MAX_NEWTON_STEPS`].
+    pub steps: u32,
+    pub converged: bool,
+}
+
+/// A parametric surface with its tessellation settings and the derived tolerances.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Parametric {
+    surface: Surface,
+    tessellation: u32,
+    exact: bool,
+    nu: u32,
+    nv: u32,
+    /// `max|p|∞` over the surface's bounds: the scale the tolerances are relative to.
+    scale: f64,
+    /// Newton's convergence threshold on `|F|∞`, world units.
+    tol: f64,
+    /// Twice the largest measured distance between the grid and the surface (at cell centres
+    /// and edge midpoints): added to the error bound of grid-triangle fallback hits.
+    band: f64,
+    /// Largest diagonal of a cell's BVH box: a refined hit is within this distance (along the
+    /// ray) of the grid hit that seeded it.
+    reach: f32,
+    bounds: (Vec3A, Vec3A),
+}
+
+#[inline]
+fn ulp_f32(x: f64) -> f64 {
+    let x = (x as f32).abs().max(f32::MIN_POSITIVE);
+    f64::from(x.next_up() - x)
+}
+
+fn round_out(lo: DVec3, hi: DVec3) -> (Vec3A, Vec3A) {
+    let lo32 = lo.as_vec3a();
+    let hi32 = hi.as_vec3a();
+    let down = |v: f32| v.next_down();
+    let up = |v: f32| v.next_up();
+    (
+        Vec3A::new(down(lo32.x), down(lo32.y), down(lo32.z)),
+        Vec3A::new(up(hi32.x), up(hi32.y), up(hi32.z)),
+    )
+}
+
+impl Parametric {
+    /// `None` when `tessellation` is outside `2..=MAX_TESSELLATION`.
+    pub fn new(surface: Surface, tessellation: u32, exact: bool) -> Option<Parametric> {
+        if !(2..=MAX_TESSELLATION).contains(&tessellation) {
+            return None;
+        }
+        let (nu, nv) = surface.grid_dims(tessellation);
+        let (lo, hi) = surface.bounds_over((0.0, 1.0), (0.0, 1.0));
+        if !(lo.is_finite() && hi.is_finite()) {
+            return None;
+        }
+        let scale = lo
+            .abs()
+            .max(hi.abs())
+            .max_element()
+            .max(f64::from(f32::MIN_POSITIVE));
+        let tol = ulp_f32(scale) / 16.0;
+        let mut p = Parametric {
+            surface,
+            tessellation,
+            exact,
+            nu,
+            nv,
+            scale,
+            tol,
+            band: 0.0,
+            reach: 0.0,
+            bounds: round_out(lo, hi),
+        };
+        let mut dev = 0.0f64;
+        let mut reach = 0.0f32;
+        for i in 0..nu {
+            for j in 0..nv {
+                let c = [
+                    p.vertex(i, j),
+                    p.vertex(i + 1, j),
+                    p.vertex(i, j + 1),
+                    p.vertex(i + 1, j + 1),
+                ];
+                let (s0, s1, t0, t1) = p.cell_rect(i * nv + j);
+                let mid = |a: DVec3, b: DVec3| 0.5 * (a + b);
+                let probes = [
+                    (
+                        0.5 * (s0 + s1),
+                        0.5 * (t0 + t1),
+                        0.25 * (c[0] + c[1] + c[2] + c[3]),
+                    ),
+                    (0.5 * (s0 + s1), t0, mid(c[0], c[1])),
+                    (s0, 0.5 * (t0 + t1), mid(c[0], c[2])),
+                ];
+                for (s, t, chord) in probes {
+                    dev = dev.max((p.surface.eval(s, t).p - chord).abs().max_element());
+                }
+                for half in 0..2 {
+                    let sub = 2 * (i * nv + j) + half;
+                    if let Some(tri) = p.cell_triangle(sub) {
+                        let (lo, hi) = p.cell_bounds(sub, &tri);
+                        reach = reach.max((hi - lo).length().next_up());
+                    }
+                }
+            }
+        }
+        p.band = 2.0 * dev + 4.0 * tol;
+        p.reach = reach;
+        Some(p)
+    }
+
+    pub fn surface(&self) -> &Surface {
+        &self.surface
+    }
+
+    pub fn tessellation(&self) -> u32 {
+        self.tessellation
+    }
+
+    /// `true`: grid hits are refined onto the true surface; `false`: the grid is the surface.
+    pub fn exact(&self) -> bool {
+        self.exact
+    }
+
+    /// Grid triangles (some may be degenerate and skipped): `2·nu·nv`.
+    pub fn triangle_slots(&self) -> u32 {
+        2 * self.nu * self.nv
+    }
+
+    /// Newton's convergence threshold, world units.
+    pub fn tolerance(&self) -> f64 {
+        self.tol
+    }
+
+    /// World bounds of the whole surface, rounded outward.
+    pub fn bounds(&self) -> (Vec3A, Vec3A) {
+        self.bounds
+    }
+
+    /// The same surface under an affine map (see [`Surface::transformed`] for what is allowed).
+    pub fn transformed(&self, tr: &Transform) -> Result<Parametric, TransformError> {
+        let surface = self.surface.transformed(tr)?;
+        Parametric::new(surface, self.tessellation, self.exact).ok_or(TransformError::Degenerate)
+    }
+
+    /// Grid vertex `(i, j)` rounded once to f32 (shared by all cells that touch it).
+    #[inline]
+    fn vertex(&self, i: u32, j: u32) -> DVec3 {
+        let (i, j) = (
+            if self.surface.periodic()[0] {
+                i % self.nu
+            } else {
+                i
+            },
+            if self.surface.periodic()[1] {
+                j % self.nv
+            } else {
+                j
+            },
+        );
+        self.surface
+            .grid_point(i, j, self.nu, self.nv)
+            .as_vec3a()
+            .as_dvec3()
+    }
+
+    /// `(s0, s1, t0, t1)` of a cell.
+    fn cell_rect(&self, cell: u32) -> (f64, f64, f64, f64) {
+        let (i, j) = (cell / self.nv, cell % self.nv);
+        let (nu, nv) = (f64::from(self.nu), f64::from(self.nv));
+        (
+            f64::from(i) / nu,
+            f64::from(i + 1) / nu,
+            f64::from(j) / nv,
+            f64::from(j + 1) / nv,
+        )
+    }
+
+    /// Parameters of triangle `sub`'s corners, in the triangle's vertex order. Triangle 0 of a
+    /// cell is `(00, 10, 11)`, triangle 1 is `(00, 11, 01)`: both wind like `∂p/∂u × ∂p/∂v`.
+    fn corner_params(&self, sub: u32) -> [(f64, f64); 3] {
+        let (s0, s1, t0, t1) = self.cell_rect(sub / 2);
+        if sub % 2 == 0 {
+            [(s0, t0), (s1, t0), (s1, t1)]
+        } else {
+            [(s0, t0), (s1, t1), (s0, t1)]
+        }
+    }
+
+    fn corner_indices(&self, sub: u32) -> [(u32, u32); 3] {
+        let cell = sub / 2;
+        let (i, j) = (cell / self.nv, cell % self.nv);
+        if sub % 2 == 0 {
+            [(i, j), (i + 1, j), (i + 1, j + 1)]
+        } else {
+            [(i, j), (i + 1, j + 1), (i, j + 1)]
+        }
+    }
+
+    /// Grid triangle `sub` (`0..triangle_slots()`), `None` when it has zero area (pole fans,
+    /// collapsed patch edges).
+    pub fn cell_triangle(&self, sub: u32) -> Option<Triangle> {
+        let v = self
+            .corner_indices(sub)
+            .map(|(i, j)| self.vertex(i, j).as_vec3a());
+        Triangle::new(v[0], v[1], v[2])
+    }
+
+    /// Conservative bounds of everything a hit on triangle `sub` can return: the triangle, and
+    /// for exact surfaces the surface over the cell grown by [`CELL_DILATION`] cells.
+    pub fn cell_bounds(&self, sub: u32, tri: &Triangle) -> (Vec3A, Vec3A) {
+        let (tlo, thi) = tri.bounds();
+        if !self.exact {
+            return (tlo, thi);
+        }
+        let (s0, s1, t0, t1) = self.cell_rect(sub / 2);
+        let ds = CELL_DILATION / f64::from(self.nu);
+        let dt = CELL_DILATION / f64::from(self.nv);
+        let [per_s, per_t] = self.surface.periodic();
+        let grow = |a: f64, b: f64, d: f64, periodic: bool| {
+            if periodic {
+                (a - d, b + d)
+            } else {
+                ((a - d).max(0.0), (b + d).min(1.0))
+            }
+        };
+        let (lo, hi) = self
+            .surface
+            .bounds_over(grow(s0, s1, ds, per_s), grow(t0, t1, dt, per_t));
+        let (slo, shi) = round_out(lo, hi);
+        (slo.min(tlo), shi.max(thi))
+    }
+
+    /// Newton's method on `S(s, t) − o − τ·d = 0` from `(s, t, τ)`: `J·Δ = −F` with
+    /// `J = [∂S/∂s, ∂S/∂t, −d]`, solved by Cramer's rule in f64.
+    pub fn newton(&self, o: DVec3, d: DVec3, mut s: f64, mut t: f64, mut tau: f64) -> NewtonResult {
+        let [per_s, per_t] = self.surface.periodic();
+        let mut steps = 0;
+        loop {
+            let e = self.surface.eval(s, t);
+            let f = e.p - o - tau * d;
+            let done = |converged| NewtonResult {
+                s,
+                t,
+                tau,
+                steps,
+                converged,
+            };
+            if !f.is_finite() {
+                return done(false);
+            }
+            if f.abs().max_element() <= self.tol {
+                return done(true);
+            }
+            if steps == MAX_NEWTON_STEPS {
+                return done(false);
+            }
+            let m = -d;
+            let pt_m = e.pt.cross(m);
+            let det = e.ps.dot(pt_m);
+            if !(det.abs() > 1e-14 * e.ps.length() * e.pt.length()) {
+                return done(false);
+            }
+            let r = -f;
+            s += r.dot(pt_m) / det;
+            t += e.ps.dot(r.cross(m)) / det;
+            tau += e.ps.dot(e.pt.cross(r)) / det;
+            steps += 1;
+            let out = |x: f64| !(-0.5..=1.5).contains(&x);
+            if per_s {
+                s = s.rem_euclid(1.0);
+            } else if out(s) {
+                return NewtonResult {
+                    s,
+                    t,
+                    tau,
+                    steps,
+                    converged: false,
+                };
+            }
+            if per_t {
+                t = t.rem_euclid(1.0);
+            } else if out(t) {
+                return NewtonResult {
+                    s,
+                    t,
+                    tau,
+                    steps,
+                    converged: false,
+                };
+            }
+        }
+    }
+
+    /// Whether a converged `(s, t)` is inside the domain and within [`CELL_DILATION`] cells of
+    /// cell `cell`; returns the parameters clamped onto the domain.
+    fn accept_params(&self, cell: u32, s: f64, t: f64) -> Option<(f64, f64)> {
+        let (s0, s1, t0, t1) = self.cell_rect(cell);
+        let [per_s, per_t] = self.surface.periodic();
+        let check = |x: f64, a: f64, b: f64, n: u32, periodic: bool| -> Option<f64> {
+            let w = 1.0 / f64::from(n);
+            if periodic {
+                let c = 0.5 * (a + b);
+                let dist = ((x - c + 0.5).rem_euclid(1.0) - 0.5).abs();
+                (dist <= (0.5 + CELL_DILATION) * w).then_some(x)
+            } else {
+                let slack = 1e-12;
+                let inside = x >= -slack
+                    && x <= 1.0 + slack
+                    && x >= a - CELL_DILATION * w
+                    && x <= b + CELL_DILATION * w;
+                inside.then(|| x.clamp(0.0, 1.0))
+            }
+        };
+        Some((
+            check(s, s0, s1, self.nu, per_s)?,
+            check(t, t0, t1, self.nv, per_t)?,
+        ))
+    }
+
+    /// Unit `∂p/∂s × ∂p/∂t` (same direction as `∂p/∂u × ∂p/∂v`), or a fallback and `true`
+    /// when a tangent vanishes or the two are parallel: the implicit gradient if the surface has
+    /// one, else the cross product a little inside the domain, else `+z`.
+    fn normal_at(&self, s: f64, t: f64) -> (DVec3, bool) {
+        let tiny = 1e-9 * self.scale;
+        let regular = |e: &Eval| {
+            let n = e.ps.cross(e.pt);
+            let (a, b) = (e.ps.length(), e.pt.length());
+            (a > tiny && b > tiny && n.length() > 1e-9 * a * b).then(|| n / n.length())
+        };
+        let e = self.surface.eval(s, t);
+        if let Some(n) = regular(&e) {
+            return (n, false);
+        }
+        if let Some(n) = self.surface.implicit_normal(e.p) {
+            return (n, true);
+        }
+        let [per_s, per_t] = self.surface.periodic();
+        for k in [1e-6, 1e-4, 1e-2] {
+            let s2 = if per_s { s } else { s + k * (0.5 - s).signum() };
+            let t2 = if per_t { t } else { t + k * (0.5 - t).signum() };
+            if let Some(n) = regular(&self.surface.eval(s2, t2)) {
+                return (n, true);
+            }
+        }
+        (DVec3::Z, true)
+    }
+
+    /// Parameters of a point given by barycentrics `(b1, b2)` on triangle `sub`.
+    fn params_at(&self, sub: u32, b1: f64, b2: f64) -> (f64, f64) {
+        let q = self.corner_params(sub);
+        let b0 = 1.0 - b1 - b2;
+        (
+            b0 * q[0].0 + b1 * q[1].0 + b2 * q[2].0,
+            b0 * q[0].1 + b1 * q[1].1 + b2 * q[2].1,
+        )
+    }
+
+    /// Interpolated grid normals at barycentrics `(b1, b2)` of triangle `sub`, faced to `geom`.
+    fn interpolated_normal(&self, sub: u32, b1: f32, b2: f32, geom: Vec3A) -> Vec3A {
+        let q = self.corner_params(sub);
+        let n = q.map(|(s, t)| self.normal_at(s, t).0.as_vec3a());
+        let b0 = 1.0 - b1 - b2;
+        let ns = illum_math::vector::normalize_or(b0 * n[0] + b1 * n[1] + b2 * n[2], geom);
+        if ns.dot(geom) < 0.0 { geom } else { ns }
+    }
+
+    /// The hit of `ray` with grid triangle `sub` (geometry `tri`), refined onto the surface when
+    /// `exact`; `0 < t < t_max`.
+    #[inline]
+    pub fn intersect_cell(
+        &self,
+        sub: u32,
+        tri: &Triangle,
+        ray: &Ray,
+        t_max: f32,
+    ) -> Option<ShapeHit> {
+        if !self.exact {
+            let h = tri.intersect(ray, t_max)?;
+            return Some(ShapeHit { sub, ..h });
+        }
+        // The refined point lies in the cell's box, as does the grid hit: along the ray they are
+        // at most `reach` apart, so a grid hit beyond t_max + reach cannot refine below t_max.
+        let h = tri.intersect(ray, t_max + self.reach)?;
+        let (s, t) = self.params_at(sub, f64::from(h.uv.x), f64::from(h.uv.y));
+        let (o, d) = (ray.origin.as_dvec3(), ray.dir.as_dvec3());
+        let n = self.newton(o, d, s, t, f64::from(h.t));
+        if n.converged
+            && let Some((s, t)) = self.accept_params(sub / 2, n.s, n.t)
+        {
+            let t32 = n.tau as f32;
+            // A root at or behind the origin (a spawned ray's own surface) is a miss, not a
+            // fallback: falling back to the grid there would re-hit the surface just left.
+            let valid = n.tau > 4.0 * self.tol && t32 > 0.0 && t32 < t_max;
+            return valid.then_some(ShapeHit {
+                t: t32,
+                uv: Vec2::new(s as f32, t as f32),
+                sub,
+                fallback: false,
+            });
+        }
+        self.fallback_hit(sub, tri, h, ray, t_max)
+    }
+
+    #[cold]
+    fn fallback_hit(
+        &self,
+        sub: u32,
+        tri: &Triangle,
+        h: ShapeHit,
+        ray: &Ray,
+        t_max: f32,
+    ) -> Option<ShapeHit> {
+        match &self.surface {
+            Surface::Sphere(x) => {
+                let sphere = super::Sphere {
+                    center: x.center,
+                    radius: x.radius,
+                };
+                let (t0, t1) = sphere.roots(ray)?;
+                let near = |t: f32| t > 0.0 && t < t_max && (t - h.t).abs() <= self.reach;
+                let t = match (near(t0), near(t1)) {
+                    (true, true) => {
+                        if (t0 - h.t).abs() <= (t1 - h.t).abs() {
+                            t0
+                        } else {
+                            t1
+                        }
+                    }
+                    (true, false) => t0,
+                    (false, true) => t1,
+                    (false, false) => return None,
+                };
+                Some(ShapeHit {
+                    t,
+                    uv: Vec2::ZERO,
+                    sub,
+                    fallback: true,
+                })
+            }
+            Surface::Torus(_) | Surface::Bezier(_) => {
+                // The grid hit, unless the ray starts within the grid–surface band of this
+                // triangle (then the grid would be hit by a ray leaving the true surface).
+                let clear = h.t * ray.dir.dot(tri.geometric_normal()).abs() > self.band as f32;
+                (h.t < t_max && clear).then_some(ShapeHit {
+                    sub,
+                    fallback: true,
+                    ..h
+                })
+            }
+        }
+    }
+
+    /// Full geometry for a hit returned by [`Parametric::intersect_cell`] on the same ray.
+    pub fn cell_surface(&self, ray: &Ray, hit: ShapeHit) -> SurfaceGeometry {
+        let sub = hit.sub;
+        if !self.exact || (hit.fallback && !matches!(self.surface, Surface::Sphere(_))) {
+            return self.grid_surface(hit);
+        }
+        if hit.fallback {
+            let Surface::Sphere(x) = &self.surface else {
+                unreachable!("only the sphere falls back analytically")
+            };
+            let sphere = super::Sphere {
+                center: x.center,
+                radius: x.radius,
+            };
+            let mut g = sphere.surface(ray, hit);
+            let n = g.geom_normal;
+            // Lecture parameters of the point: u = asin z (latitude), v = atan2(x, y).
+            let s = f64::from(n.z.clamp(-1.0, 1.0)).asin() / std::f64::consts::PI + 0.5;
+            let t = (f64::from(n.x).atan2(f64::from(n.y)) / std::f64::consts::TAU).rem_euclid(1.0);
+            g.uv = Vec2::new(s as f32, t as f32);
+            g.refine_fallback = true;
+            return g;
+        }
+        // Re-solve from the stored (f32) solution: one step restores full f64 accuracy.
+        let (o, d) = (ray.origin.as_dvec3(), ray.dir.as_dvec3());
+        let n = self.newton(
+            o,
+            d,
+            f64::from(hit.uv.x),
+            f64::from(hit.uv.y),
+            f64::from(hit.t),
+        );
+        let (s, t) = if n.converged {
+            self.accept_params(sub / 2, n.s, n.t)
+                .unwrap_or((f64::from(hit.uv.x), f64::from(hit.uv.y)))
+        } else {
+            (f64::from(hit.uv.x), f64::from(hit.uv.y))
+        };
+        let p64 = self.surface.eval(s, t).p;
+        let point = p64.as_vec3a();
+        // Rounding of the point to f32, Newton's residual, and γ₂|p| for the spawn offset's own
+        // arithmetic, doubled: spawned rays must start beyond the true surface (robustness.md 1).
+        let rounding = (point.as_dvec3() - p64).abs() + DVec3::splat(self.tol + self.scale * 1e-15);
+        let point_error = 2.0 * (rounding.as_vec3a() + gamma(2) * point.abs());
+        let (nrm, degenerate) = self.normal_at(s, t);
+        let nrm = illum_math::vector::normalize_or(nrm.as_vec3a(), Vec3A::Z);
+        SurfaceGeometry {
+            point,
+            point_error,
+            geom_normal: nrm,
+            shading_normal: nrm,
+            uv: Vec2::new(s as f32, t as f32),
+            refine_fallback: degenerate,
+        }
+    }
+
+    /// The grid triangle as the surface: barycentric point, triangle normal as the geometric
+    /// normal, interpolated grid normals (or the torus's implicit gradient) for shading.
+    fn grid_surface(&self, hit: ShapeHit) -> SurfaceGeometry {
+        let tri = self
+            .cell_triangle(hit.sub)
+            .expect("a hit grid triangle is non-degenerate");
+        let mut g = tri.surface(hit);
+        let (b1, b2) = (hit.uv.x, hit.uv.y);
+        let (s, t) = self.params_at(hit.sub, f64::from(b1), f64::from(b2));
+        g.uv = Vec2::new(s as f32, t as f32);
+        g.shading_normal = match (&self.surface, hit.fallback) {
+            (Surface::Torus(_), true) => {
+                let n = self
+                    .surface
+                    .implicit_normal(g.point.as_dvec3())
+                    .map_or(g.geom_normal, |n| n.as_vec3a());
+                if n.dot(g.geom_normal) < 0.0 {
+                    g.geom_normal
+                } else {
+                    n
+                }
+            }
+            _ => self.interpolated_normal(hit.sub, b1, b2, g.geom_normal),
+        };
+        if hit.fallback {
+            // The reported point is on the grid, up to `band` from the true surface.
+            g.point_error += Vec3A::splat(self.band as f32);
+            g.refine_fallback = true;
+        }
+        g
+    }
+
+    /// Closest hit over the whole grid (`O(cells)`: the reference path of [`crate::Shape`];
+    /// the accelerator tests one grid triangle at a time). Ties go to the lower triangle id.
+    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<ShapeHit> {
+        let mut best: Option<ShapeHit> = None;
+        let mut t_best = t_max;
+        for sub in 0..self.triangle_slots() {
+            if let Some(tri) = self.cell_triangle(sub)
+                && let Some(h) = self.intersect_cell(sub, &tri, ray, t_best)
+            {
+                t_best = h.t;
+                best = Some(h);
+            }
+        }
+        best
+    }
+
+    /// Grid triangles whose (refined) hit lies on the segment.
+    pub fn crossings(&self, ray: &Ray, t_max: f32) -> u32 {
+        (0..self.triangle_slots())
+            .filter(|&sub| {
+                self.cell_triangle(sub)
+                    .is_some_and(|tri| self.intersect_cell(sub, &tri, ray, t_max).is_some())
+            })
+            .count() as u32
+    }
+
+    /// Evaluates the surface in f64 at normalised parameters (for tests and tools).
+    pub fn point_at(&self, s: f64, t: f64) -> DVec3 {
+        self.surface.eval(s, t).p
+    }
+
+    /// Unit normal at normalised parameters and whether it needed a fallback.
+    pub fn normal_at_params(&self, s: f64, t: f64) -> (DVec3, bool) {
+        self.normal_at(s, t)
+    }
+}
