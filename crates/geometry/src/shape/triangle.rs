@@ -92,8 +92,12 @@ impl Triangle {
         let delta_z = gamma(3) * max_zt;
         let max_xt = Vec3A::new(p0.x, p1.x, p2.x).abs().max_element();
         let max_yt = Vec3A::new(p0.y, p1.y, p2.y).abs().max_element();
-        let delta_x = gamma(5) * (max_xt + max_zt);
-        let delta_y = gamma(5) * (max_yt + max_zt);
+        // pbrt bounds the shear term `s_x·z` by `max|z|` (|s_x| ≤ 1); its actual size is
+        // `|d_x|·max|z·s_z|`. With the bound as pbrt writes it, a grazing ray (|d_x| ≈ 1e-5)
+        // over a 64-unit floor gets δt > t and loses every hit; the tighter bound is the same
+        // error analysis (x' = x + s_x·z: γ₂|x| + γ₄|s_x·z| ≤ γ₅(|x| + |d_x|·|z·s_z|)).
+        let delta_x = gamma(5) * (max_xt + d.x.abs() * max_zt);
+        let delta_y = gamma(5) * (max_yt + d.y.abs() * max_zt);
         let delta_e = 2.0 * (gamma(2) * max_xt * max_yt + delta_y * max_xt + delta_x * max_yt);
         let max_e = Vec3A::new(e0, e1, e2).abs().max_element();
         let delta_t =
