@@ -8,6 +8,10 @@
 //! with a brute-force reference ([`accel::BruteForce`]) it is tested against. Shapes know their
 //! material only as an opaque [`MaterialId`]: materials live one crate up.
 #![forbid(unsafe_code)]
+// `!(x > 0.0)` is how this crate rejects NaN together with the failing range (robustness.md
+// hard case 11: "write `t > tmin && t < tmax`, never `!(t <= tmin)`" — the negation of a
+// strict test is the NaN-safe one); clippy's suggested `partial_cmp` hides that intent.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod accel;
 pub mod hit;

@@ -32,7 +32,7 @@ mod brute;
 mod frame;
 mod prim;
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;
 
 pub use brute::BruteForce;
 pub use frame::PAD_RELATIVE;

@@ -139,6 +139,7 @@ pub fn orthonormal_basis(n: Vec3A) -> (Vec3A, Vec3A) {
 }
 
 #[cfg(test)]
+#[allow(clippy::excessive_precision)] // Duff et al.'s published vectors, quoted digit for digit
 mod tests {
     use super::*;
 

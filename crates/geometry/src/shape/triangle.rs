@@ -151,6 +151,7 @@ impl Triangle {
 }
 
 #[cfg(test)]
+#[allow(clippy::excessive_precision)] // pbrt's published bad case, quoted digit for digit
 mod tests {
     use super::*;
 

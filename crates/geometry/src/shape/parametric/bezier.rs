@@ -117,7 +117,7 @@ impl BezierPatch {
         let mut lo = DVec3::splat(f64::INFINITY);
         let mut hi = DVec3::splat(f64::NEG_INFINITY);
         for j in 0..4 {
-            let col = restrict([rows[0][j], rows[1][j], rows[2][j], rows[3][j]], u.0, u.1);
+            let col = restrict(rows.map(|r| r[j]), u.0, u.1);
             for q in col {
                 lo = lo.min(q);
                 hi = hi.max(q);

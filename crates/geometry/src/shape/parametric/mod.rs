@@ -360,7 +360,7 @@ impl Parametric {
     /// cell is `(00, 10, 11)`, triangle 1 is `(00, 11, 01)`: both wind like `∂p/∂u × ∂p/∂v`.
     fn corner_params(&self, sub: u32) -> [(f64, f64); 3] {
         let (s0, s1, t0, t1) = self.cell_rect(sub / 2);
-        if sub % 2 == 0 {
+        if sub.is_multiple_of(2) {
             [(s0, t0), (s1, t0), (s1, t1)]
         } else {
             [(s0, t0), (s1, t1), (s0, t1)]
@@ -370,7 +370,7 @@ impl Parametric {
     fn corner_indices(&self, sub: u32) -> [(u32, u32); 3] {
         let cell = sub / 2;
         let (i, j) = (cell / self.nv, cell % self.nv);
-        if sub % 2 == 0 {
+        if sub.is_multiple_of(2) {
             [(i, j), (i + 1, j), (i + 1, j + 1)]
         } else {
             [(i, j), (i + 1, j + 1), (i, j + 1)]
@@ -755,3 +755,6 @@ impl Parametric {
         self.normal_at(s, t)
     }
 }
+
+#[cfg(test)]
+mod tests;
