@@ -61,8 +61,8 @@ pub struct Primitive {
 }
 
 /// BVH build effort, mapped to obvhs's presets (`BvhBuildParams::{fast,medium,slow}_build`).
-/// obvhs.md measured `slow` at ≈1.7× `medium`'s build time with no traversal gain; `fast`
-/// builds ≈10–20 % quicker. `slow`'s triangle pre-splitting does not apply (our build is over
+/// obvhs.md measured `slow` at ≈1.7× `medium`'s build time with no traversal gain, and `fast`
+/// at 5–11 % below `medium`. `slow`'s triangle pre-splitting does not apply (our build is over
 /// boxes), so no primitive is ever referenced twice.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum BvhQuality {

@@ -342,6 +342,7 @@ fn check_random_rays(offset: Vec3A, cases: u32) -> (u32, u32) {
 fn bvh_equals_brute_force_on_random_and_adversarial_rays() {
     for offset in [Vec3A::ZERO, Vec3A::splat(1e4), Vec3A::new(1e6, -1e6, 1e6)] {
         let (hits, total) = check_random_rays(offset, 3000);
+        eprintln!("random/adversarial at {offset}: {total} rays, {hits} hits, BVH ≡ brute force");
         assert!(total >= 2900, "enough valid rays: {total}");
         assert!(
             hits * 5 > total,
@@ -352,7 +353,7 @@ fn bvh_equals_brute_force_on_random_and_adversarial_rays() {
 
 #[test]
 fn obvhs_validate_accepts_the_trees() {
-    for offset in [Vec3A::ZERO, Vec3A::splat(1e4)] {
+    for offset in [Vec3A::ZERO, Vec3A::splat(1e4), Vec3A::new(1e6, -1e6, 1e6)] {
         let accel = Accel::build(&mixed_scene(offset));
         let depth = accel.validate();
         assert!(depth < CWBVH_STACK, "depth {depth} fits the 32-entry stack");
@@ -669,6 +670,11 @@ fn closed_mesh_has_no_cracks_for_a_million_edge_and_vertex_rays() {
         }
     }
     let secs = start.elapsed().as_secs_f64();
+    eprintln!(
+        "watertight: {misses} misses of {rays} rays, {} shared vertices, {} edges, {secs:.2} s",
+        verts.len(),
+        edges.len()
+    );
     assert_eq!(
         misses, 0,
         "{misses} of {rays} vertex/edge rays fell through the closed mesh"

@@ -6,9 +6,9 @@
 //!    share those vertices bit for bit, so the grid is watertight under the watertight triangle
 //!    test. The triangles go into the scene BVH like any mesh ([`crate::Accel`]).
 //! 2. A ray that hits a grid triangle seeds Newton's method on `S(u, v) − o − t·d = 0` in
-//!    `(u, v, t)` (Kajiya-style numerical refinement; Martin, Cohen, Fish, Shirley, "Practical ray
-//!    tracing of trimmed NURBS surfaces", JGT 5(1), 2000, use the same seed-from-a-bounding-
-//!    structure scheme), in f64, at most [`MAX_NEWTON_STEPS`] steps, until
+//!    `(u, v, t)` (Martin, Cohen, Fish, Shirley, "Practical ray tracing of trimmed NURBS
+//!    surfaces", JGT 5(1), 2000, seed Newton the same way, from a bounding structure over a
+//!    refined grid), in f64, at most [`MAX_NEWTON_STEPS`] steps, until
 //!    `|F|∞ ≤ ulp_f32(max|p|)/16`. The hit is the converged point; its normal is the normalised
 //!    `∂p/∂u × ∂p/∂v` there.
 //! 3. Fallbacks, each reported through `SurfaceHit::refine_fallback`:
