@@ -46,7 +46,8 @@ use std::sync::Arc;
 /// Newton's step cap. Started from a grid hit, a regular point converges in 2–4 steps.
 pub const MAX_NEWTON_STEPS: u32 = 10;
 
-/// Grid cells per unit of the `tessellation` setting's default.
+/// The `tessellation` of [`Parametric::with_defaults`] (16 × 16 cells per patch, 16 × 32 per
+/// sphere, 32 × 16 per torus).
 pub const DEFAULT_TESSELLATION: u32 = 16;
 
 /// Largest accepted `tessellation` (keeps triangle ids within u32).
@@ -287,6 +288,11 @@ impl Parametric {
         p.band = 2.0 * dev + 4.0 * tol;
         p.reach = reach;
         Some(p)
+    }
+
+    /// [`DEFAULT_TESSELLATION`], exact refinement on: the scene loader's defaults.
+    pub fn with_defaults(surface: Surface) -> Option<Parametric> {
+        Parametric::new(surface, DEFAULT_TESSELLATION, true)
     }
 
     pub fn surface(&self) -> &Surface {
