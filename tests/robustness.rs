@@ -92,7 +92,7 @@ fn self_hits(
         };
         let g = shape.surface(&ray, h);
         // Front side: the side the primary ray came from.
-        let n = if g.front_face {
+        let n = if shape.front_face(&ray, &h, g.geom_normal) {
             g.geom_normal
         } else {
             -g.geom_normal
@@ -143,6 +143,9 @@ fn self_hits(
                 Shape::Triangle(t) => {
                     naive::moller_trumbore(g.point, spawned.dir, t.p0, t.p1, t.p2, 1e-4, t_max)
                 }
+                // Parametric surfaces have no naive counterpart here (their own tests cover
+                // self-hits in crates/geometry/src/shape/parametric/tests.rs).
+                Shape::Parametric(_) => None,
             };
             if naive_t.is_some_and(|t| t < t_max) {
                 naive_hits += 1;

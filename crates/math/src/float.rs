@@ -95,9 +95,28 @@ mod tests {
 
     #[test]
     fn next_float_matches_std() {
-        for v in [0.0f32, -0.0, 1.0, -1.0, 1e-45, -1e-45, f32::MAX, -f32::MAX, 3.5e6, -2.25e-38] {
-            assert_eq!(next_float_up(v).to_bits(), v.next_up().to_bits(), "next up of {v:e}");
-            assert_eq!(next_float_down(v).to_bits(), v.next_down().to_bits(), "next down of {v:e}");
+        for v in [
+            0.0f32,
+            -0.0,
+            1.0,
+            -1.0,
+            1e-45,
+            -1e-45,
+            f32::MAX,
+            -f32::MAX,
+            3.5e6,
+            -2.25e-38,
+        ] {
+            assert_eq!(
+                next_float_up(v).to_bits(),
+                v.next_up().to_bits(),
+                "next up of {v:e}"
+            );
+            assert_eq!(
+                next_float_down(v).to_bits(),
+                v.next_down().to_bits(),
+                "next down of {v:e}"
+            );
         }
     }
 

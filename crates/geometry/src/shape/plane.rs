@@ -101,11 +101,7 @@ impl Plane {
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<ShapeHit> {
         let denom = self.normal.dot(ray.dir);
         let t = (self.offset - self.normal.dot(ray.origin)) / denom;
-        (t > 0.0 && t < t_max).then_some(ShapeHit {
-            t,
-            uv: Vec2::ZERO,
-            front_face: denom < 0.0,
-        })
+        (t > 0.0 && t < t_max).then_some(ShapeHit::new(t, Vec2::ZERO))
     }
 
     pub fn surface(&self, ray: &Ray, hit: ShapeHit) -> SurfaceGeometry {
@@ -125,7 +121,7 @@ impl Plane {
             geom_normal: n,
             shading_normal: n,
             uv,
-            front_face: hit.front_face,
+            refine_fallback: false,
         }
     }
 }
@@ -143,6 +139,7 @@ pub fn orthonormal_basis(n: Vec3A) -> (Vec3A, Vec3A) {
 }
 
 #[cfg(test)]
+#[allow(clippy::excessive_precision)] // Duff et al.'s published vectors, quoted digit for digit
 mod tests {
     use super::*;
 

@@ -55,18 +55,19 @@ impl Sphere {
     #[inline]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<ShapeHit> {
         let (t0, t1) = self.roots(ray)?;
-        // The near root is positive only when the origin is outside: that hit enters the sphere.
-        let (t, front_face) = if t0 > 0.0 {
-            (t0, true)
+        // The near root is positive only when the origin is outside: that hit enters the
+        // sphere. `sub` records which root was taken (0 near, 1 far), which decides the side
+        // hit more reliably than the sign of an f32 `n·d` (robustness.md hard case 10).
+        let (t, sub) = if t0 > 0.0 {
+            (t0, 0)
         } else if t1 > 0.0 {
-            (t1, false)
+            (t1, 1)
         } else {
             return None;
         };
         (t < t_max).then_some(ShapeHit {
-            t,
-            uv: Vec2::ZERO,
-            front_face,
+            sub,
+            ..ShapeHit::new(t, Vec2::ZERO)
         })
     }
 
@@ -99,8 +100,14 @@ impl Sphere {
             geom_normal: n,
             shading_normal: n,
             uv: Vec2::new(u, v),
-            front_face: hit.front_face,
+            refine_fallback: false,
         }
+    }
+
+    /// The ray enters the sphere: it took the near root from outside.
+    #[inline]
+    pub fn front_face(hit: &ShapeHit) -> bool {
+        hit.sub == 0
     }
 
     pub fn bounds(&self) -> (Vec3A, Vec3A) {

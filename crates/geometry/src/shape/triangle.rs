@@ -61,16 +61,11 @@ impl Triangle {
         // edge function is rounded once and its *sign is exact*: two triangles sharing an edge
         // see exactly opposite values, which is what makes the test watertight (Woop et al.
         // 2013 §3). pbrt-v4 gets there with an FMA-based DifferenceOfProducts and an f64 redo
-        // on zeros; on generic x86-64 FMA is a library call, while f64 products are as cheap
-        // as f32 ones (benches/robust_vs_naive.rs).
-        let (x0, y0, x1, y1, x2, y2) = (
-            f64::from(p0.x),
-            f64::from(p0.y),
-            f64::from(p1.x),
-            f64::from(p1.y),
-            f64::from(p2.x),
-            f64::from(p2.y),
-        );
+        // on zeros; on generic x86-64 FMA is a library call (7.5× slower than Möller–Trumbore
+        // in benches/robust_vs_naive.rs), f64 products are as cheap as f32 ones (1.5×).
+        let (x0, y0) = (f64::from(p0.x), f64::from(p0.y));
+        let (x1, y1) = (f64::from(p1.x), f64::from(p1.y));
+        let (x2, y2) = (f64::from(p2.x), f64::from(p2.y));
         let e0 = x1 * y2 - y1 * x2;
         let e1 = x2 * y0 - y2 * x0;
         let e2 = x0 * y1 - y0 * x1;
@@ -100,15 +95,19 @@ impl Triangle {
         let b2 = (e2 * inv_det) as f32;
         let t64 = t_scaled * inv_det;
         let t = t64 as f32;
-        // Conservative t > 0 (pbrt-v4 shapes.cpp, its error terms for the f32 translate, shear
-        // and scale; the f64 edge functions only make the true bound smaller).
+        // Conservative t > 0 (pbrt-v4 shapes.cpp): its error terms for the f32 translate, shear
+        // and scale; the f64 edge functions only make the true bound smaller.
         let g = |n: i32| f64::from(gamma(n));
         let max_zt = z0.abs().max(z1.abs()).max(z2.abs());
         let delta_z = g(3) * max_zt;
         let max_xt = x0.abs().max(x1.abs()).max(x2.abs());
         let max_yt = y0.abs().max(y1.abs()).max(y2.abs());
-        let delta_x = g(5) * (max_xt + max_zt);
-        let delta_y = g(5) * (max_yt + max_zt);
+        // pbrt bounds the shear term `s_x·z` by `max|z|` (|s_x| ≤ 1); its actual size is
+        // `|d_x|·max|z·s_z|`. With the bound as pbrt writes it, a grazing ray (|d_x| ≈ 1e-5)
+        // over a 64-unit floor gets δt > t and loses every hit; the tighter bound is the same
+        // error analysis (x' = x + s_x·z: γ₂|x| + γ₄|s_x·z| ≤ γ₅(|x| + |d_x|·|z·s_z|)).
+        let delta_x = g(5) * (max_xt + f64::from(d.x.abs()) * max_zt);
+        let delta_y = g(5) * (max_yt + f64::from(d.y.abs()) * max_zt);
         let delta_e = 2.0 * (g(2) * max_xt * max_yt + delta_y * max_xt + delta_x * max_yt);
         let max_e = e0.abs().max(e1.abs()).max(e2.abs());
         let delta_t =
@@ -116,12 +115,7 @@ impl Triangle {
         if !(t64 > delta_t && t < t_max) {
             return None;
         }
-        // Which side was hit is decided against the normal in `Shape::surface`.
-        Some(ShapeHit {
-            t,
-            uv: Vec2::new(b1, b2),
-            front_face: false,
-        })
+        Some(ShapeHit::new(t, Vec2::new(b1, b2)))
     }
 
     /// Barycentric hit point `b0·p0 + b1·p1 + b2·p2` with its bound `γ7·Σ|b_i·p_i|` (pbrt-v4).
@@ -138,7 +132,7 @@ impl Triangle {
             geom_normal: n,
             shading_normal: n,
             uv: hit.uv,
-            front_face: hit.front_face,
+            refine_fallback: false,
         }
     }
 
@@ -167,6 +161,7 @@ impl Triangle {
 }
 
 #[cfg(test)]
+#[allow(clippy::excessive_precision)] // pbrt's published bad case, quoted digit for digit
 mod tests {
     use super::*;
 
