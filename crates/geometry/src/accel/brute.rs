@@ -2,9 +2,9 @@
 //! prepared ray. No deduplication, no tree; the same tie order `(t, input, slot)`.
 
 use super::frame::RayFrame;
-use super::prim::{self, Prim};
+use super::prim::{self, Prim, Tables};
 use super::{Best, Primitive, finish_closest};
-use crate::shape::{Parametric, Plane};
+use crate::shape::Plane;
 use crate::{MaterialId, SurfaceHit};
 use illum_math::Ray;
 use std::ops::ControlFlow;
@@ -12,7 +12,7 @@ use std::ops::ControlFlow;
 #[derive(Clone, Debug)]
 pub struct BruteForce {
     prims: Vec<Prim>,
-    surfaces: Vec<Parametric>,
+    tables: Tables,
     planes: Vec<(Plane, MaterialId, u32)>,
     frame: RayFrame,
 }
@@ -20,11 +20,11 @@ pub struct BruteForce {
 impl BruteForce {
     pub fn build(input: &[Primitive]) -> BruteForce {
         let ex = prim::expand(input, false);
-        let raw: Vec<_> = ex.prims.iter().map(|p| p.bounds(&ex.surfaces)).collect();
+        let raw: Vec<_> = ex.prims.iter().map(|p| p.bounds(&ex.tables)).collect();
         let frame = RayFrame::new(raw.iter());
         BruteForce {
             prims: ex.prims,
-            surfaces: ex.surfaces,
+            tables: ex.tables,
             planes: ex.planes,
             frame,
         }
@@ -39,7 +39,7 @@ impl BruteForce {
         let bounded = self.frame.prepare(ray, t_max).and_then(|prep| {
             let mut best = Best::new(prep.t_max);
             for (slot, p) in self.prims.iter().enumerate() {
-                if let Some(h) = p.intersect(&self.surfaces, &prep.ray, best.limit()) {
+                if let Some(h) = p.intersect(&self.tables, &prep.ray, best.limit()) {
                     best.offer(h, p.input, slot);
                 }
             }
@@ -48,7 +48,7 @@ impl BruteForce {
             (t < t_max).then_some((prep, h, slot, t))
         });
         finish_closest(ray, t_max, bounded, &self.planes, |slot| {
-            (&self.prims[slot], &self.surfaces[..])
+            (&self.prims[slot], &self.tables)
         })
     }
 
@@ -64,7 +64,7 @@ impl BruteForce {
             return false;
         };
         self.prims.iter().any(|p| {
-            p.intersect(&self.surfaces, &prep.ray, prep.t_max)
+            p.intersect(&self.tables, &prep.ray, prep.t_max)
                 .is_some_and(|h| prep.shift + h.t < t_max)
         })
     }
@@ -84,7 +84,7 @@ impl BruteForce {
             return true;
         };
         for p in &self.prims {
-            let n = p.crossings(&self.surfaces, &prep.ray, prep.t_max);
+            let n = p.crossings(&self.tables, &prep.ray, prep.t_max);
             if n > 0 && visit(p.material, n).is_break() {
                 return false;
             }

@@ -37,7 +37,7 @@ pub(crate) mod tests;
 pub use brute::BruteForce;
 pub use frame::PAD_RELATIVE;
 
-use crate::shape::{Parametric, Plane, Shape, ShapeHit};
+use crate::shape::{Plane, Shape, ShapeHit};
 use crate::{MaterialId, SurfaceHit};
 use frame::{Prepared, RayFrame};
 use illum_math::Ray;
@@ -49,7 +49,7 @@ use obvhs::cwbvh::CwBvh;
 use obvhs::cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh;
 use obvhs::ploc::PlocBuilder;
 use obvhs::ray::RayHit;
-use prim::{Dup, Prim};
+use prim::{Dup, Prim, Tables};
 use std::ops::ControlFlow;
 use std::time::Instant;
 
@@ -126,6 +126,9 @@ pub struct BuildStats {
     /// Parametric surfaces and the grid triangles they contributed.
     pub surface_count: usize,
     pub grid_triangles: usize,
+    /// Triangles contributed by meshes, and zero-area mesh triangles skipped (never hit).
+    pub mesh_triangles: usize,
+    pub mesh_degenerate_skipped: usize,
     /// Depth of the traversed tree (inner-node levels below the root).
     pub tree_depth: u32,
     pub layout: TreeLayout,
@@ -162,7 +165,7 @@ pub struct Accel {
     prims: Vec<Prim>,
     /// Dropped duplicates, grouped by the primitive they duplicate (`Prim::dup_start`).
     dups: Vec<Dup>,
-    surfaces: Vec<Parametric>,
+    tables: Tables,
     planes: Vec<(Plane, MaterialId, u32)>,
     frame: RayFrame,
     input_len: usize,
@@ -262,7 +265,7 @@ impl Accel {
     pub fn build_with(prims: &[Primitive], settings: BuildSettings) -> Accel {
         let start = Instant::now();
         let ex = prim::expand(prims, true);
-        let raw: Vec<_> = ex.prims.iter().map(|p| p.bounds(&ex.surfaces)).collect();
+        let raw: Vec<_> = ex.prims.iter().map(|p| p.bounds(&ex.tables)).collect();
         let frame = RayFrame::new(raw.iter());
         let boxes: Vec<Aabb> = raw.iter().map(|(lo, hi)| frame.pad_box(*lo, *hi)).collect();
 
@@ -297,7 +300,9 @@ impl Accel {
             primitive_count: prims_sorted.len(),
             duplicates_dropped: dups.len(),
             plane_count: ex.planes.len(),
-            surface_count: ex.surfaces.len(),
+            surface_count: ex.tables.surfaces.len(),
+            mesh_triangles: ex.mesh_triangles,
+            mesh_degenerate_skipped: ex.mesh_degenerate,
             grid_triangles: ex.grid_triangles,
             tree_depth,
             layout,
@@ -308,7 +313,7 @@ impl Accel {
             tree,
             prims: prims_sorted,
             dups,
-            surfaces: ex.surfaces,
+            tables: ex.tables,
             planes: ex.planes,
             frame,
             input_len: prims.len(),
@@ -398,7 +403,7 @@ impl Accel {
             .prims
             .iter()
             .map(|p| {
-                let (lo, hi) = p.bounds(&self.surfaces);
+                let (lo, hi) = p.bounds(&self.tables);
                 self.frame.pad_box(lo, hi)
             })
             .collect();
@@ -416,7 +421,7 @@ impl Accel {
     #[inline]
     fn closest_bounded(&self, prep: &Prepared) -> Option<(ShapeHit, usize)> {
         let mut best = Best::new(prep.t_max);
-        let (prims, surfaces, ray, kappa) = (&self.prims, &self.surfaces, &prep.ray, prep.kappa);
+        let (prims, surfaces, ray, kappa) = (&self.prims, &self.tables, &prep.ray, prep.kappa);
         let mut closure = |_: &obvhs::ray::Ray, slot: usize| -> f32 {
             let p = &prims[slot];
             if let Some(h) = p.intersect(surfaces, ray, best.limit())
@@ -447,7 +452,7 @@ impl Accel {
             (t < t_max).then_some((prep, h, slot, t))
         });
         finish_closest(ray, t_max, bounded, &self.planes, |slot| {
-            (&self.prims[slot], &self.surfaces[..])
+            (&self.prims[slot], &self.tables)
         })
     }
 
@@ -463,7 +468,7 @@ impl Accel {
         let Some(prep) = self.frame.prepare(ray, t_max) else {
             return false;
         };
-        let (prims, surfaces, pray) = (&self.prims, &self.surfaces, &prep.ray);
+        let (prims, surfaces, pray) = (&self.prims, &self.tables, &prep.ray);
         let closure = |_: &obvhs::ray::Ray, slot: usize| -> f32 {
             match prims[slot].intersect(surfaces, pray, prep.t_max) {
                 Some(h) if prep.shift + h.t < t_max => 0.0,
@@ -494,7 +499,7 @@ impl Accel {
         let Some(prep) = self.frame.prepare(ray, t_max) else {
             return true;
         };
-        let (prims, surfaces, dups, pray) = (&self.prims, &self.surfaces, &self.dups, &prep.ray);
+        let (prims, surfaces, dups, pray) = (&self.prims, &self.tables, &self.dups, &prep.ray);
         let closure = |_: &obvhs::ray::Ray, slot: usize| -> f32 {
             let p = &prims[slot];
             let n = p.crossings(surfaces, pray, prep.t_max);
@@ -527,7 +532,7 @@ pub(crate) fn finish_closest<'a>(
     t_max: f32,
     bounded: Option<(Prepared, ShapeHit, usize, f32)>,
     planes: &[(Plane, MaterialId, u32)],
-    prim_at: impl Fn(usize) -> (&'a Prim, &'a [Parametric]),
+    prim_at: impl Fn(usize) -> (&'a Prim, &'a Tables),
 ) -> Option<SurfaceHit> {
     // Planes compete in the caller's t; a plane at exactly the bounded t wins on a lower input.
     let mut best_plane: Option<(ShapeHit, usize)> = None;

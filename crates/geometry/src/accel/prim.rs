@@ -6,9 +6,12 @@
 
 use super::Primitive;
 use crate::MaterialId;
-use crate::shape::{Parametric, Plane, Shape, ShapeHit, Sphere, SurfaceGeometry, Triangle};
+use crate::shape::{
+    Parametric, Plane, Shape, ShapeHit, Sphere, SurfaceGeometry, Triangle, TriangleMesh,
+};
 use illum_math::{Ray, Vec3A};
 use std::collections::HashMap;
+use std::sync::Arc;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum PrimShape {
@@ -20,6 +23,19 @@ pub(crate) enum PrimShape {
         surface: u32,
         sub: u32,
     },
+    /// Triangle `face` of mesh `mesh` (its vertices copied here so traversal reads one place).
+    MeshTri {
+        tri: Triangle,
+        mesh: u32,
+        face: u32,
+    },
+}
+
+/// What expanded primitives refer to: parametric surfaces and meshes, by index.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Tables {
+    pub surfaces: Vec<Parametric>,
+    pub meshes: Vec<Arc<TriangleMesh>>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -43,21 +59,24 @@ pub(crate) struct Dup {
 
 impl Prim {
     #[inline(always)]
-    pub fn intersect(&self, surfaces: &[Parametric], ray: &Ray, t_max: f32) -> Option<ShapeHit> {
+    pub fn intersect(&self, tables: &Tables, ray: &Ray, t_max: f32) -> Option<ShapeHit> {
         match &self.shape {
             PrimShape::Sphere(s) => s.intersect(ray, t_max),
             PrimShape::Triangle(t) => t.intersect(ray, t_max),
             PrimShape::Cell { tri, surface, sub } => {
-                surfaces[*surface as usize].intersect_cell(*sub, tri, ray, t_max)
+                tables.surfaces[*surface as usize].intersect_cell(*sub, tri, ray, t_max)
             }
+            PrimShape::MeshTri { tri, face, .. } => tri
+                .intersect(ray, t_max)
+                .map(|h| ShapeHit { sub: *face, ..h }),
         }
     }
 
     #[inline]
-    pub fn crossings(&self, surfaces: &[Parametric], ray: &Ray, t_max: f32) -> u32 {
+    pub fn crossings(&self, tables: &Tables, ray: &Ray, t_max: f32) -> u32 {
         match &self.shape {
             PrimShape::Sphere(s) => s.crossings(ray, t_max),
-            _ => u32::from(self.intersect(surfaces, ray, t_max).is_some()),
+            _ => u32::from(self.intersect(tables, ray, t_max).is_some()),
         }
     }
 
@@ -70,16 +89,22 @@ impl Prim {
         }
     }
 
-    pub fn surface(&self, surfaces: &[Parametric], ray: &Ray, hit: ShapeHit) -> SurfaceGeometry {
+    pub fn surface(&self, tables: &Tables, ray: &Ray, hit: ShapeHit) -> SurfaceGeometry {
         match &self.shape {
             PrimShape::Sphere(s) => s.surface(ray, hit),
             PrimShape::Triangle(t) => t.surface(hit),
-            PrimShape::Cell { surface, .. } => surfaces[*surface as usize].cell_surface(ray, hit),
+            PrimShape::Cell { surface, .. } => {
+                tables.surfaces[*surface as usize].cell_surface(ray, hit)
+            }
+            PrimShape::MeshTri { tri, mesh, face } => {
+                let front = tri.geometric_normal().dot(ray.dir) < 0.0;
+                tables.meshes[*mesh as usize].surface(*face as usize, tri, hit, front)
+            }
         }
     }
 
     /// Conservative world bounds, before the BVH's padding.
-    pub fn bounds(&self, surfaces: &[Parametric]) -> (Vec3A, Vec3A) {
+    pub fn bounds(&self, tables: &Tables) -> (Vec3A, Vec3A) {
         match &self.shape {
             PrimShape::Sphere(s) => {
                 // c ± r rounded outward: the f32 sum may round inward by half an ulp.
@@ -90,8 +115,9 @@ impl Prim {
             }
             PrimShape::Triangle(t) => t.bounds(),
             PrimShape::Cell { tri, surface, sub } => {
-                surfaces[*surface as usize].cell_bounds(*sub, tri)
+                tables.surfaces[*surface as usize].cell_bounds(*sub, tri)
             }
+            PrimShape::MeshTri { tri, .. } => tri.bounds(),
         }
     }
 }
@@ -101,9 +127,12 @@ impl Prim {
 pub(crate) struct Expanded {
     pub prims: Vec<Prim>,
     pub dups: Vec<(usize, Dup)>,
-    pub surfaces: Vec<Parametric>,
+    pub tables: Tables,
     pub planes: Vec<(Plane, MaterialId, u32)>,
     pub grid_triangles: usize,
+    /// Mesh triangles expanded, and zero-area mesh triangles skipped.
+    pub mesh_triangles: usize,
+    pub mesh_degenerate: usize,
 }
 
 /// Exact-duplicate key: the primitive's defining f32 bits (so only bit-identical copies match;
@@ -210,8 +239,8 @@ pub(crate) fn expand(input: &[Primitive], dedupe: bool) -> Expanded {
                     }
                     continue;
                 }
-                let surface = ex.surfaces.len() as u32;
-                ex.surfaces.push(param.clone());
+                let surface = ex.tables.surfaces.len() as u32;
+                ex.tables.surfaces.push(param.clone());
                 let start = ex.prims.len();
                 for sub in 0..param.triangle_slots() {
                     if let Some(tri) = param.cell_triangle(sub) {
@@ -221,6 +250,46 @@ pub(crate) fn expand(input: &[Primitive], dedupe: bool) -> Expanded {
                 ex.grid_triangles += ex.prims.len() - start;
                 if dedupe {
                     seen.insert(key, (start, ex.prims.len()));
+                }
+            }
+            Shape::Mesh(m) => {
+                let mesh = ex.tables.meshes.len() as u32;
+                ex.tables.meshes.push(m.clone());
+                ex.prims.reserve(m.len());
+                for face in 0..m.len() {
+                    let Some(tri) = m.triangle(face) else {
+                        ex.mesh_degenerate += 1;
+                        continue;
+                    };
+                    let material = m.material(face, p.material);
+                    if dedupe {
+                        let [a, b, c] = [bits(tri.p0), bits(tri.p1), bits(tri.p2)];
+                        let key =
+                            Key::Triangle([a[0], a[1], a[2], b[0], b[1], b[2], c[0], c[1], c[2]]);
+                        if let Some(&(first, _)) = seen.get(&key) {
+                            ex.dups.push((
+                                first,
+                                Dup {
+                                    material,
+                                    input: input_id,
+                                },
+                            ));
+                            continue;
+                        }
+                        seen.insert(key, (ex.prims.len(), ex.prims.len() + 1));
+                    }
+                    ex.prims.push(Prim {
+                        shape: PrimShape::MeshTri {
+                            tri,
+                            mesh,
+                            face: face as u32,
+                        },
+                        material,
+                        input: input_id,
+                        dup_start: 0,
+                        dup_count: 0,
+                    });
+                    ex.mesh_triangles += 1;
                 }
             }
         }

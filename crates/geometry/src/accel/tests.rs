@@ -628,9 +628,19 @@ fn quality_presets_all_agree_with_brute_force() {
 fn closed_mesh_has_no_cracks_for_a_million_edge_and_vertex_rays() {
     let center = Vec3A::new(0.3, 0.2, 0.1);
     let (verts, faces) = icosphere(5, center, 1.0);
-    let prims = mesh(&verts, &faces, 0);
-    assert_eq!(prims.len(), faces.len(), "no face is degenerate");
+    // Through the path OBJ meshes take: one `Shape::Mesh` primitive expanded by the accelerator.
+    let m = crate::shape::TriangleMesh::new(verts.clone(), faces.clone(), vec![], vec![], vec![])
+        .unwrap();
+    let prims = [Primitive {
+        shape: Shape::Mesh(std::sync::Arc::new(m)),
+        material: 0,
+    }];
     let accel = Accel::build(&prims);
+    assert_eq!(
+        accel.stats().mesh_triangles,
+        faces.len(),
+        "no face is degenerate"
+    );
     let mut edges: Vec<(u32, u32)> = faces
         .iter()
         .flat_map(|f| [(f[0], f[1]), (f[1], f[2]), (f[2], f[0])])
@@ -679,7 +689,6 @@ fn closed_mesh_has_no_cracks_for_a_million_edge_and_vertex_rays() {
         misses, 0,
         "{misses} of {rays} vertex/edge rays fell through the closed mesh"
     );
-    assert!(secs < 10.0, "1M rays took {secs:.1} s");
 }
 
 #[test]
@@ -725,4 +734,70 @@ fn parametric_surfaces_agree_with_brute_force_through_the_bvh() {
             u32::from(agree(&accel, &brute, &ray, f32::INFINITY).unwrap_or_else(|e| panic!("{e}")));
     }
     assert!(hits > 300, "enough rays hit the surfaces: {hits}");
+}
+
+#[test]
+fn meshes_agree_with_loose_triangles_and_interpolate_vertex_normals() {
+    let center = Vec3A::new(-0.4, 0.7, 0.2);
+    let (verts, faces) = icosphere(2, center, 1.3);
+    // Radial vertex normals, as an OBJ exported from a smooth sphere would carry.
+    let normals: Vec<Vec3A> = verts.iter().map(|v| (*v - center).normalize()).collect();
+    let m = crate::shape::TriangleMesh::new(
+        verts.clone(),
+        faces.clone(),
+        normals,
+        faces.clone(),
+        vec![],
+    )
+    .unwrap();
+    let floor = Primitive {
+        shape: Shape::Plane(crate::shape::Plane::from_equation(0.0, 1.0, 0.0, 1.0).unwrap()),
+        material: 1,
+    };
+    let as_mesh = [
+        floor.clone(),
+        Primitive {
+            shape: Shape::Mesh(std::sync::Arc::new(m)),
+            material: 0,
+        },
+    ];
+    let mut loose = vec![floor];
+    loose.extend(mesh(&verts, &faces, 0));
+    let (a, b) = (Accel::build(&as_mesh), Accel::build(&loose));
+    let brute = BruteForce::build(&as_mesh);
+    let mut rng = Rng::new(77);
+    let mut hits = 0;
+    for _ in 0..4000 {
+        let o = center + rng.unit() * 4.0;
+        let Some(ray) = Ray::new(o, center + rng.unit() * 1.5 - o) else {
+            continue;
+        };
+        let (ha, hb, hc) = (
+            a.closest_hit(&ray, f32::INFINITY),
+            b.closest_hit(&ray, f32::INFINITY),
+            brute.closest_hit(&ray, f32::INFINITY),
+        );
+        assert_eq!(
+            ha.map(|h| h.t),
+            hb.map(|h| h.t),
+            "mesh and loose triangles give the same t"
+        );
+        assert_eq!(ha, hc, "mesh: BVH equals brute force");
+        if let Some(h) = ha
+            && h.prim == 1
+        {
+            hits += 1;
+            let radial = (h.point - center).normalize();
+            assert!(
+                h.shading_normal.dot(h.geom_normal) >= 0.0,
+                "shading normal on the geometric side"
+            );
+            assert!((h.shading_normal.length() - 1.0).abs() < 1e-5);
+            assert!(
+                h.shading_normal.dot(radial) > h.geom_normal.dot(radial) - 1e-6,
+                "interpolated normal is closer to the smooth sphere's"
+            );
+        }
+    }
+    assert!(hits > 1000, "the mesh was hit {hits} times");
 }

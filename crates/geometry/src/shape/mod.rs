@@ -1,10 +1,12 @@
 //! Shapes: one file each, dispatched by `match` on [`Shape`] (no trait objects in the hot loop).
 
+mod mesh;
 pub mod parametric;
 mod plane;
 mod sphere;
 mod triangle;
 
+pub use mesh::{MeshError, TriangleMesh};
 pub use parametric::{BezierPatch, NewellError, Parametric, ParametricSphere, Surface, Torus};
 pub use plane::{Plane, PlaneError, orthonormal_basis};
 pub use sphere::Sphere;
@@ -61,6 +63,8 @@ pub enum Shape {
     Triangle(Triangle),
     /// Parametric sphere, torus or Bézier patch: tessellated, then refined by Newton's method.
     Parametric(Parametric),
+    /// An indexed triangle mesh (shared so that copies of a scene cost nothing).
+    Mesh(std::sync::Arc<TriangleMesh>),
 }
 
 impl Shape {
@@ -72,6 +76,20 @@ impl Shape {
             Shape::Plane(p) => p.intersect(ray, t_max),
             Shape::Triangle(t) => t.intersect(ray, t_max),
             Shape::Parametric(p) => p.intersect(ray, t_max),
+            // Reference path (the accelerator tests one triangle at a time): every triangle.
+            Shape::Mesh(m) => {
+                let mut best: Option<ShapeHit> = None;
+                for face in 0..m.len() {
+                    let limit = best.map_or(t_max, |b| b.t);
+                    if let Some(h) = m.triangle(face).and_then(|t| t.intersect(ray, limit)) {
+                        best = Some(ShapeHit {
+                            sub: face as u32,
+                            ..h
+                        });
+                    }
+                }
+                best
+            }
         }
     }
 
@@ -84,6 +102,13 @@ impl Shape {
             Shape::Plane(p) => u32::from(p.intersect(ray, t_max).is_some()),
             Shape::Triangle(t) => u32::from(t.intersect(ray, t_max).is_some()),
             Shape::Parametric(p) => p.crossings(ray, t_max),
+            Shape::Mesh(m) => (0..m.len())
+                .filter(|&f| {
+                    m.triangle(f)
+                        .and_then(|t| t.intersect(ray, t_max))
+                        .is_some()
+                })
+                .count() as u32,
         }
     }
 
@@ -95,6 +120,15 @@ impl Shape {
             Shape::Plane(p) => p.surface(ray, hit),
             Shape::Triangle(t) => t.surface(hit),
             Shape::Parametric(p) => p.cell_surface(ray, hit),
+            Shape::Mesh(m) => {
+                let face = hit.sub as usize;
+                match m.triangle(face) {
+                    Some(tri) => {
+                        m.surface(face, &tri, hit, tri.geometric_normal().dot(ray.dir) < 0.0)
+                    }
+                    None => unreachable!("a zero-area triangle is never hit"),
+                }
+            }
         }
     }
 
@@ -116,6 +150,15 @@ impl Shape {
             Shape::Plane(_) => None,
             Shape::Triangle(t) => Some(t.bounds()),
             Shape::Parametric(p) => Some(p.bounds()),
+            Shape::Mesh(m) => {
+                let mut lo = Vec3A::splat(f32::INFINITY);
+                let mut hi = Vec3A::splat(f32::NEG_INFINITY);
+                for p in m.positions() {
+                    lo = lo.min(*p);
+                    hi = hi.max(*p);
+                }
+                (lo.cmple(hi).all()).then_some((lo, hi))
+            }
         }
     }
 
@@ -159,6 +202,7 @@ impl Shape {
                     .ok_or(TransformError::Degenerate)
             }
             Shape::Parametric(p) => p.transformed(tr).map(Shape::Parametric),
+            Shape::Mesh(m) => Ok(Shape::Mesh(std::sync::Arc::new(m.transformed(tr)))),
         }
     }
 }

@@ -1,0 +1,302 @@
+//! Indexed triangle meshes (from OBJ files), with optional per-vertex normals interpolated into
+//! shading normals.
+//!
+//! A mesh is one input primitive that the accelerator expands into one BVH primitive per
+//! triangle (like a parametric surface's grid), so 1M triangles cost one `Primitive`, not a
+//! million. Each triangle keeps its own f32 vertices, read from the *shared* positions, so the
+//! watertight test sees identical values on both sides of every shared edge.
+
+use super::{ShapeHit, SurfaceGeometry, Triangle};
+use crate::MaterialId;
+use illum_math::Vec3A;
+use illum_math::float::gamma;
+
+/// Why a mesh was rejected.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MeshError {
+    /// A triangle refers to a vertex (or normal) index that does not exist.
+    IndexOutOfRange { triangle: usize },
+    /// A position or normal is NaN or infinite.
+    NonFinite,
+    /// Per-triangle tables (normal indices, materials) do not match the triangle count.
+    LengthMismatch,
+}
+
+impl std::fmt::Display for MeshError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            MeshError::IndexOutOfRange { triangle } => write!(
+                f,
+                "triangle {triangle} refers to a vertex that does not exist"
+            ),
+            MeshError::NonFinite => {
+                f.write_str("a vertex position or normal is not a finite number")
+            }
+            MeshError::LengthMismatch => {
+                f.write_str("per-triangle tables do not match the triangle count")
+            }
+        }
+    }
+}
+
+impl std::error::Error for MeshError {}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct TriangleMesh {
+    positions: Vec<Vec3A>,
+    triangles: Vec<[u32; 3]>,
+    /// Vertex normals (any length; normalised on use) and, per triangle, the normal of each
+    /// corner. Both empty when the mesh has none (the geometric normal is used).
+    normals: Vec<Vec3A>,
+    normal_indices: Vec<[u32; 3]>,
+    /// Per-triangle material (empty: the primitive's material everywhere).
+    materials: Vec<MaterialId>,
+}
+
+impl TriangleMesh {
+    /// Validates and builds a mesh. Degenerate (zero-area) triangles are allowed here and
+    /// skipped at expansion; the loader reports them.
+    pub fn new(
+        positions: Vec<Vec3A>,
+        triangles: Vec<[u32; 3]>,
+        normals: Vec<Vec3A>,
+        normal_indices: Vec<[u32; 3]>,
+        materials: Vec<MaterialId>,
+    ) -> Result<TriangleMesh, MeshError> {
+        if !positions.iter().chain(&normals).all(|p| p.is_finite()) {
+            return Err(MeshError::NonFinite);
+        }
+        if (!normal_indices.is_empty() && normal_indices.len() != triangles.len())
+            || (!materials.is_empty() && materials.len() != triangles.len())
+        {
+            return Err(MeshError::LengthMismatch);
+        }
+        let np = positions.len() as u64;
+        if let Some(i) = triangles
+            .iter()
+            .position(|t| t.iter().any(|&v| u64::from(v) >= np))
+        {
+            return Err(MeshError::IndexOutOfRange { triangle: i });
+        }
+        let nn = normals.len() as u64;
+        if let Some(i) = normal_indices
+            .iter()
+            .position(|t| t.iter().any(|&v| u64::from(v) >= nn))
+        {
+            return Err(MeshError::IndexOutOfRange { triangle: i });
+        }
+        Ok(TriangleMesh {
+            positions,
+            triangles,
+            normals,
+            normal_indices,
+            materials,
+        })
+    }
+
+    pub fn positions(&self) -> &[Vec3A] {
+        &self.positions
+    }
+
+    pub fn triangles(&self) -> &[[u32; 3]] {
+        &self.triangles
+    }
+
+    pub fn has_normals(&self) -> bool {
+        !self.normal_indices.is_empty()
+    }
+
+    pub fn len(&self) -> usize {
+        self.triangles.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.triangles.is_empty()
+    }
+
+    /// Material of triangle `face`, or `default`.
+    #[inline]
+    pub fn material(&self, face: usize, default: MaterialId) -> MaterialId {
+        self.materials.get(face).copied().unwrap_or(default)
+    }
+
+    /// Triangle `face` as a shape; `None` when it has no area (it is never hit).
+    #[inline]
+    pub fn triangle(&self, face: usize) -> Option<Triangle> {
+        let [a, b, c] = self.triangles[face];
+        Triangle::new(
+            self.positions[a as usize],
+            self.positions[b as usize],
+            self.positions[c as usize],
+        )
+    }
+
+    /// The mesh under an affine map: positions through the map, normals through its inverse
+    /// transpose, winding reversed by a mirroring map so the cross-product normal keeps its side.
+    pub fn transformed(&self, tr: &crate::transform::Transform) -> TriangleMesh {
+        let mirror = tr.determinant() < 0.0;
+        let flip = |t: &[u32; 3]| if mirror { [t[0], t[2], t[1]] } else { *t };
+        TriangleMesh {
+            positions: self.positions.iter().map(|p| tr.point(*p)).collect(),
+            triangles: self.triangles.iter().map(flip).collect(),
+            normals: self.normals.iter().map(|n| tr.normal(*n)).collect(),
+            normal_indices: self.normal_indices.iter().map(flip).collect(),
+            materials: self.materials.clone(),
+        }
+    }
+
+    /// Surface geometry at a hit on triangle `face` (`tri` is that triangle), with `front_face`
+    /// telling whether the ray arrived on the geometric normal's side.
+    ///
+    /// With vertex normals: the shading normal is their barycentric blend, turned to the
+    /// geometric normal's side if it points the other way (so shading never sees the back of a
+    /// surface it is in front of), and — for hits on the front — the hit point is lifted by
+    /// Hanika's shadow-terminator fix (Ray Tracing Gems II ch. 4, "Hacking the Shadow
+    /// Terminator"): `P' = P − Σ bᵢ·min(0, (P − Aᵢ)·nᵢ)·nᵢ`, projecting onto each vertex's tangent
+    /// plane where P lies below it. Secondary rays leave from P', so a coarse mesh with smooth
+    /// normals does not shadow its own lit side.
+    pub fn surface(
+        &self,
+        face: usize,
+        tri: &Triangle,
+        hit: ShapeHit,
+        front_face: bool,
+    ) -> SurfaceGeometry {
+        let mut g = tri.surface(hit);
+        let Some(corners) = self.normal_indices.get(face) else {
+            return g;
+        };
+        let (b1, b2) = (hit.uv.x, hit.uv.y);
+        let b = [1.0 - b1 - b2, b1, b2];
+        let n = corners.map(|i| {
+            self.normals[i as usize]
+                .try_normalize()
+                .unwrap_or(g.geom_normal)
+        });
+        let blend = n[0] * b[0] + n[1] * b[1] + n[2] * b[2];
+        let mut ns = blend.try_normalize().unwrap_or(g.geom_normal);
+        if ns.dot(g.geom_normal) < 0.0 {
+            ns = -ns;
+        }
+        g.shading_normal = ns;
+        if front_face {
+            let p = g.point;
+            let a = [tri.p0, tri.p1, tri.p2];
+            let mut lift = Vec3A::ZERO;
+            for k in 0..3 {
+                // Only vertex normals on the front side describe the smooth surface above P.
+                let nk = if n[k].dot(g.geom_normal) < 0.0 {
+                    -n[k]
+                } else {
+                    n[k]
+                };
+                lift -= b[k] * (p - a[k]).dot(nk).min(0.0) * nk;
+            }
+            let lifted = p + lift;
+            if lifted.is_finite() {
+                g.point = lifted;
+                g.point_error += gamma(4) * lifted.abs();
+            }
+        }
+        g
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use illum_math::{Ray, Vec2};
+
+    fn quad(normals: bool) -> TriangleMesh {
+        let positions = vec![Vec3A::ZERO, Vec3A::X, Vec3A::new(1.0, 1.0, 0.0), Vec3A::Y];
+        let tris = vec![[0, 1, 2], [0, 2, 3]];
+        let (ns, ni) = if normals {
+            (
+                vec![
+                    Vec3A::new(-1.0, -1.0, 2.0),
+                    Vec3A::new(1.0, -1.0, 2.0),
+                    Vec3A::new(1.0, 1.0, 2.0),
+                    Vec3A::new(-1.0, 1.0, 2.0),
+                ],
+                tris.clone(),
+            )
+        } else {
+            (vec![], vec![])
+        };
+        TriangleMesh::new(positions, tris, ns, ni, vec![]).unwrap()
+    }
+
+    #[test]
+    fn rejects_bad_meshes() {
+        let e = TriangleMesh::new(vec![Vec3A::ZERO], vec![[0, 0, 1]], vec![], vec![], vec![]);
+        assert_eq!(e, Err(MeshError::IndexOutOfRange { triangle: 0 }));
+        let e = TriangleMesh::new(vec![Vec3A::splat(f32::NAN)], vec![], vec![], vec![], vec![]);
+        assert_eq!(e, Err(MeshError::NonFinite));
+        let e = TriangleMesh::new(
+            vec![Vec3A::ZERO; 3],
+            vec![[0, 1, 2]],
+            vec![],
+            vec![],
+            vec![1, 2],
+        );
+        assert_eq!(e, Err(MeshError::LengthMismatch));
+    }
+
+    #[test]
+    fn shading_normal_interpolates_and_stays_on_the_geometric_side() {
+        let m = quad(true);
+        let tri = m.triangle(0).unwrap();
+        let ray = Ray::new(Vec3A::new(0.75, 0.25, 1.0), -Vec3A::Z).unwrap();
+        let h = tri.intersect(&ray, f32::INFINITY).unwrap();
+        let g = m.surface(0, &tri, h, true);
+        assert!(g.shading_normal.dot(g.geom_normal) > 0.0);
+        assert!((g.shading_normal.length() - 1.0).abs() < 1e-6);
+        // Barycentric blend of the corner normals at (0.75, 0.25).
+        let b = [1.0 - h.uv.x - h.uv.y, h.uv.x, h.uv.y];
+        let want = (Vec3A::new(-1.0, -1.0, 2.0).normalize() * b[0]
+            + Vec3A::new(1.0, -1.0, 2.0).normalize() * b[1]
+            + Vec3A::new(1.0, 1.0, 2.0).normalize() * b[2])
+            .normalize();
+        assert!(
+            (g.shading_normal - want).length() < 1e-6,
+            "{} vs {want}",
+            g.shading_normal
+        );
+        // Normals tilt outward (a dome): P lies below the vertex tangent planes → lifted.
+        assert!(
+            g.point.z > 0.0,
+            "terminator fix lifts the point: {}",
+            g.point
+        );
+        let flat = quad(false);
+        let gf = flat.surface(0, &tri, h, true);
+        assert_eq!(gf.shading_normal, gf.geom_normal);
+        assert_eq!(gf.point.z, 0.0, "no vertex normals, no lift");
+    }
+
+    #[test]
+    fn back_face_hits_are_not_lifted() {
+        let m = quad(true);
+        let tri = m.triangle(0).unwrap();
+        let h = ShapeHit::new(1.0, Vec2::new(0.3, 0.3));
+        let g = m.surface(0, &tri, h, false);
+        assert_eq!(g.point.z, 0.0);
+    }
+
+    #[test]
+    fn mirroring_transform_keeps_the_normal_side() {
+        let m = quad(false);
+        let mirror = crate::transform::Transform::new(
+            illum_math::Mat3A::from_diagonal(glam::Vec3::new(-1.0, 1.0, 1.0)),
+            Vec3A::ZERO,
+        )
+        .unwrap();
+        let t = m.transformed(&mirror);
+        let n0 = m.triangle(0).unwrap().geometric_normal();
+        let n1 = t.triangle(0).unwrap().geometric_normal();
+        assert!(
+            (n0 - n1).length() < 1e-6,
+            "mirrored in x, the +z normal stays +z: {n1}"
+        );
+    }
+}
