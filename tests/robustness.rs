@@ -145,7 +145,7 @@ fn self_hits(
                 }
                 // Parametric surfaces have no naive counterpart here (their own tests cover
                 // self-hits in crates/geometry/src/shape/parametric/tests.rs).
-                Shape::Parametric(_) => None,
+                Shape::Parametric(_) | Shape::Mesh(_) => None,
             };
             if naive_t.is_some_and(|t| t < t_max) {
                 naive_hits += 1;
