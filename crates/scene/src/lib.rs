@@ -8,6 +8,7 @@
 pub mod doc;
 pub mod error;
 pub mod load;
+pub mod objects;
 
 pub use error::SceneError;
 pub use load::{LoadedScene, load_file, load_str};
