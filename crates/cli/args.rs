@@ -20,6 +20,12 @@ pub enum Command {
     Render(RenderArgs),
     /// Validate a scene and print what it contains and which effects it calls for.
     Check(CheckArgs),
+    /// Render local Phong, local Blinn and Whitted; write images, a labelled side-by-side
+    /// figure, errors against Whitted and what the global render adds (compare.json, compare.md).
+    Compare(crate::compare::CompareArgs),
+    /// Sweep a ladder of accuracy settings; time each and measure its error against a
+    /// reference (study.csv, study.svg, study.png, report.html).
+    Study(crate::study::StudyArgs),
     /// Print a shell completion script.
     Completions {
         #[arg(value_enum)]

@@ -6,8 +6,10 @@
 
 mod args;
 mod check;
+mod compare;
 mod render;
 mod stats_json;
+mod study;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -46,6 +48,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         args::Command::Render(a) => render::run(&a),
         args::Command::Check(a) => check::run(&a),
+        args::Command::Compare(a) => compare::run(&a),
+        args::Command::Study(a) => study::run(&a),
         args::Command::Completions { shell } => {
             use clap::CommandFactory;
             clap_complete::generate(

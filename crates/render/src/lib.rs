@@ -19,6 +19,6 @@ pub mod world;
 pub use camera::{Camera, Projection};
 pub use film::{Film, PixelWindow};
 pub use plan::EffectPlan;
-pub use render::{Hooks, RenderOutput, render};
+pub use render::{Hooks, RenderOutput, render, render_with_plan};
 pub use stats::{RayCounts, RenderStats};
 pub use world::{IntegratorKind, RenderSettings, Scene, World};

@@ -69,6 +69,32 @@ pub fn render(
 ) -> RenderOutput {
     let start = Instant::now();
     let plan = EffectPlan::new(world, settings);
+    render_planned(world, camera, settings, plan, start, hooks)
+}
+
+/// Renders with a given effect plan instead of the one [`EffectPlan::new`] computes: for
+/// counterfactual renders that switch single effects off (`illum compare` attributes what the
+/// Whitted render adds to reflection, refraction and transmitted shadows this way). A plan may
+/// only switch effects off that [`EffectPlan::new`] switched on; the tracer then traces none of
+/// their rays. The time reported includes computing the plan, as in [`render`].
+pub fn render_with_plan(
+    world: &World,
+    camera: &Camera,
+    settings: &RenderSettings,
+    plan: EffectPlan,
+    hooks: Hooks<'_>,
+) -> RenderOutput {
+    render_planned(world, camera, settings, plan, Instant::now(), hooks)
+}
+
+fn render_planned(
+    world: &World,
+    camera: &Camera,
+    settings: &RenderSettings,
+    plan: EffectPlan,
+    start: Instant,
+    hooks: Hooks<'_>,
+) -> RenderOutput {
     let tracer = Tracer {
         world,
         settings,

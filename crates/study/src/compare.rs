@@ -1,0 +1,512 @@
+//! `illum compare`: the local model (Phong and Blinn) against the Whitted tracer, same camera
+//! and resolution, with timings, ray counts, error metrics and what the global render adds,
+//! split by effect.
+//!
+//! **The effect split.** Whether a pixel "changes" is decided on linear values: the largest
+//! channel of `|X − B|` exceeds 1/255 (POV-Ray's `adc_bailout`: the smallest change an 8-bit
+//! pixel can show at full intensity). Each effect's share is measured by a render with that
+//! effect *alone* switched on, against a base render `B` with none of them:
+//! - `B`: the local integrator with every shadow ray stopped by the first surface it meets,
+//!   transmissive or not (the textbook local model with hard shadows);
+//! - reflection: the Whitted tracer with refraction rays and transmitted shadows switched off;
+//! - refraction: the Whitted tracer with mirror-reflection rays and transmitted shadows off
+//!   (total internal reflection inside glass stays with refraction: it is the transmitted
+//!   share folding back);
+//! - transmitted shadow: the local integrator with shadow rays filtered by `transmit` (illum's
+//!   local render, which already has them: the shadow rule is the same under both integrators).
+//!
+//! A pixel can change under several effects (the shares may add up to more than the union), and
+//! a pixel can change in the full Whitted render only through two effects together (a
+//! transmitted shadow seen in a mirror): `interaction_only` counts those. Effects the scene's
+//! effect plan does not call for are not rendered: their share is 0 by construction.
+
+use crate::figure::{self, captioned, heat_map, side_by_side, srgb_image};
+use crate::metrics::{ErrorMetrics, ImageRef, format_value, json_value, measure};
+use illum_render::output::{write_atomic, write_exr};
+use illum_render::{
+    EffectPlan, Film, Hooks, IntegratorKind, RenderOutput, RenderSettings, Scene, render_with_plan,
+};
+use illum_shading::ReflectionModel;
+use serde_json::json;
+use std::io;
+use std::path::{Path, PathBuf};
+
+/// Largest per-channel linear change that does not count as a change.
+pub const CHANGE_THRESHOLD: f32 = 1.0 / 255.0;
+
+/// One of the three main renders.
+pub struct CompareRender {
+    /// File stem: `local_phong`, `local_blinn`, `whitted`.
+    pub name: String,
+    pub settings: RenderSettings,
+    pub output: RenderOutput,
+    /// Against the Whitted render.
+    pub error: ErrorMetrics,
+    pub flip_map: Vec<f32>,
+}
+
+/// What the Whitted render adds, as shares of the frame's pixels in [0, 1].
+#[derive(Clone, Debug, PartialEq)]
+pub struct EffectSplit {
+    /// Whitted against the local render of the same model, as rendered.
+    pub changed_vs_local: f64,
+    /// Whitted against the base `B` (no reflection, refraction or transmitted shadow).
+    pub changed_vs_base: f64,
+    pub reflection: f64,
+    pub refraction: f64,
+    pub transmitted_shadow: f64,
+    /// Changed in Whitted against `B` but under no single effect alone.
+    pub interaction_only: f64,
+    /// Per effect: whether the effect plan called for it (otherwise its share is 0 unrendered).
+    pub reflection_planned: bool,
+    pub refraction_planned: bool,
+    pub transmitted_shadow_planned: bool,
+    /// Seconds of the extra renders the split needed.
+    pub extra_seconds: f64,
+}
+
+pub struct Comparison {
+    pub renders: Vec<CompareRender>,
+    pub split: EffectSplit,
+    /// Index into `renders` of the local render with the Whitted render's model.
+    pub local_same_model: usize,
+}
+
+fn with(
+    base: &RenderSettings,
+    integrator: IntegratorKind,
+    model: ReflectionModel,
+) -> RenderSettings {
+    RenderSettings {
+        integrator,
+        model,
+        window: None,
+        ..*base
+    }
+}
+
+/// Renders everything `compare` needs on `pool`; `progress(done, total, what)` before each render.
+pub fn compare(
+    scene: &Scene,
+    pool: &rayon::ThreadPool,
+    progress: &dyn Fn(usize, usize, &str),
+) -> Comparison {
+    let base = &scene.settings;
+    let model = base.model;
+    let whitted_settings = with(base, IntegratorKind::Whitted, model);
+    let whitted_plan = EffectPlan::new(&scene.world, &whitted_settings);
+    let split_renders = 1
+        + usize::from(whitted_plan.reflection)
+        + usize::from(whitted_plan.refraction)
+        + usize::from(whitted_plan.transmitted_shadows);
+    let total = 3 + split_renders;
+    let mut step = 0;
+    let mut run = |what: &str, settings: &RenderSettings, plan: Option<EffectPlan>| {
+        progress(step, total, what);
+        step += 1;
+        let plan = plan.unwrap_or_else(|| EffectPlan::new(&scene.world, settings));
+        pool.install(|| {
+            render_with_plan(
+                &scene.world,
+                &scene.camera,
+                settings,
+                plan,
+                Hooks::default(),
+            )
+        })
+    };
+
+    let mut renders = Vec::new();
+    for (name, integrator, m) in [
+        ("local_phong", IntegratorKind::Local, ReflectionModel::Phong),
+        ("local_blinn", IntegratorKind::Local, ReflectionModel::Blinn),
+        ("whitted", IntegratorKind::Whitted, model),
+    ] {
+        let settings = with(base, integrator, m);
+        let output = run(name, &settings, None);
+        renders.push(CompareRender {
+            name: name.to_string(),
+            settings,
+            output,
+            error: ErrorMetrics::ZERO,
+            flip_map: Vec::new(),
+        });
+    }
+    let whitted_film = renders[2].output.film.clone();
+    for r in &mut renders {
+        let (error, map) = measure(
+            &ImageRef::of_film(&r.output.film),
+            &ImageRef::of_film(&whitted_film),
+        );
+        r.error = error;
+        r.flip_map = map;
+    }
+    let local_same_model = if model == ReflectionModel::Phong {
+        0
+    } else {
+        1
+    };
+
+    // The effect split (module docs).
+    let local_settings = with(base, IntegratorKind::Local, model);
+    let mut extra_seconds = 0.0;
+    let mut base_plan = EffectPlan::new(&scene.world, &local_settings);
+    base_plan.transmitted_shadows = false;
+    let base_render = run("base (no effects)", &local_settings, Some(base_plan));
+    extra_seconds += base_render.seconds;
+    let base_film = base_render.film;
+    let mut share_of =
+        |what: &str, planned: bool, edit: &dyn Fn(&mut EffectPlan)| -> Option<Film> {
+            if !planned {
+                return None;
+            }
+            let mut plan = whitted_plan.clone();
+            edit(&mut plan);
+            let out = run(what, &whitted_settings, Some(plan));
+            extra_seconds += out.seconds;
+            Some(out.film)
+        };
+    let reflection = share_of("reflection alone", whitted_plan.reflection, &|p| {
+        p.refraction = false;
+        p.transmitted_shadows = false;
+    });
+    let refraction = share_of("refraction alone", whitted_plan.refraction, &|p| {
+        p.reflection = false;
+        p.transmitted_shadows = false;
+    });
+    let shadow = share_of(
+        "transmitted shadow alone",
+        whitted_plan.transmitted_shadows,
+        &|p| {
+            p.reflection = false;
+            p.refraction = false;
+        },
+    );
+    let changed = |a: &Film, b: &Film| -> Vec<bool> {
+        a.pixels
+            .iter()
+            .zip(&b.pixels)
+            .map(|(x, y)| (*x - *y).abs().max_element() > CHANGE_THRESHOLD)
+            .collect()
+    };
+    let share = |mask: &[bool]| -> f64 {
+        if mask.is_empty() {
+            0.0
+        } else {
+            mask.iter().filter(|&&c| c).count() as f64 / mask.len() as f64
+        }
+    };
+    let n = base_film.pixels.len();
+    let none = vec![false; n];
+    let mask_of = |f: &Option<Film>| {
+        f.as_ref()
+            .map_or_else(|| none.clone(), |f| changed(f, &base_film))
+    };
+    let (m_refl, m_refr, m_shadow) = (mask_of(&reflection), mask_of(&refraction), mask_of(&shadow));
+    let m_all = changed(&whitted_film, &base_film);
+    let interaction: Vec<bool> = (0..n)
+        .map(|i| m_all[i] && !m_refl[i] && !m_refr[i] && !m_shadow[i])
+        .collect();
+    let split = EffectSplit {
+        changed_vs_local: share(&changed(
+            &whitted_film,
+            &renders[local_same_model].output.film,
+        )),
+        changed_vs_base: share(&m_all),
+        reflection: share(&m_refl),
+        refraction: share(&m_refr),
+        transmitted_shadow: share(&m_shadow),
+        interaction_only: share(&interaction),
+        reflection_planned: whitted_plan.reflection,
+        refraction_planned: whitted_plan.refraction,
+        transmitted_shadow_planned: whitted_plan.transmitted_shadows,
+        extra_seconds,
+    };
+    Comparison {
+        renders,
+        split,
+        local_same_model,
+    }
+}
+
+/// Millions (or thousands) of rays, for captions.
+pub fn rays_short(n: u64) -> String {
+    if n >= 1_000_000 {
+        format!("{:.2}M", n as f64 / 1e6)
+    } else if n >= 100_000 {
+        format!("{:.0}k", n as f64 / 1e3)
+    } else if n >= 1_000 {
+        format!("{:.1}k", n as f64 / 1e3)
+    } else {
+        n.to_string()
+    }
+}
+
+/// The settings and statistics of a render as EXR header attributes (as `illum render` writes).
+pub fn exr_attributes(settings: &RenderSettings, out: &RenderOutput) -> Vec<(String, String)> {
+    let r = &out.stats.rays;
+    vec![
+        ("illum:integrator".into(), settings.integrator.name().into()),
+        ("illum:model".into(), settings.model.name().into()),
+        ("illum:spp".into(), settings.spp.to_string()),
+        ("illum:max_depth".into(), settings.max_depth.to_string()),
+        ("illum:min_weight".into(), settings.min_weight.to_string()),
+        ("illum:seed".into(), settings.seed.to_string()),
+        ("illum:seconds".into(), format!("{:.6}", out.seconds)),
+        ("illum:threads".into(), out.threads.to_string()),
+        (
+            "illum:rays".into(),
+            format!(
+                "camera={} shadow={} reflection={} refraction={}",
+                r.camera, r.shadow, r.reflection, r.refraction
+            ),
+        ),
+    ]
+}
+
+fn model_label(s: &RenderSettings) -> String {
+    match s.integrator {
+        IntegratorKind::Local => format!("local {}", s.model.name()),
+        IntegratorKind::Whitted => format!("whitted {}, max depth {}", s.model.name(), s.max_depth),
+    }
+}
+
+/// The three-panel figure: local (same model) | Whitted | FLIP heat map of local against Whitted.
+pub fn side_by_side_figure(c: &Comparison) -> image::RgbImage {
+    let local = &c.renders[c.local_same_model];
+    let whitted = &c.renders[2];
+    let caption = |r: &CompareRender| {
+        let rays = &r.output.stats.rays;
+        vec![
+            model_label(&r.settings),
+            format!(
+                "{:.3} s, {} rays",
+                r.output.seconds,
+                rays_short(rays.total())
+            ),
+            format!(
+                "cam {} shd {} refl {} refr {}",
+                rays_short(rays.camera),
+                rays_short(rays.shadow),
+                rays_short(rays.reflection),
+                rays_short(rays.refraction)
+            ),
+        ]
+    };
+    let film = &local.output.film;
+    let map = heat_map(&local.flip_map, film.width(), film.height());
+    let panels = [
+        captioned(&srgb_image(&ImageRef::of_film(film)), &caption(local)),
+        captioned(
+            &srgb_image(&ImageRef::of_film(&whitted.output.film)),
+            &caption(whitted),
+        ),
+        captioned(
+            &map,
+            &[
+                "FLIP error, local vs whitted".to_string(),
+                format!("mean {:.4}, RMSE {:.4}", local.error.flip, local.error.rmse),
+                format!(
+                    "{:.1}% of pixels change > 1/255",
+                    100.0 * c.split.changed_vs_local
+                ),
+            ],
+        ),
+    ];
+    side_by_side(&panels, 6)
+}
+
+fn rays_json(out: &RenderOutput) -> serde_json::Value {
+    let r = &out.stats.rays;
+    json!({
+        "camera": r.camera,
+        "shadow": r.shadow,
+        "reflection": r.reflection,
+        "refraction": r.refraction,
+        "total": r.total(),
+    })
+}
+
+/// `compare.json`.
+pub fn compare_json(scene_path: &Path, c: &Comparison) -> serde_json::Value {
+    let s = &c.renders[2].settings;
+    let renders: Vec<serde_json::Value> = c
+        .renders
+        .iter()
+        .map(|r| {
+            json!({
+                "name": r.name,
+                "integrator": r.settings.integrator.name(),
+                "model": r.settings.model.name(),
+                "seconds": r.output.seconds,
+                "threads": r.output.threads,
+                "rays": rays_json(&r.output),
+                "rays_saved_by_adc": r.output.stats.rays_saved_by_adc,
+                "rays_cut_by_max_depth": r.output.stats.rays_cut_by_max_depth,
+                "deepest_level": r.output.stats.deepest_level,
+                "nonfinite_samples": r.output.stats.nonfinite_samples,
+                "error_vs_whitted": {
+                    "rmse": r.error.rmse,
+                    "relmse": r.error.relmse,
+                    "psnr": json_value(r.error.psnr),
+                    "flip": r.error.flip,
+                },
+                "files": { "exr": format!("{}.exr", r.name), "png": format!("{}.png", r.name) },
+            })
+        })
+        .collect();
+    let sp = &c.split;
+    json!({
+        "scene": scene_path.display().to_string(),
+        "width": s.width,
+        "height": s.height,
+        "spp": s.spp,
+        "max_depth": s.max_depth,
+        "min_weight": s.min_weight,
+        "seed": s.seed,
+        "threads": c.renders[2].output.threads,
+        "reference": "whitted",
+        "renders": renders,
+        "global_adds": {
+            "threshold": CHANGE_THRESHOLD,
+            "changed_share_vs_local": sp.changed_vs_local,
+            "changed_share_vs_base": sp.changed_vs_base,
+            "by_effect": {
+                "reflection": sp.reflection,
+                "refraction": sp.refraction,
+                "transmitted_shadow": sp.transmitted_shadow,
+            },
+            "planned": {
+                "reflection": sp.reflection_planned,
+                "refraction": sp.refraction_planned,
+                "transmitted_shadow": sp.transmitted_shadow_planned,
+            },
+            "interaction_only": sp.interaction_only,
+            "split_seconds": sp.extra_seconds,
+            "method": "a pixel changes when the largest channel of |X - B| (linear) exceeds 1/255; each effect's share compares a render with that effect alone against the base B (local integrator, shadow rays stopped by any surface); changed_share_vs_local compares the Whitted render with the local render of the same model",
+        },
+        "metrics": {
+            "rmse": "sqrt(mean((v - ref)^2)) on linear values, mean over all pixels and the R, G, B channels equally",
+            "relmse": "mean((v - ref)^2 / (ref + 0.01)^2) on linear values (pbrt-v4), same averaging",
+            "psnr": "10 log10(255^2 / MSE) of the 8-bit sRGB images in dB; \"inf\" for identical images",
+            "flip": "mean LDR-FLIP (nv-flip, 67 pixels per degree) of the 8-bit sRGB images",
+        },
+    })
+}
+
+fn pct(v: f64) -> String {
+    format!("{:.2} %", 100.0 * v)
+}
+
+/// `compare.md`.
+pub fn compare_markdown(scene_path: &Path, c: &Comparison) -> String {
+    let s = &c.renders[2].settings;
+    let mut md = String::new();
+    md.push_str(&format!(
+        "# illum compare: {}\n\n{}×{} pixels, {} spp, max depth {}, min weight {}, {} threads. \
+         Errors are against the Whitted render.\n\n",
+        scene_path.display(),
+        s.width,
+        s.height,
+        s.spp,
+        s.max_depth,
+        crate::ladder::min_weight_label(s.min_weight),
+        c.renders[2].output.threads
+    ));
+    md.push_str("| render | seconds | camera | shadow | reflection | refraction | total rays | RMSE | relMSE | PSNR (dB) | FLIP |\n");
+    md.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    for r in &c.renders {
+        let rays = &r.output.stats.rays;
+        md.push_str(&format!(
+            "| {} | {:.4} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+            model_label(&r.settings),
+            r.output.seconds,
+            rays.camera,
+            rays.shadow,
+            rays.reflection,
+            rays.refraction,
+            rays.total(),
+            format_value(r.error.rmse),
+            format_value(r.error.relmse),
+            if r.error.psnr.is_finite() {
+                format!("{:.2}", r.error.psnr)
+            } else {
+                "inf".to_string()
+            },
+            format_value(r.error.flip),
+        ));
+    }
+    let sp = &c.split;
+    let planned = |p: bool| if p { "" } else { " (not in the effect plan)" };
+    md.push_str(&format!(
+        "\n## What the global render adds\n\nShare of pixels whose value changes by more than 1/255 \
+         (largest channel, linear values):\n\n\
+         | change | pixels |\n|---|---:|\n\
+         | Whitted vs local ({}) as rendered | {} |\n\
+         | Whitted vs base (no reflection, refraction or transmitted shadow) | {} |\n\
+         | reflection alone{} | {} |\n\
+         | refraction alone{} | {} |\n\
+         | transmitted shadow alone{} | {} |\n\
+         | only through effects together | {} |\n\n",
+        s.model.name(),
+        pct(sp.changed_vs_local),
+        pct(sp.changed_vs_base),
+        planned(sp.reflection_planned),
+        pct(sp.reflection),
+        planned(sp.refraction_planned),
+        pct(sp.refraction),
+        planned(sp.transmitted_shadow_planned),
+        pct(sp.transmitted_shadow),
+        pct(sp.interaction_only),
+    ));
+    md.push_str(
+        "Method: each effect's share compares a render with that effect alone against a base \
+         render B (local integrator, shadow rays stopped by any surface, transmissive or not). \
+         \"Reflection alone\" is the Whitted tracer without refraction rays or transmitted \
+         shadows, \"refraction alone\" without mirror-reflection rays or transmitted shadows, \
+         \"transmitted shadow alone\" the local integrator with shadow rays filtered by \
+         `transmit` (illum's local render already has it: the shadow rule is the same under \
+         both integrators, so the first row does not count it). Shares can overlap; the last row \
+         counts pixels that change in the Whitted render only through two effects together \
+         (e.g. a transmitted shadow seen in a mirror).\n\n",
+    );
+    md.push_str(&format!(
+        "Metrics: RMSE = sqrt(mean((v − ref)²)) and relMSE = mean((v − ref)²/(ref + 0.01)²) \
+         (pbrt-v4) on linear values, averaged over all pixels and the R, G, B channels equally; \
+         PSNR = 10·log10(255²/MSE) on the 8-bit sRGB images (`inf` when identical); FLIP = mean \
+         LDR-FLIP of the sRGB images (nv-flip, {} pixels per degree).\n",
+        crate::metrics::FLIP_PIXELS_PER_DEGREE
+    ));
+    md
+}
+
+/// Writes every output of `compare` into `dir` (which must exist); returns the files written.
+pub fn write_comparison(dir: &Path, scene_path: &Path, c: &Comparison) -> io::Result<Vec<PathBuf>> {
+    let mut written = Vec::new();
+    for r in &c.renders {
+        let exr = dir.join(format!("{}.exr", r.name));
+        write_exr(
+            &exr,
+            &r.output.film,
+            &exr_attributes(&r.settings, &r.output),
+        )?;
+        written.push(exr);
+        let png = dir.join(format!("{}.png", r.name));
+        illum_render::output::write_png(&png, &r.output.film)?;
+        written.push(png);
+    }
+    let sbs = dir.join("side_by_side.png");
+    figure::write_png_image(&sbs, &side_by_side_figure(c))?;
+    written.push(sbs);
+    let json_path = dir.join("compare.json");
+    let text = serde_json::to_string_pretty(&compare_json(scene_path, c))
+        .map_err(io::Error::other)?
+        + "\n";
+    write_atomic(&json_path, |w| io::Write::write_all(w, text.as_bytes()))?;
+    written.push(json_path);
+    let md_path = dir.join("compare.md");
+    let md = compare_markdown(scene_path, c);
+    write_atomic(&md_path, |w| io::Write::write_all(w, md.as_bytes()))?;
+    written.push(md_path);
+    Ok(written)
+}
