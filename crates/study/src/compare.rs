@@ -394,6 +394,20 @@ pub fn compare_json(scene_path: &Path, c: &Comparison) -> serde_json::Value {
     })
 }
 
+/// Four significant digits for tables (the JSON has every digit).
+pub fn short(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        format_value(v)
+    } else if (1e-3..1e4).contains(&v.abs()) {
+        format!("{:.4}", v)
+            .trim_end_matches('0')
+            .trim_end_matches('.')
+            .to_string()
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
 fn pct(v: f64) -> String {
     format!("{:.2} %", 100.0 * v)
 }
@@ -426,14 +440,14 @@ pub fn compare_markdown(scene_path: &Path, c: &Comparison) -> String {
             rays.reflection,
             rays.refraction,
             rays.total(),
-            format_value(r.error.rmse),
-            format_value(r.error.relmse),
+            short(r.error.rmse),
+            short(r.error.relmse),
             if r.error.psnr.is_finite() {
                 format!("{:.2}", r.error.psnr)
             } else {
                 "inf".to_string()
             },
-            format_value(r.error.flip),
+            short(r.error.flip),
         ));
     }
     let sp = &c.split;

@@ -198,21 +198,34 @@ fn draw<DB: DrawingBackend>(
             .iter()
             .any(|t| r.0 < t.2 && t.0 < r.2 && r.1 < t.3 && t.1 < r.3)
     };
+    let (x_range, y_range) = chart.plotting_area().get_pixel_range();
     for (p, &(px, py)) in pts.iter().zip(&pixel) {
         let w = (p.label.chars().count() as f64 * char_w).ceil() as i32;
-        let mut chosen = (px + 9, py - 7);
-        for k in 0..40i32 {
+        // Right of the point, or left of it where the right edge would cut the label.
+        let lx = if px + 9 + w <= x_range.end {
+            px + 9
+        } else {
+            px - 9 - w
+        };
+        let mut chosen = (lx, py - 7);
+        for k in 0..80i32 {
             let step = if k % 2 == 1 { (k + 1) / 2 } else { -(k / 2) };
-            let cand = (px + 9, py - 7 + step * LINE);
-            if !overlaps((cand.0, cand.1, cand.0 + w, cand.1 + LINE - 1), &taken) {
+            let cand = (lx, py - 7 + step * LINE);
+            let inside = cand.1 >= y_range.start && cand.1 + LINE <= y_range.end;
+            if inside && !overlaps((cand.0, cand.1, cand.0 + w, cand.1 + LINE - 1), &taken) {
                 chosen = cand;
                 break;
             }
         }
         taken.push((chosen.0, chosen.1, chosen.0 + w, chosen.1 + LINE - 1));
         if (chosen.1 - (py - 7)).abs() > LINE / 2 {
+            let end_x = if chosen.0 > px {
+                chosen.0 - 2
+            } else {
+                chosen.0 + w + 2
+            };
             root.draw(&PathElement::new(
-                [(px, py), (chosen.0 - 2, chosen.1 + LINE / 2)],
+                [(px, py), (end_x, chosen.1 + LINE / 2)],
                 BLACK.mix(0.25),
             ))?;
         }
