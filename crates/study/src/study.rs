@@ -172,6 +172,16 @@ pub fn run(
     let repeat = options.repeat.max(1);
     let total = ladder.steps.len() * repeat;
     let mut points = Vec::with_capacity(ladder.steps.len());
+    // One untimed warm-up render of the first (cheapest) setting: the first render of a process
+    // also pays for starting the pool's threads and faulting in the scene, which would make the
+    // first row look slower than it is.
+    if let Some(first) = ladder.steps.first() {
+        progress(0, total, "warm-up");
+        let settings = first.setting.apply(&scene.settings);
+        pool.install(|| {
+            illum_render::render(&scene.world, &scene.camera, &settings, Hooks::default())
+        });
+    }
     for (i, step) in ladder.steps.iter().enumerate() {
         let settings = step.setting.apply(&scene.settings);
         let label = step.setting.label();
