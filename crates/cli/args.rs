@@ -20,6 +20,8 @@ pub enum Command {
     Render(RenderArgs),
     /// Validate a scene and print what it contains and which effects it calls for.
     Check(CheckArgs),
+    /// Assemble tile EXRs (from `render --tile` or `--crop`) into one image.
+    Merge(crate::merge::MergeArgs),
     /// Print a shell completion script.
     Completions {
         #[arg(value_enum)]
@@ -86,9 +88,52 @@ pub struct RenderArgs {
     /// No progress bar
     #[arg(short, long)]
     pub quiet: bool,
-    /// Log the phases (load, render, write) with their times
+    /// Log the phases (load, BVH build, render, write) with their times
     #[arg(short, long)]
     pub verbose: bool,
+    #[command(flatten)]
+    pub limits: LimitArgs,
+    #[command(flatten)]
+    pub job: JobArgs,
+}
+
+/// Resource limits, checked before any work starts (see docs/reliability.md).
+#[derive(Args, Clone)]
+pub struct LimitArgs {
+    /// Largest width × height × spp (camera samples) [default: 10000000000]
+    #[arg(long, value_name = "N")]
+    pub max_samples: Option<u64>,
+    /// Largest max_depth accepted [default: 256]
+    #[arg(long, value_name = "N")]
+    pub max_depth_limit: Option<u32>,
+    /// Memory the frame and meshes may take, e.g. 512M, 16G [default: MemAvailable of /proc/meminfo]
+    #[arg(long, value_name = "SIZE", value_parser = parse_memory)]
+    pub max_memory: Option<u64>,
+}
+
+fn parse_memory(s: &str) -> Result<u64, String> {
+    illum_scene::limits::parse_memory(s)
+}
+
+/// Rendering part of a frame, and what happens when a render is interrupted.
+#[derive(Args, Clone)]
+pub struct JobArgs {
+    /// Render only pixels x0 ≤ x < x1, y0 ≤ y < y1 of the frame (a tile EXR: data window = the
+    /// crop, display window = the frame) [default: the whole frame]
+    #[arg(long, value_name = "x0,y0,x1,y1", value_parser = crate::tile::parse_crop, conflicts_with = "tile")]
+    pub crop: Option<crate::tile::Crop>,
+    /// Render tile I of N (0 ≤ I < N): the frame cut into N horizontal bands of whole rows
+    /// [default: the whole frame]
+    #[arg(long, value_name = "I/N", value_parser = crate::tile::parse_tile)]
+    pub tile: Option<crate::tile::TileSpec>,
+    /// When interrupted (Ctrl-C, SIGTERM), write what was rendered to OUT.partial.png|exr
+    /// (unrendered tiles black); OUT itself is never touched [default: off]
+    #[arg(long)]
+    pub partial: bool,
+    /// Also store the wall-clock render time and thread count in the EXR header
+    /// (illum:seconds, illum:threads); the file then differs from run to run [default: off]
+    #[arg(long)]
+    pub header_timings: bool,
 }
 
 #[derive(Args)]
@@ -97,4 +142,6 @@ pub struct CheckArgs {
     pub scene: PathBuf,
     #[command(flatten)]
     pub settings: SettingsArgs,
+    #[command(flatten)]
+    pub limits: LimitArgs,
 }

@@ -5,8 +5,11 @@ use crate::args::CheckArgs;
 use illum_render::EffectPlan;
 
 pub fn run(a: &CheckArgs) -> Result<(), Failure> {
-    let mut loaded = illum_scene::load_file(&a.scene)?;
+    let limits = crate::limits::from_args(&a.limits);
+    let load_limits = crate::limits::for_loading(&limits, &a.settings, false);
+    let mut loaded = illum_scene::load_file_with(&a.scene, &load_limits)?;
     crate::render::apply_overrides(&mut loaded.scene, &a.settings)?;
+    crate::limits::check_final(&limits, &loaded.scene.settings, &a.settings)?;
     let scene = &loaded.scene;
     let s = &scene.settings;
     println!("{}: ok", a.scene.display());

@@ -1,13 +1,19 @@
 //! The `illum` command line: render scenes, check them, and (as later commands land) compare
 //! local against global illumination.
 //!
-//! Exit codes: 0 success, 1 render or write failure, 2 bad input or usage.
+//! Exit codes: 0 success, 1 render or write failure, 2 bad input or usage, 128 + the signal
+//! number when interrupted (130 for Ctrl-C, 143 for SIGTERM).
 #![forbid(unsafe_code)]
 
 mod args;
 mod check;
+mod header;
+mod interrupt;
+mod limits;
+mod merge;
 mod render;
 mod stats_json;
+mod tile;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -46,6 +52,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         args::Command::Render(a) => render::run(&a),
         args::Command::Check(a) => check::run(&a),
+        args::Command::Merge(a) => merge::run(&a),
         args::Command::Completions { shell } => {
             use clap::CommandFactory;
             clap_complete::generate(

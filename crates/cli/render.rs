@@ -6,7 +6,8 @@ use illum_render::output::{ImageFormat, write_exr, write_png};
 use illum_render::{Hooks, IntegratorKind, RenderOutput, Scene};
 use illum_shading::ReflectionModel;
 use std::io::IsTerminal;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 /// Applies command-line overrides to the scene's settings.
@@ -50,7 +51,20 @@ pub fn apply_overrides(scene: &mut Scene, a: &SettingsArgs) -> Result<(), Failur
     Ok(())
 }
 
+/// A rayon pool whose threads' stacks hold a Whitted ray tree `max_depth` levels deep.
+pub fn thread_pool_with_stack(
+    threads: Option<u32>,
+    max_depth: u32,
+) -> Result<rayon::ThreadPool, Failure> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0) as usize)
+        .stack_size(illum_scene::limits::stack_bytes(max_depth))
+        .build()
+        .map_err(|e| Failure::render(format!("cannot start render threads: {e}")))
+}
+
 /// A rayon pool with the requested thread count (all cores by default).
+#[allow(dead_code, reason = "API for the commands that render several scenes")]
 pub fn thread_pool(threads: Option<u32>) -> Result<rayon::ThreadPool, Failure> {
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0) as usize)
@@ -59,7 +73,18 @@ pub fn thread_pool(threads: Option<u32>) -> Result<rayon::ThreadPool, Failure> {
 }
 
 /// Renders with a progress bar on an interactive stderr.
+#[allow(dead_code, reason = "API for the commands that render several scenes")]
 pub fn render_with_progress(scene: &Scene, pool: &rayon::ThreadPool, quiet: bool) -> RenderOutput {
+    render_with_hooks(scene, pool, quiet, None)
+}
+
+/// Renders with a progress bar on an interactive stderr, stopping early when `cancel` rises.
+pub fn render_with_hooks(
+    scene: &Scene,
+    pool: &rayon::ThreadPool,
+    quiet: bool,
+    cancel: Option<&AtomicBool>,
+) -> RenderOutput {
     let show = !quiet && std::io::stderr().is_terminal();
     let total = scene.settings.window().area() as u64;
     let bar = indicatif::ProgressBar::with_draw_target(
@@ -84,7 +109,7 @@ pub fn render_with_progress(scene: &Scene, pool: &rayon::ThreadPool, quiet: bool
             &scene.settings,
             Hooks {
                 progress: Some(&progress),
-                cancel: None,
+                cancel,
             },
         )
     });
@@ -117,61 +142,103 @@ pub fn check_output(path: &Path) -> Result<ImageFormat, Failure> {
             path.display()
         )));
     }
+    // Renaming over a device or a FIFO (say /dev/null) would replace it, not write into it.
+    if let Ok(meta) = std::fs::symlink_metadata(path)
+        && !meta.is_file()
+        && !meta.file_type().is_symlink()
+    {
+        return Err(Failure::input(format!(
+            "{}: exists and is not a regular file; illum only replaces regular files",
+            path.display()
+        )));
+    }
     Ok(format)
 }
 
-/// Settings and statistics as EXR header attributes.
-pub fn exr_attributes(scene: &Scene, out: &RenderOutput) -> Vec<(String, String)> {
-    let s = &scene.settings;
-    let r = &out.stats.rays;
-    vec![
-        ("illum:integrator".into(), s.integrator.name().into()),
-        ("illum:model".into(), s.model.name().into()),
-        ("illum:spp".into(), s.spp.to_string()),
-        ("illum:max_depth".into(), s.max_depth.to_string()),
-        ("illum:min_weight".into(), s.min_weight.to_string()),
-        ("illum:seed".into(), s.seed.to_string()),
-        ("illum:seconds".into(), format!("{:.6}", out.seconds)),
-        ("illum:threads".into(), out.threads.to_string()),
-        (
-            "illum:rays".into(),
-            format!(
-                "camera={} shadow={} reflection={} refraction={}",
-                r.camera, r.shadow, r.reflection, r.refraction
-            ),
-        ),
-    ]
+/// Settings and statistics as EXR header attributes: deterministic (no times), so the same
+/// scene and flags give the same file bytes (see `crate::header`).
+pub fn exr_attributes(
+    scene: &Scene,
+    out: &RenderOutput,
+    scene_file: &Path,
+) -> Vec<(String, String)> {
+    crate::header::attributes(scene, out, scene_file)
+}
+
+/// `OUT.partial.EXT` beside `OUT`: where `--partial` keeps an interrupted render.
+pub fn partial_path(output: &Path) -> PathBuf {
+    let ext = output
+        .extension()
+        .map(|e| e.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    output.with_extension(format!("partial.{ext}"))
+}
+
+fn write_image(
+    path: &Path,
+    format: ImageFormat,
+    film: &illum_render::Film,
+    attributes: &[(String, String)],
+) -> Result<(), Failure> {
+    match format {
+        ImageFormat::Png => write_png(path, film),
+        ImageFormat::Exr => write_exr(path, film, attributes),
+    }
+    .map_err(|e| Failure::render(format!("{}: cannot write the image: {e}", path.display())))
 }
 
 pub fn run(a: &RenderArgs) -> Result<(), Failure> {
     let t0 = Instant::now();
     let format = check_output(&a.output)?;
-    let mut loaded = illum_scene::load_file(&a.scene)?;
+    let interrupt = crate::interrupt::Interrupt::install()
+        .map_err(|e| Failure::render(format!("cannot install the signal handlers: {e}")))?;
+    let limits = crate::limits::from_args(&a.limits);
+    let cropped = a.job.crop.is_some() || a.job.tile.is_some();
+    let load_limits = crate::limits::for_loading(&limits, &a.settings, cropped);
+    let mut loaded = illum_scene::load_file_with(&a.scene, &load_limits)?;
     apply_overrides(&mut loaded.scene, &a.settings)?;
+    {
+        let s = &mut loaded.scene.settings;
+        s.window = crate::tile::window(a.job.crop, a.job.tile, s.width, s.height)?;
+    }
+    crate::limits::check_final(&limits, &loaded.scene.settings, &a.settings)?;
     let scene = &loaded.scene;
-    let pool = thread_pool(a.settings.threads)?;
+    let pool = thread_pool_with_stack(a.settings.threads, scene.settings.max_depth)?;
     let load_seconds = t0.elapsed().as_secs_f64();
+    let w = scene.settings.window();
     if a.verbose {
         eprintln!(
-            "load: {load_seconds:.3} s ({} primitives)",
+            "load: {load_seconds:.3} s (parse and validate {:.3} s, BVH build {:.3} s, {} primitives)",
+            load_seconds - loaded.accel_seconds,
+            loaded.accel_seconds,
             scene.world.accel.len()
         );
+        eprintln!(
+            "render: started: pixels [{}, {}) × [{}, {}) of {}×{}, {} spp, {} threads",
+            w.x0,
+            w.x1,
+            w.y0,
+            w.y1,
+            scene.settings.width,
+            scene.settings.height,
+            scene.settings.spp,
+            pool.current_num_threads()
+        );
     }
-    let out = render_with_progress(scene, &pool, a.quiet);
+    let out = render_with_hooks(scene, &pool, a.quiet, Some(interrupt.flag()));
     if a.verbose {
         eprintln!("render: {:.3} s on {} threads", out.seconds, out.threads);
     }
+    let mut attributes = exr_attributes(scene, &out, &a.scene);
+    if a.job.header_timings {
+        attributes.extend(crate::header::timings(&out));
+    }
+    if !out.complete {
+        return Err(interrupted(a, &interrupt, format, &out, attributes));
+    }
     let t_write = Instant::now();
-    let written = match format {
-        ImageFormat::Png => write_png(&a.output, &out.film),
-        ImageFormat::Exr => write_exr(&a.output, &out.film, &exr_attributes(scene, &out)),
-    };
-    written.map_err(|e| {
-        Failure::render(format!(
-            "{}: cannot write the image: {e}",
-            a.output.display()
-        ))
-    })?;
+    interrupt.writing();
+    write_image(&a.output, format, &out.film, &attributes)?;
     let write_seconds = t_write.elapsed().as_secs_f64();
     if a.verbose {
         eprintln!("write: {write_seconds:.3} s -> {}", a.output.display());
@@ -184,5 +251,59 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
                 Failure::render(format!("{}: cannot write statistics: {e}", path.display()))
             })?;
     }
+    if interrupt.raised() {
+        let sig = interrupt.signal();
+        return Err(Failure {
+            code: (128 + sig) as u8,
+            message: format!(
+                "interrupted by {} after the render had finished; {} was written in full",
+                crate::interrupt::signal_name(sig),
+                a.output.display()
+            ),
+        });
+    }
     Ok(())
+}
+
+/// An interrupted render: keep the rendered tiles as `OUT.partial.EXT` with `--partial`, never
+/// touch `OUT`, and exit with 128 + the signal number.
+fn interrupted(
+    a: &RenderArgs,
+    interrupt: &crate::interrupt::Interrupt,
+    format: ImageFormat,
+    out: &RenderOutput,
+    mut attributes: Vec<(String, String)>,
+) -> Failure {
+    let sig = interrupt.signal();
+    let done = out.tiles_done.iter().filter(|d| **d).count();
+    let total = out.tiles_done.len();
+    let name = crate::interrupt::signal_name(sig);
+    let code = (128 + sig) as u8;
+    let untouched = format!("{} was not touched", a.output.display());
+    if !a.job.partial {
+        return Failure {
+            code,
+            message: format!(
+                "interrupted by {name} after {done} of {total} tiles: no image written, \
+                 {untouched} (--partial keeps the rendered tiles)"
+            ),
+        };
+    }
+    let path = partial_path(&a.output);
+    attributes.push(("illum:partial".into(), format!("{done} of {total} tiles")));
+    interrupt.writing();
+    match write_image(&path, format, &out.film, &attributes) {
+        Ok(()) => Failure {
+            code,
+            message: format!(
+                "interrupted by {name} after {done} of {total} tiles: the rendered tiles are in \
+                 {} (the others black); {untouched}",
+                path.display()
+            ),
+        },
+        Err(e) => Failure {
+            code,
+            message: format!("interrupted by {name}; {}; {untouched}", e.message),
+        },
+    }
 }

@@ -105,23 +105,35 @@ pub fn write_png(target: &Path, film: &Film) -> io::Result<()> {
 }
 
 /// Writes linear RGB. `attributes` are stored as text attributes in the EXR header (render
-/// settings and statistics, as pbrt-v4 does). The film's window becomes the EXR data window
-/// and the full frame its display window.
+/// settings and statistics, as pbrt-v4 does), in name order. The film's window becomes the
+/// EXR data window and the full frame its display window.
+///
+/// The same film and attributes always give the same bytes: see [`exr_bytes`].
 pub fn write_exr(target: &Path, film: &Film, attributes: &[(String, String)]) -> io::Result<()> {
+    let bytes = exr_bytes(film, attributes)?;
+    write_atomic(target, |w| w.write_all(&bytes))
+}
+
+/// The bytes of the EXR file [`write_exr`] writes.
+///
+/// The `exr` crate keeps custom header attributes in a `std::collections::HashMap`, whose
+/// iteration order is seeded at random per process: two runs would write the same attributes in
+/// different orders, and the files would differ. So the crate writes the image with no custom
+/// attribute, and the attributes are spliced in here, in the caller's order, just before the
+/// header's terminating null byte, sorted by name (a reader that loses the order, as the exr
+/// crate's does, can still write back the same bytes); the chunk offset table that follows holds absolute file
+/// offsets, so each entry is moved by the number of bytes inserted (OpenEXR file layout: magic,
+/// version, attributes `name\0 type\0 size value`, `\0`, offset table, chunks).
+pub fn exr_bytes(film: &Film, attributes: &[(String, String)]) -> io::Result<Vec<u8>> {
     use exr::prelude::*;
     let (w, h) = (film.width() as usize, film.height() as usize);
+    if w == 0 || h == 0 {
+        return Err(io::Error::other("an EXR image needs at least one pixel"));
+    }
     let mut layer_attributes = LayerAttributes::named("");
     layer_attributes.layer_name = None;
     layer_attributes.layer_position = Vec2(film.window.x0 as i32, film.window.y0 as i32);
     layer_attributes.software_name = Some(Text::from("illum"));
-    for (k, v) in attributes {
-        let (Some(key), Some(value)) = (Text::new_or_none(k), Text::new_or_none(v)) else {
-            continue;
-        };
-        layer_attributes
-            .other
-            .insert(key, AttributeValue::Text(value));
-    }
     let pixels = &film.pixels;
     let layer = Layer::new(
         (w, h),
@@ -137,12 +149,150 @@ pub fn write_exr(target: &Path, film: &Film, attributes: &[(String, String)]) ->
         (0, 0),
         (film.full_width as usize, film.full_height as usize),
     );
-    write_atomic(target, |out| {
-        image
-            .write()
-            .non_parallel()
-            .to_buffered(out)
-            .map_err(io::Error::other)
+    let mut plain = Vec::new();
+    image
+        .write()
+        .non_parallel()
+        .to_buffered(io::Cursor::new(&mut plain))
+        .map_err(io::Error::other)?;
+    splice_text_attributes(&plain, attributes)
+}
+
+/// Reads a NUL-terminated string starting at `at`; returns (string, index after the NUL).
+fn c_str(bytes: &[u8], at: usize) -> io::Result<(&[u8], usize)> {
+    let len = bytes
+        .get(at..)
+        .and_then(|b| b.iter().position(|&c| c == 0))
+        .ok_or_else(|| io::Error::other("malformed EXR header"))?;
+    Ok((&bytes[at..at + len], at + len + 1))
+}
+
+fn splice_text_attributes(plain: &[u8], attributes: &[(String, String)]) -> io::Result<Vec<u8>> {
+    let bad = || io::Error::other("malformed EXR header");
+    // Magic (4 bytes) and version (4 bytes); then attributes until an empty name.
+    let mut at = 8;
+    loop {
+        let (name, next) = c_str(plain, at)?;
+        if name.is_empty() {
+            break;
+        }
+        let (_, next) = c_str(plain, next)?;
+        let size = plain.get(next..next + 4).ok_or_else(bad)?;
+        let size = i32::from_le_bytes(size.try_into().map_err(|_| bad())?);
+        at = next + 4 + usize::try_from(size).map_err(|_| bad())?;
+    }
+    let header_end = at; // the terminating NUL
+    let mut sorted: Vec<&(String, String)> = attributes.iter().collect();
+    sorted.sort();
+    let mut extra = Vec::new();
+    for (k, v) in sorted {
+        // Short names keep the file readable without the "long names" version flag (31 bytes).
+        if k.is_empty() || k.len() > 31 || k.contains('\0') || v.contains('\0') {
+            return Err(io::Error::other(format!(
+                "EXR attribute {k:?}: names must be 1 to 31 bytes, without NUL"
+            )));
+        }
+        extra.extend_from_slice(k.as_bytes());
+        extra.push(0);
+        extra.extend_from_slice(b"string\0");
+        let len = i32::try_from(v.len()).map_err(|_| bad())?;
+        extra.extend_from_slice(&len.to_le_bytes());
+        extra.extend_from_slice(v.as_bytes());
+    }
+    let delta = extra.len() as u64;
+    // Offset table: one u64 per chunk; the first chunk starts right after it, which tells how
+    // many entries there are.
+    let table = header_end + 1;
+    let first = plain.get(table..table + 8).ok_or_else(bad)?;
+    let first = u64::from_le_bytes(first.try_into().map_err(|_| bad())?);
+    let entries = usize::try_from(first)
+        .ok()
+        .and_then(|f| f.checked_sub(table))
+        .filter(|n| n % 8 == 0)
+        .ok_or_else(bad)?
+        / 8;
+    let mut out = Vec::with_capacity(plain.len() + extra.len());
+    out.extend_from_slice(&plain[..header_end]);
+    out.extend_from_slice(&extra);
+    out.push(0);
+    for i in 0..entries {
+        let e = plain
+            .get(table + 8 * i..table + 8 * i + 8)
+            .ok_or_else(bad)?;
+        let offset = u64::from_le_bytes(e.try_into().map_err(|_| bad())?);
+        out.extend_from_slice(&(offset + delta).to_le_bytes());
+    }
+    out.extend_from_slice(&plain[table + 8 * entries..]);
+    Ok(out)
+}
+
+/// An EXR image as illum wrote it: the film (window = data window, full frame = display
+/// window) and its text attributes, in file order.
+#[derive(Clone, Debug)]
+pub struct ExrImage {
+    pub film: Film,
+    pub attributes: Vec<(String, String)>,
+}
+
+/// Reads an RGB EXR file (any EXR with R, G, B channels; other channels are ignored).
+pub fn read_exr(path: &Path) -> io::Result<ExrImage> {
+    use exr::prelude::*;
+    let image = read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .rgb_channels(
+            |res, _| {
+                (
+                    res.width(),
+                    vec![illum_math::Rgb::ZERO; res.width() * res.height()],
+                )
+            },
+            |(w, px), pos, (r, g, b): (f32, f32, f32)| {
+                px[pos.y() * *w + pos.x()] = illum_math::Rgb::new(r, g, b)
+            },
+        )
+        .first_valid_layer()
+        .all_attributes()
+        .from_file(path)
+        .map_err(|e| io::Error::other(e.to_string()))?;
+    let layer = &image.layer_data;
+    let display = image.attributes.display_window;
+    let pos = layer.attributes.layer_position;
+    let (w, h) = (layer.size.width(), layer.size.height());
+    let not_window = || {
+        io::Error::other("the data window does not lie inside a display window starting at (0, 0)")
+    };
+    if display.position.x() != 0 || display.position.y() != 0 {
+        return Err(not_window());
+    }
+    let full = (display.size.width(), display.size.height());
+    let x0 = u32::try_from(pos.x()).map_err(|_| not_window())?;
+    let y0 = u32::try_from(pos.y()).map_err(|_| not_window())?;
+    let window = crate::film::PixelWindow {
+        x0,
+        y0,
+        x1: x0 + w as u32,
+        y1: y0 + h as u32,
+    };
+    if window.x1 as usize > full.0 || window.y1 as usize > full.1 {
+        return Err(not_window());
+    }
+    // The exr crate's map loses the order in the file; name order is deterministic.
+    let mut attributes = Vec::new();
+    for (k, v) in layer.attributes.other.iter().chain(&image.attributes.other) {
+        if let AttributeValue::Text(t) = v {
+            attributes.push((k.to_string(), t.to_string()));
+        }
+    }
+    attributes.sort();
+    Ok(ExrImage {
+        film: Film {
+            full_width: full.0 as u32,
+            full_height: full.1 as u32,
+            window,
+            pixels: layer.channel_data.pixels.1.clone(),
+        },
+        attributes,
     })
 }
 
@@ -166,5 +316,67 @@ mod tests {
         for v in 0..=255u8 {
             assert_eq!(srgb_encode(srgb_decode(v)), v, "round trip {v}");
         }
+    }
+
+    fn test_film() -> Film {
+        let window = crate::film::PixelWindow {
+            x0: 2,
+            y0: 1,
+            x1: 7,
+            y1: 20,
+        };
+        let mut film = Film::new(9, 23, window);
+        for (i, p) in film.pixels.iter_mut().enumerate() {
+            *p = illum_math::Rgb::new(i as f32 * 0.25, 1.0 / (1.0 + i as f32), -0.0);
+        }
+        film
+    }
+
+    #[test]
+    fn exr_bytes_are_deterministic_and_round_trip() {
+        let film = test_film();
+        let attributes: Vec<(String, String)> = (0..12)
+            .map(|i| (format!("illum:key{i}"), format!("value {i}")))
+            .collect();
+        let a = exr_bytes(&film, &attributes).unwrap();
+        let mut reversed = attributes.clone();
+        reversed.reverse();
+        assert_eq!(
+            exr_bytes(&film, &reversed).unwrap(),
+            a,
+            "written in name order"
+        );
+        // Each call builds fresh hash maps inside the exr crate with fresh random seeds, so
+        // without the splice twelve attributes could come out in any order.
+        for _ in 0..4 {
+            assert_eq!(exr_bytes(&film, &attributes).unwrap(), a);
+        }
+        let dir = std::env::temp_dir().join(format!("illum-exr-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("t.exr");
+        write_exr(&path, &film, &attributes).unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), a);
+        let back = read_exr(&path).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(back.film.window, film.window);
+        assert_eq!((back.film.full_width, back.film.full_height), (9, 23));
+        for (p, q) in back.film.pixels.iter().zip(&film.pixels) {
+            assert_eq!(
+                p.to_array().map(f32::to_bits),
+                q.to_array().map(f32::to_bits)
+            );
+        }
+        let mut sorted = attributes.clone();
+        sorted.sort();
+        assert_eq!(back.attributes, sorted);
+    }
+
+    #[test]
+    fn bad_attribute_names_are_refused() {
+        let film = test_film();
+        let long = vec![("x".repeat(32), "v".to_string())];
+        assert!(exr_bytes(&film, &long).is_err());
+        let nul = vec![("k".to_string(), "a\0b".to_string())];
+        assert!(exr_bytes(&film, &nul).is_err());
     }
 }

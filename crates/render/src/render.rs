@@ -84,7 +84,7 @@ pub fn render(
             if hooks.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
                 return None;
             }
-            let r = render_tile(&tracer, camera, *tile);
+            let r = render_tile(&tracer, camera, *tile, hooks.cancel)?;
             let n = done.fetch_add(tile.area() as u64, Ordering::Relaxed) + tile.area() as u64;
             if let Some(p) = hooks.progress {
                 p(n, total);
@@ -122,7 +122,15 @@ pub fn render(
     }
 }
 
-fn render_tile(tracer: &Tracer<'_>, camera: &Camera, tile: PixelWindow) -> (Vec<Rgb>, RenderStats) {
+/// Renders one tile; `None` when `cancel` was raised before the tile was finished. The flag is
+/// polled once per pixel (one relaxed load, nothing next to the samples), so a render with many
+/// samples per pixel still stops within a pixel's time of Ctrl-C, not a tile's.
+fn render_tile(
+    tracer: &Tracer<'_>,
+    camera: &Camera,
+    tile: PixelWindow,
+    cancel: Option<&AtomicBool>,
+) -> Option<(Vec<Rgb>, RenderStats)> {
     let s = tracer.settings;
     let mut stats = RenderStats::with_depth(s.max_depth);
     let mut pixels = Vec::with_capacity(tile.area());
@@ -130,6 +138,9 @@ fn render_tile(tracer: &Tracer<'_>, camera: &Camera, tile: PixelWindow) -> (Vec<
     let inv_spp = 1.0 / spp as f32;
     for y in tile.y0..tile.y1 {
         for x in tile.x0..tile.x1 {
+            if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+                return None;
+            }
             let mut rng = PixelRng::new(x, y, s.seed);
             let mut sum = Rgb::ZERO;
             for i in 0..spp {
@@ -139,7 +150,7 @@ fn render_tile(tracer: &Tracer<'_>, camera: &Camera, tile: PixelWindow) -> (Vec<
             pixels.push(sum * inv_spp);
         }
     }
-    (pixels, stats)
+    Some((pixels, stats))
 }
 
 /// One camera sample at film position `(fx, fy)`: never NaN or infinite.

@@ -2,6 +2,7 @@
 
 use crate::doc::{Result, Source, Table, Value};
 use crate::error::{SceneError, nearest};
+use crate::limits::Limits;
 use illum_geometry::{MaterialId, Plane, Primitive, Shape, Sphere, Triangle};
 use illum_math::{Rgb, Vec3A};
 use illum_render::{Camera, IntegratorKind, Projection, RenderSettings, Scene, World};
@@ -25,13 +26,23 @@ pub struct LoadedScene {
     pub objects_by_kind: BTreeMap<String, usize>,
     /// Material names, indexed by material id.
     pub material_names: Vec<String>,
+    /// Time spent building the accelerator (part of loading), for `illum render -v`.
+    pub accel_seconds: f64,
 }
 
 /// Largest file accepted as a scene (a scene is a short text; anything bigger is a mistake).
 pub const MAX_SCENE_BYTES: u64 = 64 << 20;
 
-/// Reads and parses a scene file.
+/// Reads and parses a scene file within the default [`Limits`].
 pub fn load_file(path: &Path) -> std::result::Result<LoadedScene, SceneError> {
+    load_file_with(path, &Limits::default())
+}
+
+/// Reads and parses a scene file; settings beyond `limits` are errors located at their key.
+pub fn load_file_with(
+    path: &Path,
+    limits: &Limits,
+) -> std::result::Result<LoadedScene, SceneError> {
     let meta = std::fs::metadata(path)
         .map_err(|e| SceneError::new(path, None, "", format!("cannot read the scene file: {e}")))?;
     if !meta.is_file() {
@@ -59,11 +70,21 @@ pub fn load_file(path: &Path) -> std::result::Result<LoadedScene, SceneError> {
         }
         .error(offset..offset + 1, "", "the scene file is not valid UTF-8")
     })?;
-    load_str(&text, path)
+    load_str_with(&text, path, limits)
 }
 
-/// Parses scene text; `path` names the file in errors and anchors relative paths.
+/// Parses scene text within the default [`Limits`]; `path` names the file in errors and anchors
+/// relative paths.
 pub fn load_str(text: &str, path: &Path) -> std::result::Result<LoadedScene, SceneError> {
+    load_str_with(text, path, &Limits::default())
+}
+
+/// Parses scene text; settings beyond `limits` are errors located at their key.
+pub fn load_str_with(
+    text: &str,
+    path: &Path,
+    limits: &Limits,
+) -> std::result::Result<LoadedScene, SceneError> {
     let src = Source { file: path, text };
     let doc = DeTable::parse(text).map_err(|e| {
         let span = e.span().unwrap_or(0..0);
@@ -79,11 +100,13 @@ pub fn load_str(text: &str, path: &Path) -> std::result::Result<LoadedScene, Sce
         span: 0..0,
         path: String::new(),
     };
-    Loader.scene(&root)
+    Loader { limits: *limits }.scene(&root)
 }
 
 /// Turns the document into a scene, one table kind per method.
-struct Loader;
+struct Loader {
+    limits: Limits,
+}
 
 const TOP_KEYS: &[&str] = &["render", "camera", "light", "materials", "object"];
 const RENDER_KEYS: &[&str] = &[
@@ -207,8 +230,11 @@ impl Loader {
             *objects_by_kind.entry(kind.to_string()).or_insert(0) += 1;
         }
 
+        let build_start = std::time::Instant::now();
+        let accel = illum_geometry::Accel::build(&prims);
+        let accel_seconds = build_start.elapsed().as_secs_f64();
         let world = World {
-            accel: illum_geometry::Accel::build(&prims),
+            accel,
             materials,
             lights,
             background: settings.1,
@@ -221,6 +247,7 @@ impl Loader {
             },
             objects_by_kind,
             material_names,
+            accel_seconds,
         })
     }
 
@@ -281,7 +308,26 @@ impl Loader {
             window: None,
         };
         let background = t.or("background", Rgb::ZERO, |v| v.rgb())?;
+        self.check_limits(t, &settings)?;
         Ok((settings, background))
+    }
+
+    /// The scene's own settings within the limits, each error at the key that breaks it.
+    fn check_limits(&self, t: &Table<'_, '_>, s: &RenderSettings) -> Result<()> {
+        let at = |keys: &[&str], message: String| match keys.iter().find_map(|k| t.get(k)) {
+            Some(v) => v.error(message),
+            None => t.error(message),
+        };
+        self.limits
+            .check_depth(s.max_depth)
+            .map_err(|e| at(&["max_depth"], e.message))?;
+        self.limits
+            .check_samples(s.width, s.height, s.spp)
+            .map_err(|e| at(&["spp", "width", "height"], e.message))?;
+        self.limits
+            .check_frame(u64::from(s.width) * u64::from(s.height))
+            .map_err(|e| at(&["width", "height"], e.message))?;
+        Ok(())
     }
 
     fn camera(&self, t: &Table<'_, '_>) -> Result<Camera> {
