@@ -353,3 +353,262 @@ fn file_level_errors() {
     assert_eq!(o.status.code(), Some(2), "binary file");
     assert!(stderr(&o).contains("bin.toml:1:1"), "{}", stderr(&o));
 }
+
+/// A broken scene whose error line is the line holding `at` (unique in the broken text).
+struct Located {
+    name: &'static str,
+    from: &'static str,
+    to: &'static str,
+    key: &'static str,
+    says: &'static str,
+    at: &'static str,
+}
+
+const LOCATED: &[Located] = &[
+    Located {
+        name: "duplicate key",
+        from: "radius = 1.0",
+        to: "radius = 1.0\nradius = 2.0",
+        key: "radius",
+        says: "duplicate key `radius`",
+        at: "radius = 2.0",
+    },
+    Located {
+        name: "duplicate table",
+        from: "[camera]",
+        to: "[camera]\nfov_y = 50.0\n[camera]",
+        key: "camera",
+        says: "duplicate key `camera`",
+        at: "[camera]\neye",
+    },
+    Located {
+        name: "table given as a value",
+        from: "radius = 1.0",
+        to: "radius = { r = 1.0 }",
+        key: "object[0].radius",
+        says: "expected a number, found a table",
+        at: "radius = {",
+    },
+    Located {
+        name: "array of the wrong shape",
+        from: "center = [0.0, 0.0, 0.0]",
+        to: "center = [[0.0, 0.0, 0.0]]",
+        key: "object[0].center",
+        says: "expected an array of 3 numbers, found 1 item",
+        at: "center = [[",
+    },
+    Located {
+        name: "array item of the wrong type",
+        from: "center = [0.0, 0.0, 0.0]",
+        to: "center = [0.0, \"up\", 0.0]",
+        key: "object[0].center[1]",
+        says: "expected a number, found a string",
+        at: "\"up\"",
+    },
+    Located {
+        name: "integer overflow (64 bits)",
+        from: "width = 16",
+        to: "width = 99999999999999999999",
+        key: "render.width",
+        says: "out of range",
+        at: "9999",
+    },
+    Located {
+        name: "integer beyond 32 bits",
+        from: "width = 16",
+        to: "width = 4294967296",
+        key: "render.width",
+        says: "below 2^32",
+        at: "4294967296",
+    },
+    Located {
+        name: "float overflow",
+        from: "radius = 1.0",
+        to: "radius = 1e400",
+        key: "object[0].radius",
+        says: "too large",
+        at: "1e400",
+    },
+    Located {
+        name: "negative seed",
+        from: "width = 16",
+        to: "seed = -1",
+        key: "render.seed",
+        says: "non-negative",
+        at: "seed = -1",
+    },
+    Located {
+        name: "table written as an array of tables",
+        from: "[camera]",
+        to: "[[camera]]",
+        key: "camera",
+        says: "expected a table, found an array",
+        at: "[[camera]]",
+    },
+    Located {
+        name: "array of tables written as a table",
+        from: "[[light]]",
+        to: "[light]",
+        key: "light",
+        says: "write each entry as [[light]]",
+        at: "[light]",
+    },
+    Located {
+        name: "samples beyond the limit",
+        from: "width = 16",
+        to: "width = 16\nspp = 1000000000",
+        key: "",
+        says: "--max-samples",
+        at: "spp = ",
+    },
+    Located {
+        name: "depth beyond the limit",
+        from: "width = 16",
+        to: "width = 16\nmax_depth = 100000",
+        key: "render.max_depth",
+        says: "--max-depth-limit",
+        at: "max_depth = ",
+    },
+    Located {
+        name: "frame beyond the memory limit",
+        from: "width = 16\nheight = 12",
+        to: "width = 4000000\nheight = 2500",
+        key: "render.width",
+        says: "--max-memory",
+        at: "width = 4000000",
+    },
+];
+
+#[test]
+fn more_error_classes_name_file_line_and_key() {
+    let dir = scratch("bad_input_located");
+    for (i, case) in LOCATED.iter().enumerate() {
+        assert!(BASE.contains(case.from), "{}: marker missing", case.name);
+        let text = BASE.replacen(case.from, case.to, 1);
+        let path = write(&dir, &format!("case{i}.toml"), &text);
+        // `check` loads and validates exactly as `render` does, without rendering.
+        let o = run(&["check", path.to_str().unwrap(), "--max-memory", "1G"]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{}: {err}", case.name);
+        assert!(!err.contains("panicked"), "{}: {err}", case.name);
+        let line = line_of(&text, case.at);
+        let at = format!("{}:{line}:", path.display());
+        assert!(
+            err.contains(&at),
+            "{}: must name {at}; got: {err}",
+            case.name
+        );
+        if !case.key.is_empty() {
+            assert!(
+                err.contains(&format!("`{}`", case.key)),
+                "{}: must name `{}`; got: {err}",
+                case.name,
+                case.key
+            );
+        }
+        assert!(
+            err.contains(case.says),
+            "{}: must say {:?}; got: {err}",
+            case.name,
+            case.says
+        );
+    }
+}
+
+#[test]
+fn limits_are_raised_by_their_flags() {
+    let dir = scratch("limits_raised");
+    let deep = write(
+        &dir,
+        "deep.toml",
+        &BASE.replacen("width = 16", "width = 16\nmax_depth = 1000", 1),
+    );
+    let o = run(&["check", deep.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = run(&["check", deep.to_str().unwrap(), "--max-depth-limit", "1000"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // A flag value beyond a limit names the flag; a flag that replaces the scene's value lifts
+    // the scene's own error.
+    let scene = write(&dir, "ok.toml", BASE);
+    let o = run(&["check", scene.to_str().unwrap(), "--spp", "1000000000"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(
+        err.contains("--spp") && err.contains("--max-samples"),
+        "{err}"
+    );
+    let o = run(&[
+        "check",
+        scene.to_str().unwrap(),
+        "--spp",
+        "1000000000",
+        "--max-samples",
+        "1e15",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "a malformed limit is a usage error"
+    );
+    let o = run(&[
+        "check",
+        scene.to_str().unwrap(),
+        "--spp",
+        "1000000000",
+        "--max-samples",
+        "200000000000",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run(&["check", deep.to_str().unwrap(), "--max-depth", "3"]);
+    assert!(
+        o.status.success(),
+        "the flag replaces the scene's max_depth: {}",
+        stderr(&o)
+    );
+    let o = run(&["check", scene.to_str().unwrap(), "--max-memory", "1K"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--max-memory"), "{}", stderr(&o));
+    let o = run(&["check", scene.to_str().unwrap(), "--max-memory", "lots"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn bad_job_flags_and_outputs() {
+    let dir = scratch("bad_job_flags");
+    let scene = write(&dir, "ok.toml", BASE);
+    let s = scene.to_str().unwrap();
+    let out = dir.join("x.exr");
+    let o = out.to_str().unwrap();
+    for (flags, says) in [
+        (&["--tile", "4/4"][..], "0 to 3"),
+        (&["--tile", "1/0"][..], "at least 1"),
+        (&["--tile", "0/13"][..], "only 12 rows"),
+        (&["--crop", "0,0,17,12"][..], "outside the 16×12 frame"),
+        (&["--crop", "4,0,4,12"][..], "empty crop"),
+        (&["--crop", "0,0,4"][..], "x0,y0,x1,y1"),
+        (
+            &["--crop", "0,0,4,4", "--tile", "0/2"][..],
+            "cannot be used with",
+        ),
+    ] {
+        let mut args = vec!["render", s, "-o", o];
+        args.extend_from_slice(flags);
+        let r = run(&args);
+        assert_eq!(r.status.code(), Some(2), "{flags:?}: {}", stderr(&r));
+        assert!(stderr(&r).contains(says), "{flags:?}: {}", stderr(&r));
+        assert!(!out.exists());
+    }
+    // Renaming over a FIFO or a device would replace it: refused.
+    let fifo = dir.join("fifo.png");
+    if std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|st| st.success())
+    {
+        let r = run(&["render", s, "-o", fifo.to_str().unwrap()]);
+        assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+        assert!(stderr(&r).contains("not a regular file"), "{}", stderr(&r));
+        let r = run(&["check", fifo.to_str().unwrap()]);
+        assert_eq!(r.status.code(), Some(2), "a FIFO is not a scene");
+    }
+}

@@ -82,13 +82,13 @@ pub struct RenderArgs {
     pub output: PathBuf,
     #[command(flatten)]
     pub settings: SettingsArgs,
-    /// Write render statistics as JSON to this file
+    /// Write render statistics as JSON to this file [default: none]
     #[arg(long)]
     pub stats: Option<PathBuf>,
-    /// No progress bar
+    /// No progress bar (it only shows when stderr is a terminal anyway) [default: off]
     #[arg(short, long)]
     pub quiet: bool,
-    /// Log the phases (load, BVH build, render, write) with their times
+    /// Log the phases (load, BVH build, render, write) with their times [default: off]
     #[arg(short, long)]
     pub verbose: bool,
     #[command(flatten)]

@@ -69,18 +69,30 @@ impl<'a, 'i> Value<'a, 'i> {
 
     /// A finite number (integers accepted), representable as f32.
     pub fn f32(&self) -> Result<f32> {
-        let x = match self.value.get_ref() {
-            DeValue::Integer(i) => i64::from_str_radix(i.as_str(), i.radix())
-                .map(|v| v as f64)
-                .map_err(|_| self.error("integer out of range"))?,
-            DeValue::Float(f) => f
-                .as_str()
-                .parse::<f64>()
-                .map_err(|_| self.error("not a valid number"))?,
+        let (x, written) = match self.value.get_ref() {
+            DeValue::Integer(i) => (
+                i64::from_str_radix(i.as_str(), i.radix())
+                    .map(|v| v as f64)
+                    .map_err(|_| self.integer_range(i.as_str()))?,
+                i.as_str(),
+            ),
+            DeValue::Float(f) => (
+                f.as_str()
+                    .parse::<f64>()
+                    .map_err(|_| self.error("not a valid number"))?,
+                f.as_str(),
+            ),
             _ => return Err(self.wrong_type("a number")),
         };
         if !x.is_finite() {
-            return Err(self.error("must be a finite number (nan and inf are not allowed)"));
+            let spelled = written.trim_start_matches(['+', '-']);
+            return Err(if spelled == "nan" || spelled == "inf" {
+                self.error("must be a finite number (nan and inf are not allowed)")
+            } else {
+                self.error(format!(
+                    "{written} is too large for a number (beyond ±1.8e308)"
+                ))
+            });
         }
         let y = x as f32;
         if !y.is_finite() {
@@ -89,11 +101,17 @@ impl<'a, 'i> Value<'a, 'i> {
         Ok(y)
     }
 
+    fn integer_range(&self, written: &str) -> SceneError {
+        self.error(format!(
+            "the integer {written} is out of range (beyond 64 bits)"
+        ))
+    }
+
     pub fn u32(&self) -> Result<u32> {
         match self.value.get_ref() {
             DeValue::Integer(i) => {
                 let v = i64::from_str_radix(i.as_str(), i.radix())
-                    .map_err(|_| self.error("integer out of range"))?;
+                    .map_err(|_| self.integer_range(i.as_str()))?;
                 u32::try_from(v).map_err(|_| {
                     self.error(format!(
                         "must be a non-negative integer below 2^32, found {v}"
@@ -108,7 +126,7 @@ impl<'a, 'i> Value<'a, 'i> {
         match self.value.get_ref() {
             DeValue::Integer(i) => {
                 let v = i64::from_str_radix(i.as_str(), i.radix())
-                    .map_err(|_| self.error("integer out of range"))?;
+                    .map_err(|_| self.integer_range(i.as_str()))?;
                 u64::try_from(v)
                     .map_err(|_| self.error(format!("must be a non-negative integer, found {v}")))
             }
@@ -150,8 +168,9 @@ impl<'a, 'i> Value<'a, 'i> {
         let items = self.array()?;
         if items.len() != N {
             return Err(self.error(format!(
-                "expected an array of {N} numbers, found {} items",
-                items.len()
+                "expected an array of {N} numbers, found {} item{}",
+                items.len(),
+                if items.len() == 1 { "" } else { "s" }
             )));
         }
         let mut out = [0.0; N];

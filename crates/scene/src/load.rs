@@ -88,11 +88,24 @@ pub fn load_str_with(
     let src = Source { file: path, text };
     let doc = DeTable::parse(text).map_err(|e| {
         let span = e.span().unwrap_or(0..0);
-        src.error(
-            span,
-            "",
-            format!("TOML syntax error: {}", e.message().trim_end()),
-        )
+        let message = e.message().trim_end();
+        // The TOML parser says "duplicate key" without the key: name it from the span, which
+        // covers the second definition.
+        let quoted = text
+            .get(span.clone())
+            .map(|k| k.trim().trim_matches(['"', '\'']))
+            .filter(|k| !k.is_empty() && !k.contains('\n'));
+        match quoted {
+            Some(key) if message.starts_with("duplicate key") => src.error(
+                span.clone(),
+                key,
+                format!(
+                    "TOML syntax error: duplicate key `{key}`: it is already defined in this \
+                     table (a key or a [table] may appear only once)"
+                ),
+            ),
+            _ => src.error(span, "", format!("TOML syntax error: {message}")),
+        }
     })?;
     let root = Table {
         src: &src,

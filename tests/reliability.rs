@@ -1,0 +1,549 @@
+//! Output that cannot be lost or corrupted, determinism, and tiles for job schedulers: the real
+//! binary, byte for byte.
+
+mod common;
+use common::*;
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Stdio};
+
+/// A small scene with every effect the Whitted tracer has (mirror, glass, checker, two lights),
+/// so byte equality covers secondary rays too.
+const SCENE: &str = r#"[render]
+width = 37
+height = 23
+integrator = "whitted"
+spp = 3
+max_depth = 4
+background = [0.05, 0.06, 0.09]
+
+[camera]
+eye = [0.0, 1.5, 5.0]
+look_at = [0.0, 0.5, 0.0]
+fov_y = 45.0
+
+[[light]]
+kind = "point"
+position = [-3.0, 5.0, 4.0]
+ambient = [0.1, 0.1, 0.1]
+attenuation = [1.0, 0.0, 0.01]
+
+[[light]]
+kind = "directional"
+direction = [0.5, -1.0, -0.3]
+diffuse = [0.3, 0.3, 0.4]
+
+[materials.floor]
+ambient = [0.5, 0.5, 0.5]
+diffuse = [0.7, 0.7, 0.7]
+specular = [0.0, 0.0, 0.0]
+shininess = 1.0
+checker = { color_a = [0.9, 0.9, 0.9], color_b = [0.3, 0.3, 0.3], size = 0.5 }
+
+[materials.mirror]
+ambient = [0.05, 0.05, 0.05]
+diffuse = [0.1, 0.1, 0.1]
+specular = [0.8, 0.8, 0.8]
+shininess = 80.0
+reflect = [0.7, 0.7, 0.7]
+
+[materials.glass]
+ambient = [0.0, 0.0, 0.0]
+diffuse = [0.05, 0.05, 0.05]
+specular = [0.9, 0.9, 0.9]
+shininess = 120.0
+transmit = [0.9, 0.9, 0.9]
+ior = 1.5
+fresnel = true
+
+[[object]]
+kind = "plane"
+normal = [0.0, 1.0, 0.0]
+offset = 0.0
+material = "floor"
+
+[[object]]
+kind = "sphere"
+center = [-0.8, 0.6, 0.0]
+radius = 0.6
+material = "mirror"
+
+[[object]]
+kind = "sphere"
+center = [0.8, 0.6, 0.3]
+radius = 0.6
+material = "glass"
+"#;
+
+fn bytes(p: &Path) -> Vec<u8> {
+    std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+/// Text attributes of an EXR header, read with the exr crate.
+fn exr_header(p: &Path) -> Vec<(String, String)> {
+    let meta = exr::meta::MetaData::read_from_file(p, false).expect("readable EXR header");
+    let mut out = Vec::new();
+    for h in &meta.headers {
+        for (k, v) in h
+            .own_attributes
+            .other
+            .iter()
+            .chain(&h.shared_attributes.other)
+        {
+            if let exr::meta::attribute::AttributeValue::Text(t) = v {
+                out.push((k.to_string(), t.to_string()));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// Temporary files illum leaves beside its outputs (none, ever, after a clean exit).
+fn temp_files(dir: &Path) -> Vec<PathBuf> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.to_string_lossy().ends_with(".tmp"))
+        .collect()
+}
+
+#[test]
+fn same_bytes_whatever_the_thread_count_or_run() {
+    let dir = scratch("determinism");
+    let scene = write(&dir, "s.toml", SCENE);
+    for ext in ["png", "exr"] {
+        let one = dir.join(format!("t1.{ext}"));
+        let two = dir.join(format!("t2.{ext}"));
+        let again = dir.join(format!("t2b.{ext}"));
+        render(&scene, &one, &["--threads", "1"]);
+        render(&scene, &two, &["--threads", "2"]);
+        render(&scene, &again, &["--threads", "2"]);
+        assert_eq!(bytes(&one), bytes(&two), "{ext}: 1 thread against 2");
+        assert_eq!(bytes(&two), bytes(&again), "{ext}: two runs");
+        // The seed changes the jitter and so the bytes.
+        let seeded = dir.join(format!("seed.{ext}"));
+        render(&scene, &seeded, &["--threads", "2", "--seed", "12345"]);
+        assert_ne!(
+            bytes(&one),
+            bytes(&seeded),
+            "{ext}: --seed changes the sampling"
+        );
+    }
+    // Timings in the header are opt-in, and then the header says so.
+    let timed = dir.join("timed.exr");
+    render(&scene, &timed, &["--header-timings"]);
+    let h = exr_header(&timed);
+    assert!(h.iter().any(|(k, _)| k == "illum:seconds"), "{h:?}");
+    assert!(h.iter().any(|(k, _)| k == "illum:threads"), "{h:?}");
+    assert!(
+        !exr_header(&dir.join("t1.exr"))
+            .iter()
+            .any(|(k, _)| k == "illum:seconds")
+    );
+}
+
+#[test]
+fn exr_header_carries_settings_and_statistics() {
+    let dir = scratch("exr_header");
+    let scene = write(&dir, "s.toml", SCENE);
+    let out = dir.join("h.exr");
+    render(&scene, &out, &["--model", "blinn", "--seed", "9"]);
+    let h = exr_header(&out);
+    let get = |k: &str| {
+        h.iter()
+            .find(|(key, _)| key == k)
+            .map(|(_, v)| v.clone())
+            .unwrap_or_else(|| panic!("{k} missing from {h:?}"))
+    };
+    assert_eq!(get("illum:integrator"), "whitted");
+    assert_eq!(get("illum:model"), "blinn");
+    assert_eq!(get("illum:spp"), "3");
+    assert_eq!(get("illum:max_depth"), "4");
+    assert_eq!(get("illum:seed"), "9");
+    assert_eq!(get("illum:scene"), "s.toml");
+    assert!(get("illum:scene_hash").starts_with("fnv1a64:"));
+    // 37 × 23 pixels × 3 samples: exactly one camera ray each.
+    assert_eq!(get("illum:samples"), (37 * 23 * 3).to_string());
+    assert!(get("illum:rays").starts_with(&format!("camera={} ", 37 * 23 * 3)));
+    assert_eq!(get("illum:nonfinite"), "0");
+}
+
+fn render_tiles(dir: &Path, scene: &Path, flags: &[Vec<String>], ext: &str) -> Vec<PathBuf> {
+    flags
+        .iter()
+        .enumerate()
+        .map(|(i, f)| {
+            let out = dir.join(format!("tile{i}.{ext}"));
+            let extra: Vec<&str> = f.iter().map(String::as_str).collect();
+            render(scene, &out, &extra);
+            out
+        })
+        .collect()
+}
+
+fn merge(tiles: &[PathBuf], out: &Path) -> std::process::Output {
+    let mut args = vec!["merge".to_string()];
+    args.extend(tiles.iter().map(|t| t.to_str().unwrap().to_string()));
+    args.extend(["-o".to_string(), out.to_str().unwrap().to_string()]);
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    run(&refs)
+}
+
+#[test]
+fn four_tiles_merge_into_the_full_render_byte_for_byte() {
+    let dir = scratch("tiles");
+    let scene = write(&dir, "s.toml", SCENE);
+    let full_exr = dir.join("full.exr");
+    let full_png = dir.join("full.png");
+    render(&scene, &full_exr, &[]);
+    render(&scene, &full_png, &[]);
+
+    // --tile I/4: four bands.
+    let bands: Vec<Vec<String>> = (0..4)
+        .map(|i| {
+            vec![
+                "--tile".into(),
+                format!("{i}/4"),
+                "--threads".into(),
+                "1".into(),
+            ]
+        })
+        .collect();
+    let tiles = render_tiles(&dir, &scene, &bands, "exr");
+    // Each tile is a real tile: its data window is its band, the display window the frame.
+    let t1 = exr::meta::MetaData::read_from_file(&tiles[1], false).unwrap();
+    let layer = &t1.headers[0];
+    assert_eq!(layer.shared_attributes.display_window.size.width(), 37);
+    assert_eq!(layer.shared_attributes.display_window.size.height(), 23);
+    // Band 1 of 4 of 23 rows: rows ⌊23/4⌋ = 5 up to ⌊46/4⌋ = 11.
+    assert_eq!(layer.own_attributes.layer_position.y(), 5);
+    assert_eq!(layer.layer_size.height(), 6);
+    assert_eq!(layer.layer_size.width(), 37);
+
+    let merged_exr = dir.join("merged.exr");
+    let merged_png = dir.join("merged.png");
+    // Any order of the tiles.
+    let shuffled = vec![
+        tiles[2].clone(),
+        tiles[0].clone(),
+        tiles[3].clone(),
+        tiles[1].clone(),
+    ];
+    let o = merge(&shuffled, &merged_exr);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = merge(&tiles, &merged_png);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        bytes(&merged_exr),
+        bytes(&full_exr),
+        "EXR merge = full render"
+    );
+    assert_eq!(
+        bytes(&merged_png),
+        bytes(&full_png),
+        "PNG merge = full render"
+    );
+
+    // --crop: four quadrants of unequal size.
+    let quads = [
+        (0, 0, 20, 9),
+        (20, 0, 37, 9),
+        (0, 9, 11, 23),
+        (11, 9, 37, 23),
+    ];
+    let crops: Vec<Vec<String>> = quads
+        .iter()
+        .map(|(a, b, c, d)| vec!["--crop".into(), format!("{a},{b},{c},{d}")])
+        .collect();
+    let qdir = dir.join("quads");
+    std::fs::create_dir_all(&qdir).unwrap();
+    let qtiles = render_tiles(&qdir, &scene, &crops, "exr");
+    let merged = dir.join("merged_quads.exr");
+    let o = merge(&qtiles, &merged);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(bytes(&merged), bytes(&full_exr), "crop merge = full render");
+}
+
+#[test]
+fn merge_refuses_tiles_that_do_not_fit() {
+    let dir = scratch("merge_errors");
+    let scene = write(&dir, "s.toml", SCENE);
+    let bands: Vec<Vec<String>> = (0..4)
+        .map(|i| vec!["--tile".into(), format!("{i}/4")])
+        .collect();
+    let tiles = render_tiles(&dir, &scene, &bands, "exr");
+    let out = dir.join("m.exr");
+    let expect = |tiles: &[PathBuf], says: &str| {
+        let o = merge(tiles, &out);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{says}: {err}");
+        assert!(err.contains(says), "must say {says:?}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(!out.exists(), "nothing written");
+    };
+    // A gap.
+    expect(
+        &[tiles[0].clone(), tiles[1].clone(), tiles[3].clone()],
+        "is in no tile",
+    );
+    // An overlap.
+    let over = dir.join("over.exr");
+    render(&scene, &over, &["--crop", "0,0,37,6"]);
+    expect(
+        &[
+            over.clone(),
+            tiles[1].clone(),
+            tiles[2].clone(),
+            tiles[3].clone(),
+        ],
+        "overlap",
+    );
+    // Other settings.
+    let other = dir.join("other.exr");
+    render(&scene, &other, &["--tile", "0/4", "--spp", "2"]);
+    expect(
+        &[other, tiles[1].clone(), tiles[2].clone(), tiles[3].clone()],
+        "illum:spp",
+    );
+    // Another scene (one colour changed): same name, different hash.
+    let dir2 = dir.join("b");
+    std::fs::create_dir_all(&dir2).unwrap();
+    let scene2 = write(
+        &dir2,
+        "s.toml",
+        &SCENE.replace("[0.05, 0.06, 0.09]", "[0.0, 0.0, 0.0]"),
+    );
+    let foreign = dir2.join("t0.exr");
+    render(&scene2, &foreign, &["--tile", "0/4"]);
+    expect(
+        &[
+            foreign,
+            tiles[1].clone(),
+            tiles[2].clone(),
+            tiles[3].clone(),
+        ],
+        "illum:scene_hash",
+    );
+    // Another frame size.
+    let small = dir.join("small.exr");
+    render(&scene, &small, &["--tile", "0/4", "--width", "36"]);
+    expect(
+        &[small, tiles[1].clone(), tiles[2].clone(), tiles[3].clone()],
+        "frame",
+    );
+    // Not an EXR, not an illum EXR, missing, given twice.
+    let png = write(&dir, "fake.exr", "not an image");
+    expect(&[png, tiles[1].clone()], "not a readable RGB EXR");
+    expect(&[dir.join("nope.exr")], "cannot read the tile");
+    expect(&[tiles[0].clone(), tiles[0].clone()], "given twice");
+    expect(std::slice::from_ref(&dir), "not a regular file");
+}
+
+/// Starts a slow render of the default scene writing `out`, and waits until it is rendering.
+fn start_slow_render(out: &Path, extra: &[&str]) -> Child {
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/default.toml");
+    let mut child = illum()
+        .args([
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ])
+        .args(["--spp", "4096", "-v", "--threads", "2"])
+        .args(extra)
+        .stderr(Stdio::piped())
+        .stdout(Stdio::null())
+        .spawn()
+        .expect("illum starts");
+    let mut reader = BufReader::new(child.stderr.take().unwrap());
+    let mut line = String::new();
+    loop {
+        line.clear();
+        assert!(
+            reader.read_line(&mut line).unwrap() > 0,
+            "illum ended before rendering"
+        );
+        if line.starts_with("render: started") {
+            break;
+        }
+    }
+    // Keep draining stderr so the child never blocks on a full pipe.
+    let mut rest = reader;
+    std::thread::spawn(move || {
+        let mut sink = String::new();
+        while rest.read_line(&mut sink).unwrap_or(0) > 0 {}
+    });
+    child
+}
+
+fn signal(child: &Child, name: &str) {
+    let st = std::process::Command::new("kill")
+        .args([&format!("-{name}"), &child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(st.success());
+}
+
+#[test]
+fn an_interrupted_render_leaves_the_earlier_output_intact() {
+    let dir = scratch("interrupt");
+    let scene = write(&dir, "s.toml", SCENE);
+    for ext in ["png", "exr"] {
+        let out = dir.join(format!("out.{ext}"));
+        render(&scene, &out, &[]);
+        let before = bytes(&out);
+
+        // SIGKILL: no chance to clean up, but nothing was written yet.
+        let mut child = start_slow_render(&out, &[]);
+        child.kill().unwrap();
+        let st = child.wait().unwrap();
+        assert!(!st.success());
+        assert_eq!(
+            bytes(&out),
+            before,
+            "{ext}: SIGKILL left the old file intact"
+        );
+        assert!(temp_files(&dir).is_empty(), "{:?}", temp_files(&dir));
+
+        // SIGINT: a clean stop, exit 130, no temporary file, the old file intact.
+        let child = start_slow_render(&out, &[]);
+        signal(&child, "INT");
+        let o = child.wait_with_output().unwrap();
+        assert_eq!(o.status.code(), Some(130), "{ext}: SIGINT exits with 130");
+        assert_eq!(
+            bytes(&out),
+            before,
+            "{ext}: SIGINT left the old file intact"
+        );
+        assert!(temp_files(&dir).is_empty(), "{:?}", temp_files(&dir));
+        assert!(
+            !dir.join(format!("out.partial.{ext}")).exists(),
+            "no --partial"
+        );
+
+        // SIGTERM with --partial: the rendered tiles go to OUT.partial.EXT, OUT is untouched.
+        let child = start_slow_render(&out, &["--partial"]);
+        signal(&child, "TERM");
+        let o = child.wait_with_output().unwrap();
+        assert_eq!(o.status.code(), Some(143), "{ext}: SIGTERM exits with 143");
+        assert_eq!(bytes(&out), before, "{ext}: --partial never touches OUT");
+        assert!(temp_files(&dir).is_empty(), "{:?}", temp_files(&dir));
+        let partial = dir.join(format!("out.partial.{ext}"));
+        if ext == "png" {
+            let img = read_png(&partial);
+            assert_eq!(
+                img.dimensions(),
+                (800, 450),
+                "the whole frame, unrendered tiles black"
+            );
+        } else {
+            let (w, h, _) = read_exr(&partial);
+            assert_eq!((w, h), (800, 450));
+            let header = exr_header(&partial);
+            assert!(
+                header.iter().any(|(k, _)| k == "illum:partial"),
+                "{header:?}"
+            );
+            // merge refuses a partial tile.
+            let o = run(&[
+                "merge",
+                partial.to_str().unwrap(),
+                "-o",
+                dir.join("m.exr").to_str().unwrap(),
+            ]);
+            assert_eq!(o.status.code(), Some(2));
+            assert!(stderr(&o).contains("partial"), "{}", stderr(&o));
+        }
+    }
+}
+
+#[test]
+fn interrupt_messages_say_what_happened() {
+    let dir = scratch("interrupt_message");
+    let out = dir.join("out.png");
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/default.toml");
+    let mut child = illum()
+        .args([
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ])
+        .args(["--spp", "4096", "-v"])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut reader = BufReader::new(child.stderr.take().unwrap());
+    let mut all = String::new();
+    let mut line = String::new();
+    while reader.read_line(&mut line).unwrap() > 0 {
+        all.push_str(&line);
+        if line.starts_with("render: started") {
+            signal(&child, "INT");
+        }
+        line.clear();
+    }
+    let st = child.wait().unwrap();
+    assert_eq!(st.code(), Some(130));
+    assert!(all.contains("interrupted by SIGINT"), "{all}");
+    assert!(all.contains("no image written"), "{all}");
+    assert!(!out.exists());
+}
+
+#[test]
+fn verbose_logs_phases_and_quiet_pipes_stay_silent() {
+    let dir = scratch("verbose");
+    let scene = write(&dir, "s.toml", SCENE);
+    let out = dir.join("v.png");
+    let o = run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "-v",
+    ]);
+    assert!(o.status.success());
+    let err = stderr(&o);
+    for phase in ["load: ", "BVH build", "render: ", "write: "] {
+        assert!(err.contains(phase), "-v must log {phase:?}: {err}");
+    }
+    // stderr is a pipe here, not a terminal: no progress bar even without --quiet.
+    let o = run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    assert_eq!(stderr(&o), "", "no progress bar on a pipe");
+    let o = run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(stderr(&o), "");
+}
+
+#[test]
+fn every_help_lists_defaults() {
+    for cmd in [
+        &["render", "--help"][..],
+        &["check", "--help"],
+        &["merge", "--help"],
+    ] {
+        let o = run(cmd);
+        assert!(o.status.success());
+        let text = String::from_utf8_lossy(&o.stdout).into_owned();
+        // Every option that takes a value or is a switch says its default, except --help and
+        // the required -o.
+        for line in text.lines().filter(|l| l.trim_start().starts_with("--")) {
+            if line.contains("--help") {
+                continue;
+            }
+            assert!(line.contains("default"), "{cmd:?}: no default in {line:?}");
+        }
+    }
+}
