@@ -1,7 +1,7 @@
 //! Ctrl-C and SIGTERM during `illum render`: stop cleanly within a second and say so.
 //!
 //! The first SIGINT or SIGTERM raises the render's cancel flag (polled once per pixel), prints
-//! that the render is stopping, and starts a one-second watchdog: if the process is still
+//! that the render is stopping, and starts a 0.9-second watchdog: if the process is still
 //! loading or rendering after it, it exits without writing anything. A second signal exits at
 //! once. Either way the previous output file is untouched, because images only ever reach their
 //! name by an atomic rename. The exit status is 128 + the signal number, the shell convention:
@@ -12,8 +12,9 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicI32, AtomicU8, Ordering};
 use std::time::{Duration, Instant};
 
-/// Time the render gets to stop after the first signal before the process exits anyway.
-pub const GRACE: Duration = Duration::from_millis(1000);
+/// Time the render gets to stop after the first signal before the process exits anyway: under a
+/// second, with room for the exit itself.
+pub const GRACE: Duration = Duration::from_millis(900);
 
 const WORKING: u8 = 0;
 const WRITING: u8 = 1;

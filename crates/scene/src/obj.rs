@@ -435,7 +435,22 @@ fn parse(
         ignore_points: true,
         ignore_lines: true,
     };
-    let (models, materials) = tobj::load_obj_buf(&mut text.as_bytes(), &options, loader)
+    // tobj parses `l` (polyline) elements with the face parser and keeps those of three or more
+    // vertices as polygons (`ignore_lines` drops only two-vertex ones); the OBJ specification
+    // makes them curves, never surfaces. Found by the `obj` fuzz target: such a "face" had no
+    // line of its own. They and `p` (points) are blanked before tobj sees the text.
+    let surfaces_only: String = lines(text)
+        .map(|(_, _, l)| {
+            let head = l.split_whitespace().next();
+            if matches!(head, Some("l") | Some("p")) {
+                ""
+            } else {
+                l
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let (models, materials) = tobj::load_obj_buf(&mut surfaces_only.as_bytes(), &options, loader)
         .map_err(|e| SceneError::new(file, None, "", format!("OBJ: {e}")))?;
     if let Some(e) = mtl_error.into_inner() {
         return Err(e);
@@ -478,7 +493,14 @@ fn parse(
             Box::new(m.face_arities.iter().copied())
         };
         for arity in arities {
-            let line = scan.face_lines.get(face).copied().unwrap_or(0);
+            let Some(&line) = scan.face_lines.get(face) else {
+                return Err(SceneError::new(
+                    file,
+                    None,
+                    "f",
+                    "OBJ: the parser found more faces than there are `f` lines",
+                ));
+            };
             face += 1;
             let idx = m
                 .indices
@@ -496,16 +518,25 @@ fn parse(
                         p[1].to_array(),
                         p[2].to_array()
                     );
-                    return Err(match line_span(text, line) {
-                        Some(span) => located(file, text, span, "f", message),
-                        None => SceneError::new(file, None, "f", message),
-                    });
+                    let span = line_span(text, line).unwrap_or(0..0);
+                    return Err(located(file, text, span, "f", message));
                 }
                 mesh.triangles.push(t);
                 mesh.triangle_lines.push(line);
                 mesh.triangle_materials.push(material);
             }
         }
+    }
+    if face != scan.face_lines.len() {
+        return Err(SceneError::new(
+            file,
+            None,
+            "f",
+            format!(
+                "OBJ: the parser found {face} faces where illum counted {} `f` lines",
+                scan.face_lines.len()
+            ),
+        ));
     }
     if mesh.positions.len() > u32::MAX as usize {
         return Err(SceneError::new(file, None, "v", "more than 2^32 vertices"));
@@ -552,6 +583,21 @@ mod tests {
             m.triangle(1),
             [Vec3A::ZERO, Vec3A::new(1.0, 1.0, 0.0), Vec3A::Y]
         );
+    }
+
+    #[test]
+    fn polylines_are_not_faces() {
+        // The first crash of the `obj` fuzz target (fuzz/artifacts/obj/crash-b89038b7…), byte
+        // for byte: tobj turned `l 1 2 3` into a triangle with no `f` line behind it.
+        let input: &[u8] = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1 1.0\n0.5 0.5 \xd0\xf5\x99\xdf\
+            \xce\xdf\xcd\xdf2 3\nf 1 3 4\nl 1 2 3\n";
+        let text = String::from_utf8_lossy(input);
+        let m = parse_ok(&text, None);
+        assert_eq!(m.triangles.len(), 1);
+        assert_eq!(m.triangle(0), [Vec3A::ZERO, Vec3A::Y, Vec3A::Z]);
+        assert_eq!(m.triangle_lines, vec![6]);
+        let m = parse_ok("v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2 3\np 1 2 3\n", None);
+        assert!(m.triangles.is_empty());
     }
 
     #[test]
