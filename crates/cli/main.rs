@@ -1,15 +1,21 @@
 //! The `illum` command line: render scenes, check them, and (as later commands land) compare
 //! local against global illumination.
 //!
-//! Exit codes: 0 success, 1 render or write failure, 2 bad input or usage.
+//! Exit codes: 0 success, 1 render or write failure, 2 bad input or usage, 128 + the signal
+//! number when interrupted (130 for Ctrl-C, 143 for SIGTERM).
 #![forbid(unsafe_code)]
 
 mod args;
 mod check;
 mod compare;
+mod header;
+mod interrupt;
+mod limits;
+mod merge;
 mod render;
 mod stats_json;
 mod study;
+mod tile;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -50,6 +56,7 @@ fn main() -> ExitCode {
         args::Command::Check(a) => check::run(&a),
         args::Command::Compare(a) => compare::run(&a),
         args::Command::Study(a) => study::run(&a),
+        args::Command::Merge(a) => merge::run(&a),
         args::Command::Completions { shell } => {
             use clap::CommandFactory;
             clap_complete::generate(
