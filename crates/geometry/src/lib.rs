@@ -21,8 +21,8 @@ pub mod transform;
 pub use accel::{Accel, BruteForce, BuildSettings, BuildStats, BvhQuality, Primitive};
 pub use hit::SurfaceHit;
 pub use shape::{
-    BezierPatch, NewellError, Parametric, ParametricSphere, Plane, PlaneError, Shape, Sphere,
-    Surface, Torus, Triangle,
+    BezierPatch, MeshError, NewellError, Parametric, ParametricSphere, Plane, PlaneError, Shape,
+    Sphere, Surface, Torus, Triangle, TriangleMesh,
 };
 pub use transform::{Transform, TransformError};
 

@@ -11,6 +11,7 @@ pub mod doc;
 pub mod error;
 pub mod limits;
 pub mod load;
+pub mod mtl;
 pub mod obj;
 pub mod objects;
 

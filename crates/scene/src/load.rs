@@ -3,7 +3,10 @@
 use crate::doc::{Result, Source, Table, Value};
 use crate::error::{SceneError, nearest};
 use crate::limits::Limits;
-use illum_geometry::{MaterialId, Plane, Primitive, Shape, Sphere, Triangle};
+use crate::objects::{PARAMETRIC_KEYS, TRANSFORM_KEYS, parametric_shapes, place, transform};
+use illum_geometry::{
+    BuildSettings, BvhQuality, MaterialId, Plane, Primitive, Shape, Sphere, Triangle, TriangleMesh,
+};
 use illum_math::{Rgb, Vec3A};
 use illum_render::{Camera, IntegratorKind, Projection, RenderSettings, Scene, World};
 use illum_shading::{Checker, Light, LightKind, Material, ReflectionModel};
@@ -132,6 +135,7 @@ const RENDER_KEYS: &[&str] = &[
     "background",
     "min_weight",
     "seed",
+    "bvh",
 ];
 const CAMERA_KEYS: &[&str] = &["kind", "eye", "look_at", "up", "fov_y", "view_height"];
 const LIGHT_KEYS: &[&str] = &[
@@ -158,7 +162,16 @@ const MATERIAL_KEYS: &[&str] = &[
     "checker",
 ];
 const CHECKER_KEYS: &[&str] = &["color_a", "color_b", "size"];
-const OBJECT_KINDS: &[&str] = &["sphere", "plane", "triangle"];
+const OBJECT_KINDS: &[&str] = &[
+    "sphere",
+    "plane",
+    "triangle",
+    "mesh",
+    "parametric_sphere",
+    "torus",
+    "bezier_patch",
+    "teapot",
+];
 
 /// One of a fixed set of words, with a suggestion when misspelt.
 fn choice<'w>(v: &Value<'_, '_>, options: &[&'w str]) -> Result<&'w str> {
@@ -239,12 +252,22 @@ impl Loader {
         let mut prims = Vec::new();
         let mut objects_by_kind = BTreeMap::new();
         for obj in tables(root, "object")? {
-            let kind = self.object(&obj, &material_names, &mut prims)?;
+            let kind = self.object(&obj, &mut material_names, &mut materials, &mut prims)?;
             *objects_by_kind.entry(kind.to_string()).or_insert(0) += 1;
         }
 
         let build_start = std::time::Instant::now();
-        let accel = illum_geometry::Accel::build(&prims);
+        let quality = match root.get("render") {
+            Some(v) => v.table()?.or("bvh", BvhQuality::default(), |v| {
+                Ok(match choice(v, &["fast", "medium", "slow"])? {
+                    "fast" => BvhQuality::Fast,
+                    "slow" => BvhQuality::Slow,
+                    _ => BvhQuality::Medium,
+                })
+            })?,
+            None => BvhQuality::default(),
+        };
+        let accel = illum_geometry::Accel::build_with(&prims, BuildSettings { quality });
         let accel_seconds = build_start.elapsed().as_secs_f64();
         let world = World {
             accel,
@@ -486,30 +509,58 @@ impl Loader {
     }
 
     /// Adds the primitives of one `[[object]]`; returns its kind.
+    /// Adds the primitives of one `[[object]]`; returns its kind. Meshes may add their MTL
+    /// materials to the scene's table.
     fn object(
         &self,
         t: &Table<'_, '_>,
-        names: &[String],
+        names: &mut Vec<String>,
+        materials: &mut Vec<Material>,
         prims: &mut Vec<Primitive>,
     ) -> Result<&'static str> {
         let kind = choice(&t.require("kind")?, OBJECT_KINDS)?;
-        let common = ["kind", "material", "name"];
-        let keys: Vec<&str> = match kind {
-            "sphere" => vec!["center", "radius"],
-            "plane" => vec!["normal", "offset", "equation", "points"],
-            _ => vec!["vertices"],
+        let keys: &[&str] = match kind {
+            "sphere" => &["center", "radius"],
+            "plane" => &["normal", "offset", "equation", "points"],
+            "triangle" => &["vertices"],
+            "mesh" => &["path"],
+            "parametric_sphere" => &["center", "radius"],
+            "torus" => &["center", "axis", "major_radius", "minor_radius"],
+            "bezier_patch" => &["control_points", "path"],
+            _ => &[],
         };
-        let allowed: Vec<&str> = common.iter().copied().chain(keys).collect();
+        let parametric = matches!(
+            kind,
+            "parametric_sphere" | "torus" | "bezier_patch" | "teapot"
+        );
+        let mut allowed: Vec<&str> = vec!["kind", "material", "name"];
+        allowed.extend_from_slice(keys);
+        allowed.extend_from_slice(TRANSFORM_KEYS);
+        if parametric {
+            allowed.extend_from_slice(PARAMETRIC_KEYS);
+        }
         t.check_keys(&allowed)?;
+        let tr = transform(t)?;
+        if kind == "mesh" {
+            let shape = self.mesh(t, names, materials)?;
+            let (shape, material) = shape;
+            prims.push(Primitive {
+                shape: place(t, shape, tr)?,
+                material,
+            });
+            return Ok(kind);
+        }
         let material = self.material_ref(t, names)?;
-        let shape = match kind {
+        let shapes = match kind {
             "sphere" => {
                 let center = t.req("center", |v| v.vec3())?;
                 let radius = t.req("radius", positive)?;
-                Shape::Sphere(Sphere::new(center, radius).ok_or_else(|| t.error("invalid sphere"))?)
+                vec![Shape::Sphere(
+                    Sphere::new(center, radius).ok_or_else(|| t.error("invalid sphere"))?,
+                )]
             }
-            "plane" => Shape::Plane(self.plane(t)?),
-            _ => {
+            "plane" => vec![Shape::Plane(self.plane(t)?)],
+            "triangle" => {
                 let v = t.require("vertices")?;
                 let items = v.array()?;
                 if items.len() != 3 {
@@ -518,15 +569,86 @@ impl Loader {
                     );
                 }
                 let p = [items[0].vec3()?, items[1].vec3()?, items[2].vec3()?];
-                Shape::Triangle(Triangle::new(p[0], p[1], p[2]).ok_or_else(|| {
-                    v.error(
-                        "the three vertices are collinear or coincide: the triangle has no area",
-                    )
-                })?)
+                vec![Shape::Triangle(Triangle::new(p[0], p[1], p[2]).ok_or_else(|| {
+                    v.error("the three vertices are collinear or coincide: the triangle has no area")
+                })?)]
+            }
+            _ => parametric_shapes(kind, t, t.src.file)?,
+        };
+        for shape in shapes {
+            prims.push(Primitive {
+                shape: place(t, shape, tr)?,
+                material,
+            });
+        }
+        Ok(kind)
+    }
+
+    /// `kind = "mesh"`: an OBJ file (path relative to the scene file) with its MTL materials,
+    /// or all faces in the object's `material` when given. Returns the mesh and the material of
+    /// faces that name none.
+    fn mesh(
+        &self,
+        t: &Table<'_, '_>,
+        names: &mut Vec<String>,
+        materials: &mut Vec<Material>,
+    ) -> Result<(Shape, MaterialId)> {
+        let pv = t.require("path")?;
+        let rel = pv.str()?;
+        let path = t.src.file.parent().unwrap_or(Path::new(".")).join(rel);
+        let obj = crate::obj::load_obj_with(&path, &self.limits).map_err(|e| {
+            // The OBJ's own error names its file and line; say which scene key led there.
+            let mut wrapped = pv.error(format!("cannot load mesh: {e}"));
+            wrapped.help = e.help;
+            wrapped
+        })?;
+        let override_material = match t.get("material") {
+            Some(_) => Some(self.material_ref(t, names)?),
+            None => None,
+        };
+        let stem = Path::new(rel)
+            .file_name()
+            .map_or_else(|| rel.to_string(), |n| n.to_string_lossy().into_owned());
+        let (default, face_materials) = match override_material {
+            Some(m) => (m, Vec::new()),
+            None => {
+                if obj.materials.is_empty() {
+                    return Err(t.error(format!(
+                        "the mesh {} has no MTL materials: give the object a `material`",
+                        path.display()
+                    )));
+                }
+                let first = materials.len() as MaterialId;
+                for m in &obj.materials {
+                    materials.push(crate::mtl::material(m));
+                    names.push(format!("{stem}:{}", m.name));
+                }
+                // Faces before any `usemtl`: MTL's default, a grey diffuse surface.
+                let needs_default = obj.triangle_materials.iter().any(|m| m.is_none());
+                let default = if needs_default {
+                    materials.push(crate::mtl::default_material());
+                    names.push(format!("{stem}:(default)"));
+                    materials.len() as MaterialId - 1
+                } else {
+                    first
+                };
+                let per_face = obj
+                    .triangle_materials
+                    .iter()
+                    .map(|m| m.map_or(default, |i| first + i))
+                    .collect();
+                (default, per_face)
             }
         };
-        prims.push(Primitive { shape, material });
-        Ok(kind)
+        let mesh = TriangleMesh::new(
+            obj.positions,
+            obj.triangles,
+            obj.normals,
+            obj.triangle_normals,
+            face_materials,
+        )
+        .map_err(|e| pv.error(format!("{}: {e}", path.display())))?;
+        Ok((Shape::Mesh(std::sync::Arc::new(mesh)), default))
     }
 
     fn plane(&self, t: &Table<'_, '_>) -> Result<Plane> {

@@ -37,8 +37,12 @@ pub struct ObjMaterial {
     pub shininess: Option<f32>,
     /// `Ni`, the index of refraction
     pub ior: Option<f32>,
-    /// `d`, opacity in [0, 1]
+    /// `d`, opacity in [0, 1] (or `Tr` = 1 − d)
     pub dissolve: Option<f32>,
+    /// `Tf`, the transmission filter colour
+    pub transmission: Option<Rgb>,
+    /// `illum`, the illumination model 0–10
+    pub illum: Option<u8>,
 }
 
 /// A triangle mesh from an OBJ file: indexed positions, every triangle with an area.
@@ -54,6 +58,11 @@ pub struct ObjMesh {
     /// Index into `materials` (`usemtl`), per triangle.
     pub triangle_materials: Vec<Option<u32>>,
     pub materials: Vec<ObjMaterial>,
+    /// Vertex normals (`vn`), and per triangle the normal index of each corner. Empty when no
+    /// face has normals; a face without them, in a mesh where others have them, gets its
+    /// geometric normal at all three corners (flat shading, as written).
+    pub normals: Vec<Vec3A>,
+    pub triangle_normals: Vec<[u32; 3]>,
 }
 
 impl ObjMesh {
@@ -463,6 +472,8 @@ fn parse(
         triangles: Vec::new(),
         triangle_lines: Vec::new(),
         triangle_materials: Vec::new(),
+        normals: Vec::new(),
+        triangle_normals: Vec::new(),
         materials: materials
             .into_iter()
             .map(|m| ObjMaterial {
@@ -472,10 +483,26 @@ fn parse(
                 specular: m.specular.map(Rgb::from),
                 shininess: m.shininess,
                 ior: m.optical_density,
-                dissolve: m.dissolve,
+                dissolve: m.dissolve.or_else(|| {
+                    let tr = m.unknown_param.get("Tr")?.trim().parse::<f32>().ok()?;
+                    Some(1.0 - tr)
+                }),
+                transmission: m.unknown_param.get("Tf").and_then(|v| {
+                    let c: Vec<f32> = v
+                        .split_whitespace()
+                        .filter_map(|x| x.parse().ok())
+                        .collect();
+                    (c.len() == 3).then(|| Rgb::new(c[0], c[1], c[2]))
+                }),
+                illum: m.illumination_model,
             })
             .collect(),
     };
+    // Vertex normals are kept only when some face has them (geometric normals otherwise: no
+    // interpolation cost, no memory).
+    let any_normals = models.iter().any(|m| {
+        !m.mesh.normal_indices.is_empty() && m.mesh.normal_indices.len() == m.mesh.indices.len()
+    });
     let mut face = 0usize;
     for model in &models {
         let m = &model.mesh;
@@ -486,6 +513,15 @@ fn parse(
                 .map(|p| Vec3A::new(p[0], p[1], p[2])),
         );
         let material = m.material_id.map(|i| i as u32);
+        let normal_base = mesh.normals.len() as u64;
+        let has_normals = !m.normal_indices.is_empty() && m.normal_indices.len() == m.indices.len();
+        if has_normals {
+            mesh.normals.extend(
+                m.normals
+                    .chunks_exact(3)
+                    .map(|n| Vec3A::new(n[0], n[1], n[2])),
+            );
+        }
         let mut at = 0usize;
         let arities: Box<dyn Iterator<Item = u32>> = if m.face_arities.is_empty() {
             Box::new(std::iter::repeat_n(3, m.indices.len() / 3))
@@ -506,6 +542,11 @@ fn parse(
                 .indices
                 .get(at..at + arity as usize)
                 .ok_or_else(|| SceneError::new(file, None, "f", "OBJ: face indices out of step"))?;
+            let nidx = if has_normals {
+                m.normal_indices.get(at..at + arity as usize)
+            } else {
+                None
+            };
             at += arity as usize;
             for k in 1..idx.len().saturating_sub(1) {
                 let t = [idx[0], idx[k], idx[k + 1]].map(|i| (base + u64::from(i)) as u32);
@@ -524,6 +565,20 @@ fn parse(
                 mesh.triangles.push(t);
                 mesh.triangle_lines.push(line);
                 mesh.triangle_materials.push(material);
+                match nidx {
+                    _ if !any_normals => {}
+                    Some(n) => mesh
+                        .triangle_normals
+                        .push([n[0], n[k], n[k + 1]].map(|i| (normal_base + u64::from(i)) as u32)),
+                    None => {
+                        // Flat: the face's own normal at its three corners (some other face of
+                        // the file has vertex normals).
+                        let flat = (p[1] - p[0]).cross(p[2] - p[0]);
+                        mesh.normals.push(flat);
+                        let i = mesh.normals.len() as u32 - 1;
+                        mesh.triangle_normals.push([i, i, i]);
+                    }
+                }
             }
         }
     }
@@ -536,6 +591,14 @@ fn parse(
                 "OBJ: the parser found {face} faces where illum counted {} `f` lines",
                 scan.face_lines.len()
             ),
+        ));
+    }
+    if !mesh.normals.iter().all(|n| n.is_finite()) {
+        return Err(SceneError::new(
+            file,
+            None,
+            "vn",
+            "a vertex normal is not a finite number",
         ));
     }
     if mesh.positions.len() > u32::MAX as usize {
