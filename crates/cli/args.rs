@@ -34,6 +34,14 @@ pub enum IntegratorArg {
 }
 
 #[derive(Clone, Copy, ValueEnum)]
+pub enum AaArg {
+    /// `--spp` stratified samples in every pixel
+    Fixed,
+    /// Whitted (1980): pixel corners first, subdivide only where they differ
+    Adaptive,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
 pub enum ModelArg {
     Phong,
     Blinn,
@@ -57,6 +65,17 @@ pub struct SettingsArgs {
     /// Samples per pixel, stratified and jittered [scene default: 1]
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     pub spp: Option<u32>,
+    /// Anti-aliasing: fixed (--spp samples per pixel) or adaptive [scene default: fixed]
+    #[arg(long, value_enum)]
+    pub aa: Option<AaArg>,
+    /// Adaptive AA: subdivide where corner samples differ by more than this (largest channel,
+    /// sRGB-encoded, 0..1) [scene default: 0.05]
+    #[arg(long)]
+    pub aa_threshold: Option<f32>,
+    /// Adaptive AA: deepest subdivision level, 0..=8 (level L splits a pixel into up to
+    /// 2^L × 2^L squares) [scene default: 3]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=8))]
+    pub aa_max_level: Option<u32>,
     /// Ray-tree depth cap: 0 = camera rays only [scene default: 5]
     #[arg(long)]
     pub max_depth: Option<u32>,

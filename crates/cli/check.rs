@@ -11,12 +11,15 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
     let s = &scene.settings;
     println!("{}: ok", a.scene.display());
     println!(
-        "  render: {}x{}, integrator {}, model {}, spp {}, max_depth {}, min_weight {}",
+        "  render: {}x{}, integrator {}, model {}, aa {}, spp {}, aa_threshold {}, aa_max_level {}, max_depth {}, min_weight {}",
         s.width,
         s.height,
         s.integrator.name(),
         s.model.name(),
+        s.aa.name(),
         s.spp,
+        s.aa_threshold,
+        s.aa_max_level,
         s.max_depth,
         s.min_weight
     );
@@ -44,7 +47,9 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
     );
     println!("  lights: {}", scene.world.lights.len());
     println!("effect plan:");
-    for d in EffectPlan::new(&scene.world, s).decisions {
+    for d in
+        EffectPlan::with_names(&scene.world, &scene.camera, s, &loaded.material_names).decisions
+    {
         println!(
             "  [{}] {}: {}",
             if d.enabled { "on " } else { "off" },

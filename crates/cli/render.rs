@@ -1,9 +1,9 @@
 //! `illum render`.
 
 use crate::Failure;
-use crate::args::{IntegratorArg, ModelArg, RenderArgs, SettingsArgs};
+use crate::args::{AaArg, IntegratorArg, ModelArg, RenderArgs, SettingsArgs};
 use illum_render::output::{ImageFormat, write_exr, write_png};
-use illum_render::{Hooks, IntegratorKind, RenderOutput, Scene};
+use illum_render::{AaMode, EffectPlan, Hooks, IntegratorKind, RenderOutput, Scene};
 use illum_shading::ReflectionModel;
 use std::io::IsTerminal;
 use std::path::Path;
@@ -46,6 +46,23 @@ pub fn apply_overrides(scene: &mut Scene, a: &SettingsArgs) -> Result<(), Failur
     }
     if let Some(seed) = a.seed {
         s.seed = seed;
+    }
+    if let Some(aa) = a.aa {
+        s.aa = match aa {
+            AaArg::Fixed => AaMode::Fixed,
+            AaArg::Adaptive => AaMode::Adaptive,
+        };
+    }
+    if let Some(t) = a.aa_threshold {
+        if !(t >= 0.0 && t.is_finite()) {
+            return Err(Failure::input(format!(
+                "--aa-threshold must be a finite number ≥ 0, found {t}"
+            )));
+        }
+        s.aa_threshold = t;
+    }
+    if let Some(l) = a.aa_max_level {
+        s.aa_max_level = l;
     }
     Ok(())
 }
@@ -128,6 +145,9 @@ pub fn exr_attributes(scene: &Scene, out: &RenderOutput) -> Vec<(String, String)
         ("illum:integrator".into(), s.integrator.name().into()),
         ("illum:model".into(), s.model.name().into()),
         ("illum:spp".into(), s.spp.to_string()),
+        ("illum:aa".into(), s.aa.name().into()),
+        ("illum:aa_threshold".into(), s.aa_threshold.to_string()),
+        ("illum:aa_max_level".into(), s.aa_max_level.to_string()),
         ("illum:max_depth".into(), s.max_depth.to_string()),
         ("illum:min_weight".into(), s.min_weight.to_string()),
         ("illum:seed".into(), s.seed.to_string()),
@@ -157,7 +177,14 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
             scene.world.accel.len()
         );
     }
-    let out = render_with_progress(scene, &pool, a.quiet);
+    let mut out = render_with_progress(scene, &pool, a.quiet);
+    // The same plan the render used, with the scene's material names in its reasons.
+    out.plan = EffectPlan::with_names(
+        &scene.world,
+        &scene.camera,
+        &scene.settings,
+        &loaded.material_names,
+    );
     if a.verbose {
         eprintln!("render: {:.3} s on {} threads", out.seconds, out.threads);
     }

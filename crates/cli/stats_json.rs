@@ -19,6 +19,9 @@ pub fn stats_json(
         "width": s.width,
         "height": s.height,
         "spp": s.spp,
+        "aa": s.aa.name(),
+        "aa_threshold": s.aa_threshold,
+        "aa_max_level": s.aa_max_level,
         "integrator": s.integrator.name(),
         "model": s.model.name(),
         "max_depth": s.max_depth,
@@ -39,6 +42,9 @@ pub fn stats_json(
         "depth_histogram": st.depth_histogram,
         "nonfinite_samples": st.nonfinite_samples,
         "samples": st.samples,
+        "aa_corner_samples": st.aa_corner_samples,
+        "aa_extra_samples": st.aa_extra_samples,
+        "aa_subdivided_pixels": st.aa_subdivided_pixels,
         "effects": out.plan.decisions,
     })
 }

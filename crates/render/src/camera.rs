@@ -86,6 +86,11 @@ impl Camera {
         })
     }
 
+    /// Half the image-plane height: `tan(fov_y/2)` (perspective) or `view_height/2`.
+    pub fn half_height(&self) -> f32 {
+        self.half_height
+    }
+
     /// The ray through film position `(x, y)` in pixels (`x` right, `y` down, pixel `(c, r)`
     /// covering `[c, c+1) × [r, r+1)`), for a `width × height` image.
     #[inline]

@@ -19,6 +19,13 @@ pub struct Tracer<'a> {
     pub plan: &'a EffectPlan,
 }
 
+/// Which branch of the ray tree a secondary ray belongs to (for the statistics).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum RayKind {
+    Reflection,
+    Refraction,
+}
+
 /// A hit with its normals oriented for shading.
 struct Oriented {
     /// Geometric normal on the side the ray came from (two-sided), or the shape's own.
@@ -47,8 +54,9 @@ fn orient(hit: &SurfaceHit, dir: Vec3A, m: &Material) -> Oriented {
 }
 
 impl Tracer<'_> {
-    /// Radiance arriving along `ray` at tree level `depth`, whose contribution to the pixel is
-    /// scaled by `weight` (used only by adaptive depth control). `deepest` records the tree depth.
+    /// Radiance arriving along `ray` at tree level `depth` (0 = camera ray), whose contribution
+    /// to the pixel is scaled by `weight` (used only by adaptive depth control). `deepest`
+    /// records the deepest level traced.
     pub fn radiance(
         &self,
         ray: &Ray,
@@ -57,18 +65,15 @@ impl Tracer<'_> {
         stats: &mut RenderStats,
         deepest: &mut u32,
     ) -> Rgb {
+        *deepest = (*deepest).max(depth);
         let Some(hit) = self.world.accel.closest_hit(ray, f32::INFINITY) else {
             return self.world.background;
         };
-        *deepest = (*deepest).max(depth);
         let m = &self.world.materials[hit.material as usize];
         let o = orient(&hit, ray.dir, m);
         let v = -ray.dir;
         let mut color = self.shade_local(&hit, &o, v, m, stats);
-        if !(self.plan.reflection || self.plan.refraction) {
-            return color;
-        }
-
+        // The plan turns off whole branches: with neither, this is the local integrator.
         let mut kr = if self.plan.reflection {
             m.reflect
         } else {
@@ -82,48 +87,72 @@ impl Tracer<'_> {
         if kr == Rgb::ZERO && kt == Rgb::ZERO {
             return color;
         }
-        // The normal facing the incoming ray decides entering/leaving; the shape's own geometric
-        // normal says which side is inside.
+        // The side of the shape's own geometric normal the ray arrived on decides entering or
+        // leaving (`o.entering`); `n_in` is the normal facing the incoming ray.
         let n_in = if o.entering {
             hit.shading_normal
         } else {
             -hit.shading_normal
         };
+        // Relative index η_incident / η_transmitted (the outside is vacuum, η = 1).
         let eta = if o.entering { 1.0 / m.ior } else { m.ior };
-        let refracted = if kt != Rgb::ZERO {
-            refract(ray.dir, n_in, eta)
-        } else {
+        let mut tir = false;
+        let refracted = if kt == Rgb::ZERO {
             None
+        } else if m.ior == 1.0 {
+            // No bending and no total internal reflection at a matched interface.
+            Some(ray.dir)
+        } else {
+            let t = refract(ray.dir, n_in, eta);
+            tir = t.is_none();
+            t
         };
         if m.fresnel {
+            // Exact dielectric Fresnel: kr·F and kt·(1 − F); F = 1 under total internal
+            // reflection, so the transmitted share is already 0 there.
             let cos_i = -ray.dir.dot(n_in);
             let f = fresnel::dielectric(cos_i, 1.0 / eta);
             kr *= f;
             kt *= 1.0 - f;
         }
-        if kt != Rgb::ZERO && refracted.is_none() {
-            // Total internal reflection: the transmitted share goes into reflection.
-            kr += kt;
-            kt = Rgb::ZERO;
+        if tir {
             stats.total_internal_reflections += 1;
+            // Total internal reflection: the transmitted share goes into reflection (never a
+            // zero-vector ray). One ray along the mirror direction carries kr + kt; it is
+            // counted as a refraction ray when the material itself does not reflect (kr = 0),
+            // so a scene without reflective materials traces no reflection rays.
+            let k = kr + kt;
+            if k != Rgb::ZERO {
+                let kind = if kr == Rgb::ZERO {
+                    RayKind::Refraction
+                } else {
+                    RayKind::Reflection
+                };
+                let dir = reflect(ray.dir, n_in);
+                if let Some(c) = self.secondary(&hit, dir, depth, weight, k, kind, stats, deepest) {
+                    color += k * c;
+                }
+            }
+            return color;
         }
-
         if kr != Rgb::ZERO {
             let dir = reflect(ray.dir, n_in);
-            if let Some(c) = self.secondary(&hit, dir, depth, weight, kr, stats, deepest, true) {
+            let kind = RayKind::Reflection;
+            if let Some(c) = self.secondary(&hit, dir, depth, weight, kr, kind, stats, deepest) {
                 color += kr * c;
             }
         }
-        if let (Some(dir), true) = (refracted, kt != Rgb::ZERO)
-            && let Some(c) = self.secondary(&hit, dir, depth, weight, kt, stats, deepest, false)
-        {
-            color += kt * c;
+        if let (Some(dir), true) = (refracted, kt != Rgb::ZERO) {
+            let kind = RayKind::Refraction;
+            if let Some(c) = self.secondary(&hit, dir, depth, weight, kt, kind, stats, deepest) {
+                color += kt * c;
+            }
         }
         color
     }
 
     /// Traces a reflected or refracted ray unless the depth cap or adaptive depth control
-    /// forbids it (then it contributes black, as in POV-Ray).
+    /// forbids it; a forbidden ray contributes black (`None`), as in POV-Ray.
     #[allow(clippy::too_many_arguments)]
     fn secondary(
         &self,
@@ -132,24 +161,24 @@ impl Tracer<'_> {
         depth: u32,
         weight: Rgb,
         k: Rgb,
+        kind: RayKind,
         stats: &mut RenderStats,
         deepest: &mut u32,
-        is_reflection: bool,
     ) -> Option<Rgb> {
         if depth >= self.settings.max_depth {
             stats.rays_cut_by_max_depth += 1;
             return None;
         }
+        // Hall & Greenberg (1983): the ray's largest possible share of the pixel.
         let child_weight = weight * k;
         if child_weight.max_element() < self.settings.min_weight {
             stats.rays_saved_by_adc += 1;
             return None;
         }
         let ray = spawn_ray(hit.point, hit.point_error, hit.geom_normal, dir)?;
-        if is_reflection {
-            stats.rays.reflection += 1;
-        } else {
-            stats.rays.refraction += 1;
+        match kind {
+            RayKind::Reflection => stats.rays.reflection += 1,
+            RayKind::Refraction => stats.rays.refraction += 1,
         }
         Some(self.radiance(&ray, depth + 1, child_weight, stats, deepest))
     }
@@ -170,6 +199,10 @@ impl Tracer<'_> {
         for (i, light) in self.world.lights.iter().enumerate() {
             // Ambient: neither attenuated nor shadowed.
             out += ka * light.ambient;
+            if !self.plan.direct[i] {
+                // The plan proved this light's direct term is 0 wherever a ray can get.
+                continue;
+            }
             let Some(inc) = light.incidence(hit.point) else {
                 continue;
             };

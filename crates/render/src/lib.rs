@@ -3,9 +3,11 @@
 //! Owns the camera ([`camera`]), the film and its pixel windows ([`film`]), sampling
 //! ([`sampler`]), the effect plan that decides which rays a scene needs ([`plan`]), the
 //! integrators ([`integrator`]: local and Whitted, one code path), the tiled parallel render loop
-//! ([`render`]), statistics ([`stats`]) and image output ([`output`]).
+//! ([`render`]) with fixed or adaptive ([`adaptive`], Whitted 1980) anti-aliasing, statistics
+//! ([`stats`]) and image output ([`output`]).
 #![forbid(unsafe_code)]
 
+pub mod adaptive;
 pub mod camera;
 pub mod film;
 pub mod integrator;
@@ -21,4 +23,4 @@ pub use film::{Film, PixelWindow};
 pub use plan::EffectPlan;
 pub use render::{Hooks, RenderOutput, render};
 pub use stats::{RayCounts, RenderStats};
-pub use world::{IntegratorKind, RenderSettings, Scene, World};
+pub use world::{AaMode, IntegratorKind, RenderSettings, Scene, World};

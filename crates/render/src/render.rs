@@ -9,7 +9,7 @@ use crate::integrator::Tracer;
 use crate::plan::EffectPlan;
 use crate::sampler::{PixelRng, sample_offset};
 use crate::stats::RenderStats;
-use crate::world::{RenderSettings, World};
+use crate::world::{AaMode, RenderSettings, World};
 use illum_math::Rgb;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -68,7 +68,7 @@ pub fn render(
     hooks: Hooks<'_>,
 ) -> RenderOutput {
     let start = Instant::now();
-    let plan = EffectPlan::new(world, settings);
+    let plan = EffectPlan::new(world, camera, settings);
     let tracer = Tracer {
         world,
         settings,
@@ -125,8 +125,17 @@ pub fn render(
 fn render_tile(tracer: &Tracer<'_>, camera: &Camera, tile: PixelWindow) -> (Vec<Rgb>, RenderStats) {
     let s = tracer.settings;
     let mut stats = RenderStats::with_depth(s.max_depth);
+    if tracer.plan.supersampling && s.aa == AaMode::Adaptive {
+        let pixels = crate::adaptive::render_tile_adaptive(tracer, camera, tile, &mut stats);
+        return (pixels, stats);
+    }
     let mut pixels = Vec::with_capacity(tile.area());
-    let spp = s.spp.max(1);
+    // The plan keeps one sample per pixel when more cannot change the image.
+    let spp = if tracer.plan.supersampling {
+        s.spp.max(1)
+    } else {
+        1
+    };
     let inv_spp = 1.0 / spp as f32;
     for y in tile.y0..tile.y1 {
         for x in tile.x0..tile.x1 {

@@ -36,6 +36,14 @@ pub struct RenderStats {
     pub nonfinite_samples: u64,
     /// Camera samples traced.
     pub samples: u64,
+    /// Adaptive anti-aliasing: samples traced at pixel corners (each tile traces its own
+    /// (w+1)×(h+1) grid, so a corner on a tile border is traced by both tiles).
+    pub aa_corner_samples: u64,
+    /// Adaptive anti-aliasing: samples traced because a square was subdivided (0 for an image
+    /// without edges).
+    pub aa_extra_samples: u64,
+    /// Adaptive anti-aliasing: pixels subdivided at least once.
+    pub aa_subdivided_pixels: u64,
 }
 
 impl RenderStats {
@@ -63,6 +71,9 @@ impl RenderStats {
         }
         self.nonfinite_samples += o.nonfinite_samples;
         self.samples += o.samples;
+        self.aa_corner_samples += o.aa_corner_samples;
+        self.aa_extra_samples += o.aa_extra_samples;
+        self.aa_subdivided_pixels += o.aa_subdivided_pixels;
     }
 
     /// Record one camera sample whose ray tree reached `depth`.

@@ -4,7 +4,8 @@ use crate::doc::{Result, Source, Table, Value};
 use crate::error::{SceneError, nearest};
 use illum_geometry::{MaterialId, Plane, Primitive, Shape, Sphere, Triangle};
 use illum_math::{Rgb, Vec3A};
-use illum_render::{Camera, IntegratorKind, Projection, RenderSettings, Scene, World};
+use illum_render::world::{DEFAULT_AA_MAX_LEVEL, DEFAULT_AA_THRESHOLD, MAX_AA_LEVEL};
+use illum_render::{AaMode, Camera, IntegratorKind, Projection, RenderSettings, Scene, World};
 use illum_shading::{Checker, Light, LightKind, Material, ReflectionModel};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -96,6 +97,10 @@ const RENDER_KEYS: &[&str] = &[
     "background",
     "min_weight",
     "seed",
+    "aa",
+    "aa_threshold",
+    "aa_max_level",
+    "aa_max_depth",
 ];
 const CAMERA_KEYS: &[&str] = &["kind", "eye", "look_at", "up", "fov_y", "view_height"];
 const LIGHT_KEYS: &[&str] = &[
@@ -207,12 +212,7 @@ impl Loader {
             *objects_by_kind.entry(kind.to_string()).or_insert(0) += 1;
         }
 
-        let world = World {
-            accel: illum_geometry::Accel::build(&prims),
-            materials,
-            lights,
-            background: settings.1,
-        };
+        let world = World::new(prims, materials, lights, settings.1);
         Ok(LoadedScene {
             scene: Scene {
                 world,
@@ -233,6 +233,9 @@ impl Loader {
                 model: ReflectionModel::Phong,
                 max_depth: DEFAULT_MAX_DEPTH,
                 spp: 1,
+                aa: AaMode::Fixed,
+                aa_threshold: DEFAULT_AA_THRESHOLD,
+                aa_max_level: DEFAULT_AA_MAX_LEVEL,
                 min_weight: DEFAULT_MIN_WEIGHT,
                 seed: 0,
                 window: None,
@@ -276,12 +279,42 @@ impl Loader {
                     Ok(x)
                 }
             })?,
+            aa: t.or("aa", d.aa, |v| {
+                Ok(match choice(v, &["fixed", "adaptive"])? {
+                    "adaptive" => AaMode::Adaptive,
+                    _ => AaMode::Fixed,
+                })
+            })?,
+            aa_threshold: t.or("aa_threshold", d.aa_threshold, non_negative)?,
+            aa_max_level: self.aa_max_level(t, d.aa_max_level)?,
             min_weight: t.or("min_weight", d.min_weight, non_negative)?,
             seed: t.or("seed", d.seed, |v| v.u64())?,
             window: None,
         };
         let background = t.or("background", Rgb::ZERO, |v| v.rgb())?;
         Ok((settings, background))
+    }
+
+    /// `aa_max_level` (alias `aa_max_depth`; giving both is an error), 0 ..= MAX_AA_LEVEL.
+    fn aa_max_level(&self, t: &Table<'_, '_>, default: u32) -> Result<u32> {
+        if let (true, Some(v)) = (t.has("aa_max_level"), t.get("aa_max_depth")) {
+            return Err(v.error("`aa_max_depth` is another name for `aa_max_level`; give only one"));
+        }
+        let key = if t.has("aa_max_depth") {
+            "aa_max_depth"
+        } else {
+            "aa_max_level"
+        };
+        t.or(key, default, |v| {
+            let x = v.u32()?;
+            if x > MAX_AA_LEVEL {
+                Err(v.error(format!(
+                    "must be at most {MAX_AA_LEVEL} (a pixel split into 2^{MAX_AA_LEVEL} × 2^{MAX_AA_LEVEL} squares), found {x}"
+                )))
+            } else {
+                Ok(x)
+            }
+        })
     }
 
     fn camera(&self, t: &Table<'_, '_>) -> Result<Camera> {
