@@ -73,3 +73,30 @@ pub fn read_exr(path: &Path) -> (usize, usize, Vec<[f32; 3]>) {
 pub fn read_png(path: &Path) -> image::RgbImage {
     image::open(path).expect("readable PNG").to_rgb8()
 }
+
+/// The `--stats` JSON document at `path`.
+pub fn read_stats(path: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(path).expect("stats file written");
+    serde_json::from_str(&text).expect("stats are JSON")
+}
+
+/// Renders `scene` to `<dir>/<name>.exr` with `--stats`, returning the pixels and the stats.
+pub fn render_exr_stats(
+    dir: &Path,
+    scene: &Path,
+    name: &str,
+    extra: &[&str],
+) -> (usize, usize, Vec<[f32; 3]>, serde_json::Value) {
+    let out = dir.join(format!("{name}.exr"));
+    let stats = dir.join(format!("{name}.json"));
+    let mut args = vec!["--stats", stats.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    render(scene, &out, &args);
+    let (w, h, px) = read_exr(&out);
+    (w, h, px, read_stats(&stats))
+}
+
+/// The bit patterns of an image's pixels, for bit-identity comparisons.
+pub fn bits(px: &[[f32; 3]]) -> Vec<[u32; 3]> {
+    px.iter().map(|p| p.map(f32::to_bits)).collect()
+}
