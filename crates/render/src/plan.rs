@@ -312,6 +312,10 @@ pub fn light_reach(
                 .into(),
         );
     }
+    if world.primitives.len() != world.accel.len() {
+        // The shapes are not known (a world built without `World::new`): no geometric proof.
+        return Ok(());
+    }
     match light.kind {
         LightKind::Directional { direction } => {
             let l = -direction;
@@ -381,4 +385,99 @@ fn camera_outside(camera: &Camera, settings: &RenderSettings, center: Vec3A, rad
         }
     };
     dist2.is_finite() && dist2 > radius * radius
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use illum_geometry::{Plane, Sphere};
+
+    fn light_at(position: Vec3A) -> Light {
+        Light {
+            kind: LightKind::Point { position },
+            ambient: Rgb::splat(0.1),
+            diffuse: Rgb::ONE,
+            specular: Rgb::ONE,
+            attenuation: [1.0, 0.0, 0.0],
+            cast_shadows: true,
+        }
+    }
+
+    fn shell_world(light: Light) -> World {
+        let m = Material::local(Rgb::splat(0.1), Rgb::splat(0.5), Rgb::ZERO, 1.0);
+        let prims = vec![
+            Primitive {
+                shape: Shape::Sphere(Sphere::new(Vec3A::ZERO, 1.0).unwrap()),
+                material: 0,
+            },
+            Primitive {
+                shape: Shape::Plane(Plane::from_normal_offset(Vec3A::Y, -2.0).unwrap()),
+                material: 0,
+            },
+        ];
+        World::new(prims, vec![m], vec![light], Rgb::ZERO)
+    }
+
+    fn camera(eye: Vec3A, projection: Projection) -> Camera {
+        Camera::new(eye, Vec3A::ZERO, Vec3A::Y, projection).unwrap()
+    }
+
+    #[test]
+    fn an_enclosed_light_is_off_only_while_every_camera_ray_starts_outside() {
+        let settings = RenderSettings::default();
+        let world = shell_world(light_at(Vec3A::new(0.0, 0.5, 0.0)));
+        let persp = Projection::Perspective { fov_y_deg: 60.0 };
+        let outside = camera(Vec3A::new(0.0, 0.0, 5.0), persp);
+        assert!(light_reach(&world, &outside, &settings, &world.lights[0]).is_err());
+        let inside = camera(Vec3A::new(0.0, 0.0, 0.5), persp);
+        assert!(light_reach(&world, &inside, &settings, &world.lights[0]).is_ok());
+        // An orthographic view 4 units high from z = 5: its rectangle of origins is outside.
+        let ortho = Projection::Orthographic { view_height: 4.0 };
+        assert!(
+            light_reach(
+                &world,
+                &camera(Vec3A::new(0.0, 0.0, 5.0), ortho),
+                &settings,
+                &world.lights[0]
+            )
+            .is_err()
+        );
+        // From z = 1.5 the rectangle still avoids the unit sphere; from z = 0.9 it cuts it.
+        assert!(
+            light_reach(
+                &world,
+                &camera(Vec3A::new(0.0, 0.0, 1.5), ortho),
+                &settings,
+                &world.lights[0]
+            )
+            .is_err()
+        );
+        assert!(
+            light_reach(
+                &world,
+                &camera(Vec3A::new(0.0, 0.0, 0.9), ortho),
+                &settings,
+                &world.lights[0]
+            )
+            .is_ok()
+        );
+        // A light on the shell itself (not strictly inside) or one that casts no shadows is on.
+        let on_shell = shell_world(light_at(Vec3A::new(0.0, 0.9999, 0.0)));
+        assert!(light_reach(&on_shell, &outside, &settings, &on_shell.lights[0]).is_ok());
+        let mut no_shadows = shell_world(light_at(Vec3A::new(0.0, 0.5, 0.0)));
+        no_shadows.lights[0].cast_shadows = false;
+        assert!(light_reach(&no_shadows, &outside, &settings, &no_shadows.lights[0]).is_ok());
+    }
+
+    #[test]
+    fn without_the_primitive_list_no_geometric_rule_applies() {
+        let settings = RenderSettings::default();
+        let mut world = shell_world(light_at(Vec3A::new(0.0, 0.5, 0.0)));
+        world.primitives.clear();
+        let cam = camera(
+            Vec3A::new(0.0, 0.0, 5.0),
+            Projection::Perspective { fov_y_deg: 60.0 },
+        );
+        assert!(light_reach(&world, &cam, &settings, &world.lights[0]).is_ok());
+    }
 }
