@@ -20,7 +20,8 @@ pub fn stats_json(
         "height": s.height,
         "spp": s.spp,
         "aa": s.aa.name(),
-        "aa_threshold": s.aa_threshold,
+        // The f32 as written (0.05), not its f64 expansion (0.05000000074505806).
+        "aa_threshold": s.aa_threshold.to_string().parse::<f64>().unwrap_or_default(),
         "aa_max_level": s.aa_max_level,
         "integrator": s.integrator.name(),
         "model": s.model.name(),
