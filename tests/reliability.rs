@@ -539,11 +539,30 @@ fn every_help_lists_defaults() {
         let text = String::from_utf8_lossy(&o.stdout).into_owned();
         // Every option that takes a value or is a switch says its default, except --help and
         // the required -o.
-        for line in text.lines().filter(|l| l.trim_start().starts_with("--")) {
-            if line.contains("--help") {
+        // clap prints an option on one line, or (long help) its name line followed by
+        // indented description lines: check each option's whole entry.
+        let mut entries: Vec<String> = Vec::new();
+        for line in text.lines() {
+            let t = line.trim_start();
+            if t.starts_with("--")
+                || (t.starts_with('-') && t.chars().nth(1).is_some_and(|c| c.is_ascii_alphabetic()))
+            {
+                entries.push(line.to_string());
+            } else if let Some(last) = entries.last_mut()
+                && line.starts_with("    ")
+            {
+                last.push_str(line);
+            }
+        }
+        // (`-o, --output` is required: it has no default.)
+        for entry in entries.iter().filter(|e| e.trim_start().starts_with("--")) {
+            if entry.contains("--help") || entry.contains("--version") {
                 continue;
             }
-            assert!(line.contains("default"), "{cmd:?}: no default in {line:?}");
+            assert!(
+                entry.contains("default"),
+                "{cmd:?}: no default in {entry:?}"
+            );
         }
     }
 }

@@ -276,6 +276,7 @@ fn case_02_grazing_light_render_is_bit_identical_to_unshadowed() {
         };
         let world = |cast| World {
             accel: illum_geometry::Accel::build(&prims),
+            primitives: prims.to_vec(),
             materials: vec![Material::local(
                 Vec3A::ZERO,
                 Vec3A::splat(0.8),
@@ -303,6 +304,7 @@ fn case_02_grazing_light_render_is_bit_identical_to_unshadowed() {
             min_weight: 0.0,
             seed: 0,
             window: None,
+            ..Default::default()
         };
         let shadowed = render(&world(true), &cam, &s, Default::default());
         let unshadowed = render(&world(false), &cam, &s, Default::default());
@@ -961,6 +963,7 @@ fn case_21_parallel_mirrors_sum_to_the_depth_cap() {
             };
             let world = World {
                 accel: illum_geometry::Accel::build(&prims),
+                primitives: prims.to_vec(),
                 materials: vec![m],
                 lights: vec![light],
                 background: Vec3A::ZERO,
@@ -982,6 +985,7 @@ fn case_21_parallel_mirrors_sum_to_the_depth_cap() {
                 min_weight: 0.0,
                 seed: 0,
                 window: None,
+                ..Default::default()
             };
             let out = render(&world, &cam, &s, Default::default());
             let l = 0.125f64; // ka·La
@@ -1031,6 +1035,7 @@ fn case_23_light_on_a_surface_or_at_the_shading_point() {
         };
         let world = World {
             accel: illum_geometry::Accel::build(&prims),
+            primitives: prims.to_vec(),
             materials: vec![Material::local(
                 Vec3A::splat(0.5),
                 Vec3A::splat(0.5),
@@ -1057,6 +1062,7 @@ fn case_23_light_on_a_surface_or_at_the_shading_point() {
             min_weight: 0.0,
             seed: 0,
             window: None,
+            ..Default::default()
         };
         let out = render(&world, &cam, &s, Default::default());
         assert_eq!(

@@ -91,6 +91,10 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
         min_weight: a.min_weight,
         seed: a.seed,
         threads: a.threads,
+        // Anti-aliasing stays as the scene sets it (the study ladder sweeps it explicitly).
+        aa: None,
+        aa_threshold: None,
+        aa_max_level: None,
     };
     apply_overrides(&mut loaded.scene, &overrides)?;
     let pool = thread_pool(a.threads)?;

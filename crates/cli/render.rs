@@ -1,9 +1,9 @@
 //! `illum render`.
 
 use crate::Failure;
-use crate::args::{IntegratorArg, ModelArg, RenderArgs, SettingsArgs};
+use crate::args::{AaArg, IntegratorArg, ModelArg, RenderArgs, SettingsArgs};
 use illum_render::output::{ImageFormat, write_exr, write_png};
-use illum_render::{Hooks, IntegratorKind, RenderOutput, Scene};
+use illum_render::{AaMode, EffectPlan, Hooks, IntegratorKind, RenderOutput, Scene};
 use illum_shading::ReflectionModel;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -47,6 +47,23 @@ pub fn apply_overrides(scene: &mut Scene, a: &SettingsArgs) -> Result<(), Failur
     }
     if let Some(seed) = a.seed {
         s.seed = seed;
+    }
+    if let Some(aa) = a.aa {
+        s.aa = match aa {
+            AaArg::Fixed => AaMode::Fixed,
+            AaArg::Adaptive => AaMode::Adaptive,
+        };
+    }
+    if let Some(t) = a.aa_threshold {
+        if !(t >= 0.0 && t.is_finite()) {
+            return Err(Failure::input(format!(
+                "--aa-threshold must be a finite number ≥ 0, found {t}"
+            )));
+        }
+        s.aa_threshold = t;
+    }
+    if let Some(l) = a.aa_max_level {
+        s.aa_max_level = l;
     }
     Ok(())
 }
@@ -225,7 +242,14 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
             pool.current_num_threads()
         );
     }
-    let out = render_with_hooks(scene, &pool, a.quiet, Some(interrupt.flag()));
+    let mut out = render_with_hooks(scene, &pool, a.quiet, Some(interrupt.flag()));
+    // The same plan the render used, with the scene's material names in its reasons.
+    out.plan = EffectPlan::with_names(
+        &scene.world,
+        &scene.camera,
+        &scene.settings,
+        &loaded.material_names,
+    );
     if a.verbose {
         eprintln!("render: {:.3} s on {} threads", out.seconds, out.threads);
     }

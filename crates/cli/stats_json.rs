@@ -19,6 +19,10 @@ pub fn stats_json(
         "width": s.width,
         "height": s.height,
         "spp": s.spp,
+        "aa": s.aa.name(),
+        // The f32 as written (0.05), not its f64 expansion (0.05000000074505806).
+        "aa_threshold": s.aa_threshold.to_string().parse::<f64>().unwrap_or_default(),
+        "aa_max_level": s.aa_max_level,
         "integrator": s.integrator.name(),
         "model": s.model.name(),
         "max_depth": s.max_depth,
@@ -39,6 +43,9 @@ pub fn stats_json(
         "depth_histogram": st.depth_histogram,
         "nonfinite_samples": st.nonfinite_samples,
         "samples": st.samples,
+        "aa_corner_samples": st.aa_corner_samples,
+        "aa_extra_samples": st.aa_extra_samples,
+        "aa_subdivided_pixels": st.aa_subdivided_pixels,
         "effects": out.plan.decisions,
     })
 }

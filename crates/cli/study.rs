@@ -85,6 +85,10 @@ pub fn run(a: &StudyArgs) -> Result<(), Failure> {
         min_weight: None,
         seed: a.seed,
         threads: a.threads,
+        // Anti-aliasing stays as the scene sets it (the study ladder sweeps it explicitly).
+        aa: None,
+        aa_threshold: None,
+        aa_max_level: None,
     };
     apply_overrides(&mut loaded.scene, &overrides)?;
     let scene = &loaded.scene;

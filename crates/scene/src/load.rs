@@ -8,7 +8,8 @@ use illum_geometry::{
     BuildSettings, BvhQuality, MaterialId, Plane, Primitive, Shape, Sphere, Triangle, TriangleMesh,
 };
 use illum_math::{Rgb, Vec3A};
-use illum_render::{Camera, IntegratorKind, Projection, RenderSettings, Scene, World};
+use illum_render::world::{DEFAULT_AA_MAX_LEVEL, DEFAULT_AA_THRESHOLD, MAX_AA_LEVEL};
+use illum_render::{AaMode, Camera, IntegratorKind, Projection, RenderSettings, Scene, World};
 use illum_shading::{Checker, Light, LightKind, Material, ReflectionModel};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -136,6 +137,10 @@ const RENDER_KEYS: &[&str] = &[
     "min_weight",
     "seed",
     "bvh",
+    "aa",
+    "aa_threshold",
+    "aa_max_level",
+    "aa_max_depth",
 ];
 const CAMERA_KEYS: &[&str] = &["kind", "eye", "look_at", "up", "fov_y", "view_height"];
 const LIGHT_KEYS: &[&str] = &[
@@ -271,6 +276,7 @@ impl Loader {
         let accel_seconds = build_start.elapsed().as_secs_f64();
         let world = World {
             accel,
+            primitives: prims,
             materials,
             lights,
             background: settings.1,
@@ -296,6 +302,9 @@ impl Loader {
                 model: ReflectionModel::Phong,
                 max_depth: DEFAULT_MAX_DEPTH,
                 spp: 1,
+                aa: AaMode::Fixed,
+                aa_threshold: DEFAULT_AA_THRESHOLD,
+                aa_max_level: DEFAULT_AA_MAX_LEVEL,
                 min_weight: DEFAULT_MIN_WEIGHT,
                 seed: 0,
                 window: None,
@@ -339,6 +348,14 @@ impl Loader {
                     Ok(x)
                 }
             })?,
+            aa: t.or("aa", d.aa, |v| {
+                Ok(match choice(v, &["fixed", "adaptive"])? {
+                    "adaptive" => AaMode::Adaptive,
+                    _ => AaMode::Fixed,
+                })
+            })?,
+            aa_threshold: t.or("aa_threshold", d.aa_threshold, non_negative)?,
+            aa_max_level: self.aa_max_level(t, d.aa_max_level)?,
             min_weight: t.or("min_weight", d.min_weight, non_negative)?,
             seed: t.or("seed", d.seed, |v| v.u64())?,
             window: None,
@@ -364,6 +381,28 @@ impl Loader {
             .check_frame(u64::from(s.width) * u64::from(s.height))
             .map_err(|e| at(&["width", "height"], e.message))?;
         Ok(())
+    }
+
+    /// `aa_max_level` (alias `aa_max_depth`; giving both is an error), 0 ..= MAX_AA_LEVEL.
+    fn aa_max_level(&self, t: &Table<'_, '_>, default: u32) -> Result<u32> {
+        if let (true, Some(v)) = (t.has("aa_max_level"), t.get("aa_max_depth")) {
+            return Err(v.error("`aa_max_depth` is another name for `aa_max_level`; give only one"));
+        }
+        let key = if t.has("aa_max_depth") {
+            "aa_max_depth"
+        } else {
+            "aa_max_level"
+        };
+        t.or(key, default, |v| {
+            let x = v.u32()?;
+            if x > MAX_AA_LEVEL {
+                Err(v.error(format!(
+                    "must be at most {MAX_AA_LEVEL} (a pixel split into 2^{MAX_AA_LEVEL} × 2^{MAX_AA_LEVEL} squares), found {x}"
+                )))
+            } else {
+                Ok(x)
+            }
+        })
     }
 
     fn camera(&self, t: &Table<'_, '_>) -> Result<Camera> {

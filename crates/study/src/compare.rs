@@ -94,7 +94,7 @@ pub fn compare(
     let base = &scene.settings;
     let model = base.model;
     let whitted_settings = with(base, IntegratorKind::Whitted, model);
-    let whitted_plan = EffectPlan::new(&scene.world, &whitted_settings);
+    let whitted_plan = EffectPlan::new(&scene.world, &scene.camera, &whitted_settings);
     let split_renders = 1
         + usize::from(whitted_plan.reflection)
         + usize::from(whitted_plan.refraction)
@@ -104,7 +104,7 @@ pub fn compare(
     let mut run = |what: &str, settings: &RenderSettings, plan: Option<EffectPlan>| {
         progress(step, total, what);
         step += 1;
-        let plan = plan.unwrap_or_else(|| EffectPlan::new(&scene.world, settings));
+        let plan = plan.unwrap_or_else(|| EffectPlan::new(&scene.world, &scene.camera, settings));
         pool.install(|| {
             render_with_plan(
                 &scene.world,
@@ -150,7 +150,7 @@ pub fn compare(
     // The effect split (module docs).
     let local_settings = with(base, IntegratorKind::Local, model);
     let mut extra_seconds = 0.0;
-    let mut base_plan = EffectPlan::new(&scene.world, &local_settings);
+    let mut base_plan = EffectPlan::new(&scene.world, &scene.camera, &local_settings);
     base_plan.transmitted_shadows = false;
     let base_render = run("base (no effects)", &local_settings, Some(base_plan));
     extra_seconds += base_render.seconds;
