@@ -204,6 +204,24 @@ fn write_image(
     .map_err(|e| Failure::render(format!("{}: cannot write the image: {e}", path.display())))
 }
 
+/// Geometry the accelerator dropped is said, with counts, never silently (issue: bad meshes are
+/// skipped with a warning that counts what was dropped).
+pub fn warn_dropped(scene: &Scene) {
+    let b = scene.world.accel.stats();
+    if b.duplicates_dropped > 0 {
+        eprintln!(
+            "warning: {} duplicate primitive(s) dropped (bit-identical copies of another; they still filter shadows)",
+            b.duplicates_dropped
+        );
+    }
+    if b.mesh_degenerate_skipped > 0 {
+        eprintln!(
+            "warning: {} zero-area mesh triangle(s) skipped",
+            b.mesh_degenerate_skipped
+        );
+    }
+}
+
 pub fn run(a: &RenderArgs) -> Result<(), Failure> {
     let t0 = Instant::now();
     let format = check_output(&a.output)?;
@@ -220,6 +238,7 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
     }
     crate::limits::check_final(&limits, &loaded.scene.settings, &a.settings)?;
     let scene = &loaded.scene;
+    warn_dropped(scene);
     let pool = thread_pool_with_stack(a.settings.threads, scene.settings.max_depth)?;
     let load_seconds = t0.elapsed().as_secs_f64();
     let w = scene.settings.window();

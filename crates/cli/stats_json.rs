@@ -11,6 +11,22 @@ pub fn stats_json(
 ) -> Value {
     let s = &scene.settings;
     let st = &out.stats;
+    let b = scene.world.accel.stats();
+    let layout = format!("{:?}", b.layout).to_lowercase();
+    let bvh = json!({
+            "quality": b.quality.name(),
+            "build_seconds": b.build_seconds,
+            "nodes": b.node_count,
+            "primitives": b.primitive_count,
+            "duplicates_dropped": b.duplicates_dropped,
+            "planes": b.plane_count,
+            "parametric_surfaces": b.surface_count,
+            "grid_triangles": b.grid_triangles,
+            "mesh_triangles": b.mesh_triangles,
+            "mesh_degenerate_skipped": b.mesh_degenerate_skipped,
+            "depth": b.tree_depth,
+            "layout": layout,
+    });
     json!({
         "seconds": out.seconds,
         "load_seconds": load_seconds,
@@ -46,6 +62,8 @@ pub fn stats_json(
         "aa_corner_samples": st.aa_corner_samples,
         "aa_extra_samples": st.aa_extra_samples,
         "aa_subdivided_pixels": st.aa_subdivided_pixels,
+        "refine_fallbacks": st.refine_fallbacks,
+        "bvh": bvh,
         "effects": out.plan.decisions,
     })
 }

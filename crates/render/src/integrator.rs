@@ -70,6 +70,7 @@ impl Tracer<'_> {
         let Some(hit) = self.world.accel.closest_hit(ray, f32::INFINITY) else {
             return self.world.background;
         };
+        stats.refine_fallbacks += u64::from(hit.refine_fallback);
         let m = &self.world.materials[hit.material as usize];
         let o = orient(&hit, ray.dir, m);
         let v = -ray.dir;

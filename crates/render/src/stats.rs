@@ -34,6 +34,9 @@ pub struct RenderStats {
     pub depth_histogram: Vec<u64>,
     /// Sample values that were NaN or infinite and were replaced by black (must stay 0).
     pub nonfinite_samples: u64,
+    /// Hits on parametric surfaces whose exact Newton refinement fell back to the documented
+    /// fallback (see `illum_geometry::SurfaceHit::refine_fallback`).
+    pub refine_fallbacks: u64,
     /// Camera samples traced.
     pub samples: u64,
     /// Adaptive anti-aliasing: samples traced at pixel corners (each tile traces its own
@@ -70,6 +73,7 @@ impl RenderStats {
             *a += b;
         }
         self.nonfinite_samples += o.nonfinite_samples;
+        self.refine_fallbacks += o.refine_fallbacks;
         self.samples += o.samples;
         self.aa_corner_samples += o.aa_corner_samples;
         self.aa_extra_samples += o.aa_extra_samples;

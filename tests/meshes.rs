@@ -1,0 +1,317 @@
+//! Meshes, parametric surfaces and transforms through the scene format: what renders, what the
+//! stats say, and bad OBJ/MTL input located at its file and line.
+
+mod common;
+use common::*;
+use std::path::Path;
+
+fn scene(object: &str, extra_materials: &str) -> String {
+    format!(
+        r#"
+[render]
+width = 48
+height = 36
+integrator = "whitted"
+
+[camera]
+eye = [0.0, 1.5, 5.0]
+look_at = [0.0, 0.5, 0.0]
+fov_y = 45.0
+
+[[light]]
+kind = "point"
+position = [2.0, 5.0, 4.0]
+ambient = [0.1, 0.1, 0.1]
+
+[materials.grey]
+ambient = [0.3, 0.3, 0.3]
+diffuse = [0.6, 0.6, 0.6]
+specular = [0.4, 0.4, 0.4]
+shininess = 20.0
+{extra_materials}
+
+[[object]]
+{object}
+"#
+    )
+}
+
+const CUBE_OBJ: &str = "mtllib cube.mtl\nv -0.5 0 -0.5\nv 0.5 0 -0.5\nv 0.5 1 -0.5\nv -0.5 1 -0.5\nv -0.5 0 0.5\nv 0.5 0 0.5\nv 0.5 1 0.5\nv -0.5 1 0.5\nusemtl mirror\nf 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 3 4 8 7\nf 2 3 7 6\nf 1 5 8 4\n";
+const CUBE_MTL: &str =
+    "newmtl mirror\nKa 0.1 0.1 0.1\nKd 0.2 0.2 0.2\nKs 0.8 0.8 0.8\nNs 50\nillum 3\n";
+
+fn stats(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+#[test]
+fn mtl_materials_map_onto_the_model_and_meshes_render() {
+    let dir = scratch("mesh_mtl");
+    write(&dir, "cube.obj", CUBE_OBJ);
+    write(&dir, "cube.mtl", CUBE_MTL);
+    let s = write(
+        &dir,
+        "s.toml",
+        &scene("kind = \"mesh\"\npath = \"cube.obj\"", ""),
+    );
+    let json = dir.join("s.json");
+    render(&s, &dir.join("s.exr"), &["--stats", json.to_str().unwrap()]);
+    let st = stats(&json);
+    assert_eq!(
+        st["bvh"]["mesh_triangles"], 12,
+        "6 quads fanned into 12 triangles"
+    );
+    assert!(
+        st["rays"]["reflection"].as_u64().unwrap() > 0,
+        "MTL illum 3 → mirror reflection weighted by Ks"
+    );
+    assert_eq!(st["nonfinite_samples"], 0);
+    // With an overriding material the mesh is no longer a mirror.
+    let s = write(
+        &dir,
+        "o.toml",
+        &scene(
+            "kind = \"mesh\"\npath = \"cube.obj\"\nmaterial = \"grey\"",
+            "",
+        ),
+    );
+    render(&s, &dir.join("o.exr"), &["--stats", json.to_str().unwrap()]);
+    assert_eq!(
+        stats(&json)["rays"]["reflection"],
+        0,
+        "the object's material overrides the MTL"
+    );
+}
+
+#[test]
+fn translating_a_mesh_equals_moving_its_vertices() {
+    let dir = scratch("mesh_translate");
+    write(&dir, "cube.obj", CUBE_OBJ);
+    write(&dir, "cube.mtl", CUBE_MTL);
+    let moved: String = CUBE_OBJ
+        .lines()
+        .map(|l| match l.strip_prefix("v ") {
+            Some(rest) => {
+                let v: Vec<f32> = rest
+                    .split_whitespace()
+                    .map(|x| x.parse().unwrap())
+                    .collect();
+                format!("v {} {} {}\n", v[0] + 1.0, v[1] - 2.0, v[2] + 0.5)
+            }
+            None => format!("{l}\n"),
+        })
+        .collect();
+    write(&dir, "moved.obj", &moved);
+    let a = write(
+        &dir,
+        "a.toml",
+        &scene(
+            "kind = \"mesh\"\npath = \"cube.obj\"\ntranslate = [1.0, -2.0, 0.5]",
+            "",
+        ),
+    );
+    let b = write(
+        &dir,
+        "b.toml",
+        &scene("kind = \"mesh\"\npath = \"moved.obj\"", ""),
+    );
+    render(&a, &dir.join("a.exr"), &[]);
+    render(&b, &dir.join("b.exr"), &[]);
+    assert!(
+        read_exr(&dir.join("a.exr")).2 == read_exr(&dir.join("b.exr")).2,
+        "translate = exact vertex offsets"
+    );
+}
+
+#[test]
+fn parametric_kinds_and_the_teapot_render_finite_images() {
+    let dir = scratch("parametric");
+    for (i, obj) in [
+        "kind = \"teapot\"\nmaterial = \"grey\"\ntessellation = 4\nrotate = [-90.0, 0.0, 0.0]\nscale = 0.3",
+        "kind = \"torus\"\ncenter = [0.0, 0.5, 0.0]\nmajor_radius = 0.8\nminor_radius = 0.3\nmaterial = \"grey\"",
+        "kind = \"parametric_sphere\"\ncenter = [0.0, 0.5, 0.0]\nradius = 0.7\nmaterial = \"grey\"\nexact = false\ntessellation = 6",
+        "kind = \"bezier_patch\"\nmaterial = \"grey\"\ncontrol_points = [[0,0,0],[1,0,0],[2,0,0],[3,0,0],[0,1,0],[1,1,2],[2,1,2],[3,1,0],[0,2,0],[1,2,2],[2,2,2],[3,2,0],[0,3,0],[1,3,0],[2,3,0],[3,3,0]]\ntranslate = [-1.5, -1.0, -1.0]",
+    ]
+    .iter()
+    .enumerate()
+    {
+        let s = write(&dir, &format!("p{i}.toml"), &scene(obj, ""));
+        let json = dir.join(format!("p{i}.json"));
+        render(&s, &dir.join(format!("p{i}.exr")), &["--stats", json.to_str().unwrap()]);
+        let st = stats(&json);
+        assert_eq!(st["nonfinite_samples"], 0, "{obj}");
+        assert!(st["bvh"]["grid_triangles"].as_u64().unwrap() > 0, "{obj}: tessellated into the BVH");
+        let (_, _, px) = read_exr(&dir.join(format!("p{i}.exr")));
+        assert!(px.iter().any(|p| p[0] > 0.05), "{obj}: something is visible");
+    }
+}
+
+/// `(scene object, OBJ text, file the message must name with a line, words it must contain)`.
+#[test]
+fn bad_meshes_are_located_errors() {
+    let dir = scratch("bad_meshes");
+    let cases: &[(&str, &str, &str, &str)] = &[
+        (
+            "bad_index.obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n",
+            "bad_index.obj:4:",
+            "7",
+        ),
+        (
+            "nan.obj",
+            "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n",
+            "nan.obj:2:",
+            "finite",
+        ),
+        (
+            "degenerate.obj",
+            "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n",
+            "degenerate.obj:4:",
+            "degenerate",
+        ),
+    ];
+    for (file, obj, at, says) in cases {
+        write(&dir, file, obj);
+        let s = write(
+            &dir,
+            "s.toml",
+            &scene(
+                &format!("kind = \"mesh\"\npath = \"{file}\"\nmaterial = \"grey\""),
+                "",
+            ),
+        );
+        let o = run(&[
+            "render",
+            s.to_str().unwrap(),
+            "-o",
+            dir.join("x.png").to_str().unwrap(),
+            "--quiet",
+        ]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{file}: exit 2; {err}");
+        assert!(!err.contains("panicked"), "{file}: {err}");
+        assert!(err.contains(at), "{file}: names {at}: {err}");
+        assert!(err.contains(says), "{file}: says {says}: {err}");
+        assert!(
+            err.contains("s.toml:") && err.contains("object[0].path"),
+            "{file}: names the scene key too: {err}"
+        );
+    }
+    // A missing OBJ, and an OBJ without MTL and without a material.
+    let s = write(
+        &dir,
+        "m.toml",
+        &scene(
+            "kind = \"mesh\"\npath = \"nowhere.obj\"\nmaterial = \"grey\"",
+            "",
+        ),
+    );
+    let o = run(&[
+        "render",
+        s.to_str().unwrap(),
+        "-o",
+        dir.join("x.png").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("nowhere.obj") && stderr(&o).contains("m.toml:"),
+        "{}",
+        stderr(&o)
+    );
+    write(&dir, "plain.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    let s = write(
+        &dir,
+        "n.toml",
+        &scene("kind = \"mesh\"\npath = \"plain.obj\"", ""),
+    );
+    let o = run(&[
+        "render",
+        s.to_str().unwrap(),
+        "-o",
+        dir.join("x.png").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("give the object a `material`"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn duplicated_faces_are_dropped_with_a_counted_warning() {
+    let dir = scratch("dup_faces");
+    write(
+        &dir,
+        "dup.obj",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 3\nf 1 2 3\n",
+    );
+    let s = write(
+        &dir,
+        "s.toml",
+        &scene(
+            "kind = \"mesh\"\npath = \"dup.obj\"\nmaterial = \"grey\"",
+            "",
+        ),
+    );
+    let json = dir.join("s.json");
+    let o = render(&s, &dir.join("s.png"), &["--stats", json.to_str().unwrap()]);
+    assert!(
+        stderr(&o).contains("warning: 2 duplicate primitive(s) dropped"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(stats(&json)["bvh"]["duplicates_dropped"], 2);
+}
+
+#[test]
+fn bad_parametric_and_transform_keys_are_located() {
+    let dir = scratch("bad_parametric");
+    let cases = [
+        (
+            "kind = \"torus\"\ncenter = [0,0,0]\nmajor_radius = 0.5\nminor_radius = 0.7\nmaterial = \"grey\"",
+            "object[0].minor_radius",
+            "smaller than major_radius",
+        ),
+        (
+            "kind = \"teapot\"\nmaterial = \"grey\"\ntessellation = 1",
+            "object[0].tessellation",
+            "between 2 and 4096",
+        ),
+        (
+            "kind = \"sphere\"\ncenter = [0,0,0]\nradius = 1.0\nmaterial = \"grey\"\nscale = [1.0, 2.0, 1.0]",
+            "object[0].scale",
+            "similarity",
+        ),
+        (
+            "kind = \"teapot\"\nmaterial = \"grey\"\nscale = 0.0",
+            "object[0].scale",
+            "flattens",
+        ),
+        (
+            "kind = \"bezier_patch\"\nmaterial = \"grey\"\ncontrol_points = [[0,0,0]]",
+            "object[0].control_points",
+            "16 control points",
+        ),
+        (
+            "kind = \"teapot\"\nmaterial = \"grey\"\nrotate = { axis = [0,0,0], degrees = 30.0 }",
+            "object[0].rotate.axis",
+            "non-zero",
+        ),
+    ];
+    for (i, (obj, key, says)) in cases.iter().enumerate() {
+        let s = write(&dir, &format!("c{i}.toml"), &scene(obj, ""));
+        let o = run(&[
+            "render",
+            s.to_str().unwrap(),
+            "-o",
+            dir.join("x.png").to_str().unwrap(),
+        ]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{obj}: {err}");
+        assert!(
+            err.contains(&format!("c{i}.toml:")) && err.contains(key) && err.contains(says),
+            "{obj}: want {key} / {says}: {err}"
+        );
+    }
+}
