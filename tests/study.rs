@@ -258,7 +258,7 @@ fn study_shape_on_the_mirror_glass_scene() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let csv = Csv::read(&out.join("study.csv"));
-    assert_eq!(csv.rows.len(), 17);
+    assert_eq!(csv.rows.len(), 21, "17 rows plus 4 adaptive-AA thresholds");
     let depth = |d: u32| csv.num(csv.row_of(&format!("whitted d{d} w0 1spp")), "rmse");
     // Falls while specular chains are cut: d0 → d1 (mirror, glass surface), d1 → d2 (through
     // the glass), d2 → d3 (the mirror seen in the glass and vice versa). The errors are against
@@ -289,6 +289,15 @@ fn study_shape_on_the_mirror_glass_scene() {
     let spp = |n: u32| csv.num(csv.row_of(&format!("whitted d8 w0 {n}spp")), "rmse");
     assert!(spp(4) < csv.num(full, "rmse") && spp(16) < spp(4));
     assert_eq!(spp(64), 0.0);
+    // Adaptive anti-aliasing: a stricter threshold never costs fewer samples, and even the
+    // loosest beats one sample per pixel (it refines exactly the edges).
+    let aa = |t: &str| csv.row_of(&format!("whitted d8 w0 aa{t}"));
+    assert!(
+        csv.num(aa("0.2"), "rmse") < csv.num(full, "rmse"),
+        "adaptive AA lowers the error"
+    );
+    assert!(csv.num(aa("0.02"), "rmse") <= csv.num(aa("0.2"), "rmse") * 1.001);
+    assert!(csv.num(aa("0.02"), "rays_camera") >= csv.num(aa("0.2"), "rays_camera"));
 }
 
 #[test]
@@ -447,4 +456,66 @@ fn compare_and_study_reject_bad_output_and_scenes() {
         "0",
     ]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
+
+/// Scenes with parametric surfaces get the tessellation sweep: the grid as the surface, then
+/// exact Newton refinement, coarse to fine; exact hits beat the coarse grid.
+#[test]
+fn study_sweeps_tessellation_for_parametric_scenes() {
+    let dir = scratch("study_tessellation");
+    let scene = write(
+        &dir,
+        "torus.toml",
+        r#"
+[render]
+width = 40
+height = 30
+[camera]
+eye = [0.0, 2.0, 4.0]
+look_at = [0.0, 0.0, 0.0]
+fov_y = 40.0
+[[light]]
+kind = "directional"
+direction = [-0.3, -1.0, -0.4]
+ambient = [0.1, 0.1, 0.1]
+[materials.m]
+ambient = [0.2, 0.2, 0.2]
+diffuse = [0.7, 0.5, 0.2]
+specular = [0.6, 0.6, 0.6]
+shininess = 40.0
+[[object]]
+kind = "torus"
+center = [0.0, 0.0, 0.0]
+major_radius = 1.0
+minor_radius = 0.4
+material = "m"
+"#,
+    );
+    let out = dir.join("out");
+    let o = run(&[
+        "study",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--repeat",
+        "1",
+        "--max-depth",
+        "1",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = Csv::read(&out.join("study.csv"));
+    let err = |label: &str| csv.num(csv.row_of(label), "rmse");
+    for n in [4, 8, 16, 32] {
+        csv.row_of(&format!("whitted d1 w0 1spp tess{n} grid"));
+        csv.row_of(&format!("whitted d1 w0 1spp tess{n} exact"));
+    }
+    assert!(
+        err("whitted d1 w0 1spp tess4 exact") < err("whitted d1 w0 1spp tess4 grid"),
+        "exact refinement beats a 4-cell grid"
+    );
+    assert!(
+        err("whitted d1 w0 1spp tess32 grid") < err("whitted d1 w0 1spp tess4 grid"),
+        "a finer grid is closer"
+    );
 }

@@ -111,9 +111,16 @@ pub fn run(a: &StudyArgs) -> Result<(), Failure> {
     let ladder = if a.quick {
         Ladder::quick()
     } else {
-        Ladder::full(
+        let parametric = loaded
+            .scene
+            .world
+            .primitives
+            .iter()
+            .any(|p| matches!(p.shape, illum_geometry::Shape::Parametric(_)));
+        Ladder::for_scene(
             a.max_depth
                 .unwrap_or(illum_study::ladder::DEFAULT_TOP_DEPTH),
+            parametric,
         )
     };
     let options = StudyOptions {

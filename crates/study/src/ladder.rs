@@ -8,21 +8,23 @@
 //! 2. `max_depth`: the Whitted tracer at depth 0, 1, …, top (default 8), `min_weight` 0, spp 1;
 //! 3. `min_weight` (adaptive depth control): 1/1024, 1/255, 1/64, 1/16 at the top depth, spp 1
 //!    (0 is the last row of step 2);
-//! 4. `spp`: 4, 16, 64 at the top depth, `min_weight` 0 (spp 1 is the last row of step 2).
+//! 4. `spp`: 4, 16, 64 at the top depth, `min_weight` 0 (spp 1 is the last row of step 2);
+//! 5. `aa_threshold`: adaptive anti-aliasing (Whitted 1980) at thresholds 0.2, 0.1, 0.05, 0.02
+//!    (max level 3), top depth, `min_weight` 0;
+//! 6. `tessellation`, only for scenes with parametric surfaces: every parametric surface at
+//!    4, 8, 16, 32 cells per unit of parameter, first with the grid as the surface
+//!    (`exact = false`), then with exact Newton refinement (`exact = true`).
 //!
 //! A setting appears once: where a sweep would repeat a setting an earlier sweep already has,
 //! the row is not repeated. The reference is the most accurate setting: Whitted, top depth,
 //! `min_weight` 0, the largest spp — the last row.
 //!
-//! Extension points (knobs other work brings; each is a field of `Setting`, a column in
-//! [`KNOBS`], a line in `apply` and a sweep here):
-//! - adaptive anti-aliasing thresholds, once `RenderSettings` has the `aa` settings: a sweep
-//!   after `spp`, the reference at the strictest threshold;
-//! - tessellation levels with and without exact Newton refinement, for scenes with parametric
-//!   surfaces, once the scene format has the per-object `tessellation` / `exact` knobs: a sweep
-//!   only when the scene has such a surface.
+//! Tessellation is a property of the scene's geometry, not of `RenderSettings`: a row with
+//! `tessellation` set renders a copy of the world whose parametric surfaces are re-gridded
+//! ([`Setting::world`]); its time is the render's, the BVH rebuild is not counted.
 
-use illum_render::{IntegratorKind, RenderSettings};
+use illum_geometry::{Parametric, Primitive, Shape};
+use illum_render::{AaMode, IntegratorKind, RenderSettings, World};
 
 /// Which knob a row of the ladder varies.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -31,6 +33,8 @@ pub enum Sweep {
     MaxDepth,
     MinWeight,
     Spp,
+    AaThreshold,
+    Tessellation,
 }
 
 impl Sweep {
@@ -40,6 +44,8 @@ impl Sweep {
             Sweep::MaxDepth => "max_depth",
             Sweep::MinWeight => "min_weight",
             Sweep::Spp => "spp",
+            Sweep::AaThreshold => "aa_threshold",
+            Sweep::Tessellation => "tessellation",
         }
     }
 }
@@ -52,10 +58,31 @@ pub struct Setting {
     /// Stored as the exact fraction's f32, labelled by [`min_weight_label`].
     pub min_weight: f32,
     pub spp: u32,
+    /// `Some(t)`: adaptive anti-aliasing at threshold `t` (max level [`AA_MAX_LEVEL`]); `None`:
+    /// fixed `spp` samples per pixel.
+    pub aa_threshold: Option<f32>,
+    /// `Some((n, exact))`: every parametric surface re-gridded at `n` with `exact`; `None`: as
+    /// the scene has them.
+    pub tessellation: Option<(u32, bool)>,
 }
 
 /// The knob columns of `study.csv`, in order.
-pub const KNOBS: [&str; 4] = ["integrator", "max_depth", "min_weight", "spp"];
+pub const KNOBS: [&str; 7] = [
+    "integrator",
+    "max_depth",
+    "min_weight",
+    "spp",
+    "aa_threshold",
+    "tessellation",
+    "exact",
+];
+
+/// Adaptive AA thresholds of the full ladder (largest sRGB channel difference), loose to strict.
+pub const AA_THRESHOLDS: [f32; 4] = [0.2, 0.1, 0.05, 0.02];
+/// Subdivision depth of the adaptive AA rows.
+pub const AA_MAX_LEVEL: u32 = 3;
+/// Tessellation levels of the full ladder (scenes with parametric surfaces only).
+pub const TESSELLATIONS: [u32; 4] = [4, 8, 16, 32];
 
 /// `min_weight` thresholds of the full ladder, as (denominator, label): 0 first, then the
 /// adaptive-depth thresholds from strict to loose (1/255 is POV-Ray's `adc_bailout` default).
@@ -85,18 +112,63 @@ impl Setting {
     /// The render settings of this point: `base` (resolution, model, seed, camera-independent
     /// settings from the scene and flags) with every knob replaced.
     pub fn apply(&self, base: &RenderSettings) -> RenderSettings {
+        let (aa, aa_threshold, aa_max_level) = match self.aa_threshold {
+            Some(t) => (AaMode::Adaptive, t, AA_MAX_LEVEL),
+            None => (AaMode::Fixed, base.aa_threshold, base.aa_max_level),
+        };
         RenderSettings {
             integrator: self.integrator,
             max_depth: self.max_depth,
             min_weight: self.min_weight,
             spp: self.spp,
+            aa,
+            aa_threshold,
+            aa_max_level,
             window: None,
             ..*base
         }
     }
 
+    /// The world this point renders: `base` itself, or for a tessellation row a copy whose
+    /// parametric surfaces are re-gridded (and the accelerator rebuilt).
+    pub fn world(&self, base: &World) -> Option<World> {
+        let (n, exact) = self.tessellation?;
+        let prims: Vec<Primitive> = base
+            .primitives
+            .iter()
+            .map(|p| match &p.shape {
+                Shape::Parametric(q) => Primitive {
+                    shape: Parametric::new(q.surface().clone(), n, exact)
+                        .map_or_else(|| p.shape.clone(), Shape::Parametric),
+                    material: p.material,
+                },
+                _ => p.clone(),
+            })
+            .collect();
+        Some(World::new(
+            prims,
+            base.materials.clone(),
+            base.lights.clone(),
+            base.background,
+        ))
+    }
+
     /// A short label for plots and tables, e.g. `whitted d8 w1/255 1spp`, `local 1spp`.
     pub fn label(&self) -> String {
+        let mut label = self.base_label();
+        if let Some(t) = self.aa_threshold {
+            label = label.replace(&format!(" {}spp", self.spp), &format!(" aa{t}"));
+        }
+        if let Some((n, exact)) = self.tessellation {
+            label.push_str(&format!(
+                " tess{n}{}",
+                if exact { " exact" } else { " grid" }
+            ));
+        }
+        label
+    }
+
+    fn base_label(&self) -> String {
         match self.integrator {
             IntegratorKind::Local => format!("local {}spp", self.spp),
             IntegratorKind::Whitted => format!(
@@ -109,12 +181,18 @@ impl Setting {
     }
 
     /// The knob values as CSV fields, in [`KNOBS`] order.
-    pub fn knob_values(&self) -> [String; 4] {
+    pub fn knob_values(&self) -> [String; 7] {
         [
             self.integrator.name().to_string(),
             self.max_depth.to_string(),
             format!("{}", self.min_weight),
             self.spp.to_string(),
+            self.aa_threshold
+                .map_or_else(|| "fixed".to_string(), |t| t.to_string()),
+            self.tessellation
+                .map_or_else(|| "scene".to_string(), |(n, _)| n.to_string()),
+            self.tessellation
+                .map_or_else(|| "scene".to_string(), |(_, e)| e.to_string()),
         ]
     }
 }
@@ -137,21 +215,30 @@ pub struct Ladder {
 impl Ladder {
     /// The full ladder with the depth sweep going up to `top_depth`.
     pub fn full(top_depth: u32) -> Ladder {
+        Ladder::for_scene(top_depth, false)
+    }
+
+    /// The full ladder; with `parametric` (the scene has parametric surfaces) the tessellation
+    /// sweep is added.
+    pub fn for_scene(top_depth: u32, parametric: bool) -> Ladder {
         let weights: Vec<f32> = MIN_WEIGHTS.iter().map(|(d, _)| 1.0 / *d as f32).collect();
-        Ladder::build(top_depth, &weights, &SPPS)
+        let tess: &[u32] = if parametric { &TESSELLATIONS } else { &[] };
+        Ladder::build(top_depth, &weights, &SPPS, &AA_THRESHOLDS, tess)
     }
 
     /// The small ladder of `--quick`: depth 0…2, `min_weight` 1/255, spp 1 and 4.
     pub fn quick() -> Ladder {
-        Ladder::build(2, &[1.0 / 255.0], &[1, 4])
+        Ladder::build(2, &[1.0 / 255.0], &[1, 4], &[], &[])
     }
 
-    fn build(top_depth: u32, weights: &[f32], spps: &[u32]) -> Ladder {
+    fn build(top_depth: u32, weights: &[f32], spps: &[u32], aa: &[f32], tess: &[u32]) -> Ladder {
         let whitted = |max_depth, min_weight, spp| Setting {
             integrator: IntegratorKind::Whitted,
             max_depth,
             min_weight,
             spp,
+            aa_threshold: None,
+            tessellation: None,
         };
         let mut steps: Vec<Step> = Vec::new();
         let mut push = |sweep, setting: Setting| {
@@ -166,6 +253,8 @@ impl Ladder {
                 max_depth: top_depth,
                 min_weight: 0.0,
                 spp: 1,
+                aa_threshold: None,
+                tessellation: None,
             },
         );
         for d in 0..=top_depth {
@@ -176,6 +265,26 @@ impl Ladder {
         }
         for &n in spps {
             push(Sweep::Spp, whitted(top_depth, 0.0, n));
+        }
+        for &t in aa {
+            push(
+                Sweep::AaThreshold,
+                Setting {
+                    aa_threshold: Some(t),
+                    ..whitted(top_depth, 0.0, 1)
+                },
+            );
+        }
+        for exact in [false, true] {
+            for &n in tess {
+                push(
+                    Sweep::Tessellation,
+                    Setting {
+                        tessellation: Some((n, exact)),
+                        ..whitted(top_depth, 0.0, 1)
+                    },
+                );
+            }
         }
         let top_spp = spps.iter().copied().max().unwrap_or(1);
         let reference = steps
@@ -198,8 +307,26 @@ mod tests {
         expect.extend((0..=8).map(|d| format!("whitted d{d} w0 1spp")));
         expect.extend(["1/1024", "1/255", "1/64", "1/16"].map(|w| format!("whitted d8 w{w} 1spp")));
         expect.extend([4, 16, 64].map(|n| format!("whitted d8 w0 {n}spp")));
+        expect.extend(["0.2", "0.1", "0.05", "0.02"].map(|t| format!("whitted d8 w0 aa{t}")));
         assert_eq!(labels, expect);
-        assert_eq!(l.reference, l.steps.len() - 1);
+        assert_eq!(l.steps[l.reference].setting.label(), "whitted d8 w0 64spp");
+        let p = Ladder::for_scene(8, true);
+        let tess: Vec<String> = p
+            .steps
+            .iter()
+            .filter(|s| s.sweep == Sweep::Tessellation)
+            .map(|s| s.setting.label())
+            .collect();
+        let mut want: Vec<String> = [4, 8, 16, 32]
+            .iter()
+            .map(|n| format!("whitted d8 w0 1spp tess{n} grid"))
+            .collect();
+        want.extend(
+            [4, 8, 16, 32]
+                .iter()
+                .map(|n| format!("whitted d8 w0 1spp tess{n} exact")),
+        );
+        assert_eq!(tess, want, "grid first, then exact, coarse to fine");
         assert_eq!(l.steps[l.reference].setting.spp, 64);
     }
 
@@ -236,6 +363,8 @@ mod tests {
             max_depth: 3,
             min_weight: 1.0 / 64.0,
             spp: 16,
+            aa_threshold: None,
+            tessellation: None,
         }
         .apply(&base);
         assert_eq!(

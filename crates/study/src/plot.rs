@@ -36,6 +36,8 @@ fn sweep_color(s: crate::ladder::Sweep) -> RGBColor {
         MaxDepth => RGBColor(31, 119, 180),
         MinWeight => RGBColor(44, 160, 44),
         Spp => RGBColor(148, 103, 189),
+        AaThreshold => RGBColor(214, 39, 40),
+        Tessellation => RGBColor(255, 127, 14),
     }
 }
 

@@ -184,13 +184,15 @@ pub fn run(
     }
     for (i, step) in ladder.steps.iter().enumerate() {
         let settings = step.setting.apply(&scene.settings);
+        let regridded = step.setting.world(&scene.world);
+        let world = regridded.as_ref().unwrap_or(&scene.world);
         let label = step.setting.label();
         let mut runs = Vec::with_capacity(repeat);
         let mut first = None;
         for r in 0..repeat {
             progress(i * repeat + r, total, &label);
             let out = pool.install(|| {
-                illum_render::render(&scene.world, &scene.camera, &settings, Hooks::default())
+                illum_render::render(world, &scene.camera, &settings, Hooks::default())
             });
             runs.push(out.seconds);
             if first.is_none() {
