@@ -1177,3 +1177,951 @@ proptest! {
 fn shadow_epsilon_is_pbrts() {
     assert_eq!(SHADOW_EPSILON, 1e-4, "pbrt-v4 ShadowEpsilon");
 }
+
+// ---------------------------------------------------------------------------------------------
+// Meshes, the accelerator and parametric surfaces (cases 4, 5, 6, 12, 13, 20, 24, 25, 28)
+// ---------------------------------------------------------------------------------------------
+
+use illum_geometry::{Accel, BruteForce, Primitive, TriangleMesh};
+use std::sync::Arc;
+
+/// The two far positions of robustness.md cases 4 and 20.
+const FAR: Vec3A = Vec3A::new(148376.0, 1234.0, -223423.0);
+const HUGE: Vec3A = Vec3A::new(1e6, 1e6, 1e6);
+
+/// One `Shape::Mesh` primitive (the path OBJ meshes take), with optional vertex normals indexed
+/// like the positions.
+fn mesh_prim(verts: &[Vec3A], faces: &[[u32; 3]], normals: Option<&[Vec3A]>) -> Primitive {
+    let (n, ni) = match normals {
+        Some(n) => (n.to_vec(), faces.to_vec()),
+        None => (vec![], vec![]),
+    };
+    let m = TriangleMesh::new(verts.to_vec(), faces.to_vec(), n, ni, vec![]).unwrap();
+    Primitive {
+        shape: Shape::Mesh(Arc::new(m)),
+        material: 0,
+    }
+}
+
+/// Icosahedron subdivided `level` times, projected on the sphere (unit directions returned too,
+/// as radial vertex normals).
+fn icosphere(level: u32, center: Vec3A, radius: f32) -> (Vec<Vec3A>, Vec<[u32; 3]>, Vec<Vec3A>) {
+    let t = (1.0 + 5f32.sqrt()) / 2.0;
+    let mut dirs: Vec<Vec3A> = [
+        (-1.0, t, 0.0),
+        (1.0, t, 0.0),
+        (-1.0, -t, 0.0),
+        (1.0, -t, 0.0),
+        (0.0, -1.0, t),
+        (0.0, 1.0, t),
+        (0.0, -1.0, -t),
+        (0.0, 1.0, -t),
+        (t, 0.0, -1.0),
+        (t, 0.0, 1.0),
+        (-t, 0.0, -1.0),
+        (-t, 0.0, 1.0),
+    ]
+    .iter()
+    .map(|&(x, y, z)| Vec3A::new(x, y, z).normalize())
+    .collect();
+    let mut faces: Vec<[u32; 3]> = vec![
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ];
+    for _ in 0..level {
+        let mut cache = std::collections::HashMap::new();
+        let mut next = Vec::with_capacity(faces.len() * 4);
+        for [a, b, c] in faces {
+            let mut mid = |i: u32, j: u32| {
+                *cache.entry((i.min(j), i.max(j))).or_insert_with(|| {
+                    dirs.push(((dirs[i as usize] + dirs[j as usize]) * 0.5).normalize());
+                    dirs.len() as u32 - 1
+                })
+            };
+            let (ab, bc, ca) = (mid(a, b), mid(b, c), mid(c, a));
+            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
+        }
+        faces = next;
+    }
+    let verts = dirs.iter().map(|&v| v * radius + center).collect();
+    (verts, faces, dirs)
+}
+
+/// f64 ray–triangle test on the f32 inputs (Möller–Trumbore in double with inclusive edges):
+/// the reference for "should this ray hit?".
+fn tri_ref(o: Vec3A, d: Vec3A, p: [Vec3A; 3]) -> Option<f64> {
+    let (o, d) = (d64(o), d64(d));
+    let (p0, p1, p2) = (d64(p[0]), d64(p[1]), d64(p[2]));
+    let (e1, e2) = (p1 - p0, p2 - p0);
+    let q = d.cross(e2);
+    let det = e1.dot(q);
+    if det == 0.0 {
+        return None;
+    }
+    let s = o - p0;
+    let u = s.dot(q) / det;
+    let r = s.cross(e1);
+    let v = d.dot(r) / det;
+    let t = e2.dot(r) / det;
+    (u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > 0.0).then_some(t)
+}
+
+/// An orthonormal frame from a random unit vector (random orientation of a test patch).
+fn random_frame(rng: &mut Rng) -> (Vec3A, Vec3A, Vec3A) {
+    let n = rng.unit();
+    let (a, b) = illum_geometry::shape::orthonormal_basis(n);
+    (a, b, n)
+}
+
+/// Case 4 at one position: two triangles sharing the diagonal a–c of a randomly oriented square
+/// of side `size`; rays from distance 5·size aimed at f32-rounded points of the diagonal.
+/// Returns (illum misses, naive Möller–Trumbore misses, rays the f64 reference says hit).
+fn shared_edge_misses(center: Vec3A, size: f32, rays: usize, seed: u64) -> (u64, u64, u64) {
+    let mut rng = Rng(seed);
+    let (mut misses, mut naive_misses, mut counted) = (0, 0, 0);
+    let mut done = 0;
+    while done < rays {
+        // A new orientation every 500 rays.
+        let (e1, e2, n) = random_frame(&mut rng);
+        let h = 0.5 * size;
+        let verts = [
+            center + (-e1 - e2) * h,
+            center + (e1 - e2) * h,
+            center + (e1 + e2) * h,
+            center + (-e1 + e2) * h,
+        ];
+        let faces = [[0, 1, 2], [0, 2, 3]];
+        let prims = [mesh_prim(&verts, &faces, None)];
+        let accel = Accel::build(&prims);
+        for _ in 0..500 {
+            let u = rng.range(0.02, 0.98);
+            let target = verts[0] + (verts[2] - verts[0]) * u;
+            let w = rng.unit();
+            if w.dot(n).abs() < 0.05 {
+                continue;
+            }
+            let origin = target + w * (5.0 * size);
+            let Some(ray) = Ray::new(origin, target - origin) else {
+                continue;
+            };
+            let tris = faces.map(|f| f.map(|i| verts[i as usize]));
+            if tris
+                .iter()
+                .all(|t| tri_ref(ray.origin, ray.dir, *t).is_none())
+            {
+                continue; // the f64 reference says the union is missed: not a crack test
+            }
+            done += 1;
+            counted += 1;
+            misses += u64::from(accel.closest_hit(&ray, f32::INFINITY).is_none());
+            let naive_hit = tris.iter().any(|t| {
+                naive::moller_trumbore(ray.origin, ray.dir, t[0], t[1], t[2], 0.0, f32::INFINITY)
+                    .is_some()
+            });
+            naive_misses += u64::from(!naive_hit);
+        }
+    }
+    (misses, naive_misses, counted)
+}
+
+#[test]
+fn case_04_shared_edges_are_watertight() {
+    for (center, size) in [(Vec3A::new(0.3, 0.2, 0.1), 1.0), (FAR, 16.0)] {
+        let (misses, naive, rays) = shared_edge_misses(center, size, 20_000, 4);
+        eprintln!(
+            "case 4 at {center}: {misses} of {rays} edge rays missed (naive Möller–Trumbore: {naive})"
+        );
+        assert_eq!(
+            misses, 0,
+            "case 4 at {center}: 0 rays aimed at the shared edge may hit neither triangle"
+        );
+    }
+    // Mitsuba test10_embree_robust_flag: the unit quad rotated 90° about (1,1,1)/√3, 32×32
+    // cosine-hemisphere rays at the midpoint of its diagonal (0.5, 0.5, 0); all must hit.
+    let axis = DVec3::ONE.normalize();
+    let rot = |p: DVec3| {
+        // Rodrigues, 90°: p cos θ + (k × p) sin θ + k (k·p)(1 − cos θ), in f64, rounded once.
+        (axis.cross(p) + axis * axis.dot(p)).as_vec3a()
+    };
+    let quad = [DVec3::ZERO, DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y].map(rot);
+    let prims = [mesh_prim(&quad, &[[0, 1, 2], [0, 2, 3]], None)];
+    let accel = Accel::build(&prims);
+    let mid = rot(DVec3::new(0.5, 0.5, 0.0));
+    let n = rot(DVec3::Z);
+    let (t1, t2) = illum_geometry::shape::orthonormal_basis(n);
+    let (mut missed, mut naive_missed) = (0, 0);
+    for i in 0..32 {
+        for j in 0..32 {
+            let (u1, u2) = ((i as f32 + 0.5) / 32.0, (j as f32 + 0.5) / 32.0);
+            let (r, phi) = (u1.sqrt(), std::f32::consts::TAU * u2);
+            let w = t1 * (r * phi.cos()) + t2 * (r * phi.sin()) + n * (1.0 - u1).sqrt();
+            let ray = Ray::new(mid + w, -w).unwrap();
+            missed += u32::from(accel.closest_hit(&ray, f32::INFINITY).is_none());
+            let hit = [[0, 1, 2], [0, 2, 3]].iter().any(|f: &[usize; 3]| {
+                naive::moller_trumbore(
+                    ray.origin,
+                    ray.dir,
+                    quad[f[0]],
+                    quad[f[1]],
+                    quad[f[2]],
+                    0.0,
+                    f32::INFINITY,
+                )
+                .is_some()
+            });
+            naive_missed += u32::from(!hit);
+        }
+    }
+    eprintln!("case 4 Mitsuba rotated quad: {missed} of 1024 missed (naive: {naive_missed})");
+    assert_eq!(
+        missed, 0,
+        "case 4 (Mitsuba rotated quad): all 1024 edge-midpoint rays hit"
+    );
+}
+
+/// Case 5 at one position: an 8-triangle fan around a shared vertex, rays aimed at the vertex
+/// from both sides. Returns (illum misses, naive misses, rays).
+fn shared_vertex_misses(center: Vec3A, size: f32, rays: usize, seed: u64) -> (u64, u64, u64) {
+    let mut rng = Rng(seed);
+    let (mut misses, mut naive_misses, mut counted) = (0, 0, 0);
+    while (counted as usize) < rays {
+        let (e1, e2, n) = random_frame(&mut rng);
+        let mut verts = vec![center];
+        for k in 0..8 {
+            let a = k as f32 / 8.0 * std::f32::consts::TAU;
+            verts.push(center + (e1 * a.cos() + e2 * a.sin()) * size);
+        }
+        let faces: Vec<[u32; 3]> = (0..8).map(|k| [0, 1 + k, 1 + (k + 1) % 8]).collect();
+        let accel = Accel::build(&[mesh_prim(&verts, &faces, None)]);
+        for _ in 0..250 {
+            let w = rng.unit();
+            if w.dot(n).abs() < 0.05 {
+                continue;
+            }
+            let origin = center + w * (5.0 * size);
+            let Some(ray) = Ray::new(origin, center - origin) else {
+                continue;
+            };
+            // f64 reference: where the ray meets the fan's plane, well inside the fan (the
+            // octagon's inscribed radius is 0.92·size).
+            let (o, d, c, nn) = (d64(ray.origin), d64(ray.dir), d64(center), d64(n));
+            let t = (c - o).dot(nn) / d.dot(nn);
+            if !(t > 0.0 && (o + d * t - c).length() < 0.5 * f64::from(size)) {
+                continue;
+            }
+            counted += 1;
+            misses += u64::from(accel.closest_hit(&ray, f32::INFINITY).is_none());
+            let hit = faces.iter().any(|f| {
+                let p = f.map(|i| verts[i as usize]);
+                naive::moller_trumbore(ray.origin, ray.dir, p[0], p[1], p[2], 0.0, f32::INFINITY)
+                    .is_some()
+            });
+            naive_misses += u64::from(!hit);
+        }
+    }
+    (misses, naive_misses, counted)
+}
+
+/// Rays from inside a closed icosphere (level 3) at `center`: random directions and directions
+/// at its vertices. Returns (misses, rays).
+fn closed_icosphere_misses(center: Vec3A, radius: f32, rays: usize, seed: u64) -> (u64, u64) {
+    let (verts, faces, _) = icosphere(3, center, radius);
+    let accel = Accel::build(&[mesh_prim(&verts, &faces, None)]);
+    let mut rng = Rng(seed);
+    let mut misses = 0;
+    for k in 0..rays {
+        let origin = center + rng.unit() * (0.5 * radius * rng.f32());
+        let to = if k % 2 == 0 {
+            verts[(rng.u64() % verts.len() as u64) as usize]
+        } else {
+            origin + rng.unit()
+        };
+        let ray = Ray::new(origin, to - origin).unwrap();
+        misses += u64::from(accel.closest_hit(&ray, f32::INFINITY).is_none());
+    }
+    (misses, rays as u64)
+}
+
+#[test]
+fn case_05_shared_vertices_are_watertight() {
+    for (center, size) in [(Vec3A::new(0.3, 0.2, 0.1), 1.0), (FAR, 16.0)] {
+        let (misses, naive, rays) = shared_vertex_misses(center, size, 10_000, 5);
+        eprintln!(
+            "case 5 fan at {center}: {misses} of {rays} vertex rays missed (naive Möller–Trumbore: {naive})"
+        );
+        assert_eq!(
+            misses, 0,
+            "case 5 at {center}: 0 rays aimed at the shared vertex (both sides) may miss the fan"
+        );
+        let (m, n) = closed_icosphere_misses(center, 10.0 * size, 10_000, 55);
+        eprintln!("case 5 closed icosphere at {center}: {m} of {n} interior rays missed");
+        assert_eq!(
+            m, 0,
+            "case 5 at {center}: 0 interior rays (random, vertex-aimed) may escape a closed mesh"
+        );
+    }
+    // The unit case: triangle (0,0,0),(1,0,0),(0,1,0), rays from (0,0,−1) and (0.5,0,−1) along
+    // +z hit at t = 1 (obvhs's Möller–Trumbore sees u or v = −0.0 and misses).
+    let tri = [Vec3A::ZERO, Vec3A::X, Vec3A::Y];
+    let accel = Accel::build(&[mesh_prim(&tri, &[[0, 1, 2]], None)]);
+    for o in [Vec3A::new(0.0, 0.0, -1.0), Vec3A::new(0.5, 0.0, -1.0)] {
+        let ray = Ray::new(o, Vec3A::Z).unwrap();
+        let t = accel.closest_hit(&ray, f32::INFINITY).map(|h| h.t);
+        let naive = naive::moller_trumbore(o, Vec3A::Z, tri[0], tri[1], tri[2], 0.0, f32::INFINITY);
+        eprintln!("case 5 unit triangle from {o}: illum t = {t:?}, naive t = {naive:?}");
+        assert_eq!(
+            t,
+            Some(1.0),
+            "case 5: the ray from {o} along +z hits the vertex/edge at t = 1"
+        );
+    }
+}
+
+/// A floor of `n`×`n` unit quads at y = 0 and a level-2 icosphere above it, as two meshes,
+/// translated by `offset`.
+fn floor_and_ball(offset: Vec3A) -> Vec<Primitive> {
+    let n = 24u32;
+    let half = n as f32 / 2.0;
+    let mut verts = Vec::new();
+    for i in 0..=n {
+        for j in 0..=n {
+            verts.push(offset + Vec3A::new(i as f32 - half, 0.0, j as f32 - half));
+        }
+    }
+    let mut faces = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            let a = i * (n + 1) + j;
+            let (b, c, d) = (a + 1, a + n + 2, a + n + 1);
+            faces.extend([[a, b, c], [a, c, d]]);
+        }
+    }
+    let (bv, bf, bn) = icosphere(2, offset + Vec3A::new(1.5, 2.5, -0.5), 2.0);
+    vec![
+        mesh_prim(&verts, &faces, None),
+        Primitive {
+            material: 1,
+            ..mesh_prim(&bv, &bf, Some(&bn))
+        },
+    ]
+}
+
+/// Direction components that break naive slab tests and `1/d` clamps (robustness.md case 6).
+const SPECIAL: [f32; 14] = [
+    0.0, -0.0, 1e-8, -1e-8, 5e-8, -5e-8, 1e-7, -1e-7, 2e-7, -2e-7, 1e-6, -1e-6, 1.0, -1.0,
+];
+
+/// Case 6 at one offset: returns the number of rays compared and of grazing floor rays.
+fn bvh_matches_brute_force(offset: Vec3A, cases: u32) -> (u32, u32) {
+    let prims = floor_and_ball(offset);
+    let accel = Accel::build(&prims);
+    let brute = BruteForce::build(&prims);
+    let compared = std::cell::Cell::new(0u32);
+    let check = |ray: &Ray| -> Result<(), TestCaseError> {
+        let (a, b) = (
+            accel.closest_hit(ray, f32::INFINITY),
+            brute.closest_hit(ray, f32::INFINITY),
+        );
+        prop_assert_eq!(
+            a,
+            b,
+            "case 6: BVH and brute force give the identical closest primitive and t for {:?}",
+            ray
+        );
+        prop_assert_eq!(
+            accel.occluded(ray, f32::INFINITY),
+            b.is_some(),
+            "case 6: occlusion agrees with the closest hit"
+        );
+        prop_assert!(b.is_none_or(|h| h.t.is_finite() && h.point.is_finite()));
+        compared.set(compared.get() + 1);
+        Ok(())
+    };
+    let random =
+        (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0).prop_map(|(x, y, z)| Vec3A::new(x, y, z));
+    let special = (
+        prop::sample::select(&SPECIAL[..]),
+        prop::sample::select(&SPECIAL[..]),
+        0usize..3,
+        any::<bool>(),
+    )
+        .prop_map(|(a, b, axis, neg)| {
+            let mut v = [a, b, if neg { -1.0 } else { 1.0 }];
+            v.rotate_right(axis);
+            Vec3A::from(v)
+        });
+    let dir = prop_oneof![random, special];
+    let origin = (-13.0f32..13.0, -1.0f32..6.0, -13.0f32..13.0)
+        .prop_map(move |(x, y, z)| offset + Vec3A::new(x, y, z));
+    let mut runner = proptest::test_runner::TestRunner::new(proptest_config(cases));
+    runner
+        .run(&(origin, dir), |(o, d)| match Ray::new(o, d) {
+            Some(ray) => check(&ray),
+            None => Ok(()),
+        })
+        .unwrap_or_else(|e| panic!("case 6 at offset {offset}: {e}"));
+    // Grazing rays over the floor: the f64 reference says each hits the floor at
+    // t = h/|d_y| inside it; the BVH must find that hit (obvhs's own 1/d clamp loses 90–97 %).
+    let mut rng = Rng(6);
+    let mut grazing = 0;
+    for dy in [-1e-8f32, -5e-8, -1e-7, -2e-7, -1e-6] {
+        for _ in 0..200 {
+            let a = rng.range(0.0, std::f32::consts::TAU);
+            let d = Vec3A::new(a.cos(), dy, a.sin());
+            let dist = rng.range(0.5, 8.0);
+            let o = offset - Vec3A::new(d.x, 0.0, d.z) * dist + Vec3A::new(0.0, -dy * dist, 0.0);
+            let ray = Ray::new(o, d).unwrap();
+            if let Err(e) = check(&ray) {
+                panic!("case 6 grazing at offset {offset}: {e}");
+            }
+            // f64: the floor plane is y = offset.y; the ray starts above it and descends.
+            let (o64, d64_) = (d64(ray.origin), d64(ray.dir));
+            let t = (f64::from(offset.y) - o64.y) / d64_.y;
+            let p = o64 + d64_ * t;
+            let inside = (p.x - f64::from(offset.x)).abs() < 11.0
+                && (p.z - f64::from(offset.z)).abs() < 11.0;
+            if o64.y > f64::from(offset.y) && t > 0.0 && inside {
+                grazing += 1;
+                let h = accel.closest_hit(&ray, f32::INFINITY);
+                assert!(
+                    h.is_some(),
+                    "case 6 at offset {offset}: the grazing ray {ray:?} hits the floor at t = {t} (f64)"
+                );
+            }
+        }
+    }
+    (compared.get(), grazing)
+}
+
+#[test]
+fn case_06_bvh_equals_brute_force_under_adversarial_rays() {
+    for t in [0.0f32, 1e4, 1e6] {
+        let (n, grazing) = bvh_matches_brute_force(Vec3A::new(t, t, -t), 1500);
+        eprintln!("case 6 at T = {t:e}: {n} rays identical, {grazing} grazing floor hits found");
+        // At T ≥ 1e4 a height of |d_y|·8 rounds to the floor itself (ulp(1e4) = 9.8e-4), so
+        // the f64-checked grazing set only exists near the origin; the rays are still compared.
+        assert!(
+            n > 1500 && (t > 0.0 || grazing > 500),
+            "case 6: enough rays compared"
+        );
+    }
+}
+
+/// The n_s·l bands of robustness.md case 12.
+const BANDS: [(f32, f32); 3] = [(0.0, 0.1), (0.1, 0.3), (0.3, 1.0)];
+
+/// Case 12 on one icosphere: per band, (points lit by the shading normal, falsely shadowed with
+/// the terminator lift, falsely shadowed from the unlifted point).
+fn terminator_shadows(level: u32, samples: usize, seed: u64) -> [(u32, u32, u32); 3] {
+    let (verts, faces, normals) = icosphere(level, Vec3A::ZERO, 1.0);
+    let smooth = Accel::build(&[mesh_prim(&verts, &faces, Some(&normals))]);
+    // The same triangles without normals: its hits are the unlifted barycentric points.
+    let flat = Accel::build(&[mesh_prim(&verts, &faces, None)]);
+    let mut rng = Rng(seed);
+    let mut out = [(0, 0, 0); 3];
+    let mut done = 0;
+    while done < samples {
+        let l = rng.unit();
+        let f = faces[(rng.u64() % faces.len() as u64) as usize].map(|i| verts[i as usize]);
+        let (mut b1, mut b2) = (rng.f32(), rng.f32());
+        if b1 + b2 > 1.0 {
+            (b1, b2) = (1.0 - b1, 1.0 - b2);
+        }
+        let p = f[0] + (f[1] - f[0]) * b1 + (f[2] - f[0]) * b2;
+        let ng = (f[1] - f[0]).cross(f[2] - f[0]).normalize();
+        let ray = Ray::new(p + ng * 3.0, -ng).unwrap();
+        let (Some(h), Some(g)) = (
+            smooth.closest_hit(&ray, f32::INFINITY),
+            flat.closest_hit(&ray, f32::INFINITY),
+        ) else {
+            continue;
+        };
+        let cos = h.shading_normal.dot(l);
+        let Some(band) = BANDS.iter().position(|&(lo, hi)| cos > lo && cos <= hi) else {
+            continue;
+        };
+        done += 1;
+        // Exactly as the renderer spawns a directional shadow ray (integrator.rs).
+        let lifted = spawn_ray(h.point, h.point_error, h.geom_normal, l).unwrap();
+        let plain = spawn_ray(g.point, g.point_error, g.geom_normal, l).unwrap();
+        out[band].0 += 1;
+        out[band].1 += u32::from(smooth.occluded(&lifted, f32::INFINITY));
+        out[band].2 += u32::from(smooth.occluded(&plain, f32::INFINITY));
+    }
+    out
+}
+
+#[test]
+fn case_12_shadow_terminator_on_low_poly_icospheres() {
+    for level in 0..=2 {
+        let bands = terminator_shadows(level, 12_000, 12 + u64::from(level));
+        let pct = |k: u32, n: u32| 100.0 * f64::from(k) / f64::from(n.max(1));
+        for (&(lo, hi), &(n, lifted, plain)) in BANDS.iter().zip(&bands) {
+            eprintln!(
+                "case 12 icosphere({level}), n_s·l ∈ ({lo}, {hi}]: {n} points, falsely shadowed {:.2} % with the lift, {:.2} % without",
+                pct(lifted, n),
+                pct(plain, n)
+            );
+            assert!(n > 500, "case 12: enough points in the band");
+            assert_eq!(
+                lifted, 0,
+                "case 12 icosphere({level}), n_s·l ∈ ({lo}, {hi}]: 0 % of points lit by the shading normal may be shadowed by their own mesh"
+            );
+        }
+    }
+}
+
+#[test]
+fn case_13_back_facing_interpolated_normals() {
+    use illum_math::vector::reflect_above;
+    // A smooth low-poly sphere seen edge-on: rays near the silhouette hit facets whose
+    // interpolated normal faces away from the viewer (n_s·v < 0 < n_g·v).
+    let (verts, faces, normals) = icosphere(1, Vec3A::ZERO, 1.0);
+    let accel = Accel::build(&[mesh_prim(&verts, &faces, Some(&normals))]);
+    let mut rng = Rng(13);
+    let flat = Accel::build(&[mesh_prim(&verts, &faces, None)]);
+    let (mut back_facing, mut geometric_fallback, mut hits) = (0, 0, 0);
+    let (mut naive_self_hits, mut naive_unlifted_self_hits) = (0, 0);
+    for _ in 0..20_000 {
+        // Seen from a random direction w, rays at impact parameter 0.80–1.0 (the silhouette).
+        let w = rng.unit();
+        let (e1, e2) = illum_geometry::shape::orthonormal_basis(w);
+        let a = rng.range(0.0, std::f32::consts::TAU);
+        let b = rng.range(0.80, 1.0);
+        let o = w * 5.0 + (e1 * a.cos() + e2 * a.sin()) * b;
+        let ray = Ray::new(o, -w).unwrap();
+        let Some(h) = accel.closest_hit(&ray, f32::INFINITY) else {
+            continue;
+        };
+        hits += 1;
+        assert!(
+            h.shading_normal.is_finite() && (h.shading_normal.length() - 1.0).abs() < 1e-5,
+            "case 13: a unit, finite shading normal at {h:?}"
+        );
+        assert!(
+            h.shading_normal.dot(h.geom_normal) >= 0.0,
+            "case 13: n_s·n_g ≥ 0 after frame setup, got {h:?}"
+        );
+        // The raw blend of the hit face's vertex normals (the face found by its t).
+        let raw = faces
+            .iter()
+            .find_map(|f| {
+                let tri = Triangle::new(
+                    verts[f[0] as usize],
+                    verts[f[1] as usize],
+                    verts[f[2] as usize],
+                )?;
+                let th = tri.intersect(&ray, f32::INFINITY)?;
+                (th.t == h.t).then(|| {
+                    let (b1, b2) = (th.uv.x, th.uv.y);
+                    normals[f[0] as usize] * (1.0 - b1 - b2)
+                        + normals[f[1] as usize] * b1
+                        + normals[f[2] as usize] * b2
+                })
+            })
+            .expect("case 13: the hit face is found");
+        back_facing += u32::from(raw.dot(-ray.dir) < 0.0 && h.geom_normal.dot(-ray.dir) > 0.0);
+        let plain = illum_math::vector::reflect(ray.dir, h.shading_normal);
+        let r = reflect_above(ray.dir, h.shading_normal, h.geom_normal);
+        geometric_fallback += u32::from(plain.dot(h.geom_normal) <= 0.0);
+        // What the plain mirror ray about n_s does: leave from below and hit the mesh inside.
+        // From the lifted point it clears the mesh; from the unlifted barycentric point (the
+        // flat mesh's hit: what a hit without the terminator lift, e.g. from inside, starts
+        // from) it does not.
+        if let (Some(naive_ray), Some(g)) = (
+            spawn_ray(h.point, h.point_error, h.geom_normal, plain),
+            flat.closest_hit(&ray, f32::INFINITY),
+        ) {
+            naive_self_hits += u32::from(accel.closest_hit(&naive_ray, f32::INFINITY).is_some());
+            if let Some(r0) = spawn_ray(g.point, g.point_error, g.geom_normal, plain) {
+                naive_unlifted_self_hits +=
+                    u32::from(accel.closest_hit(&r0, f32::INFINITY).is_some());
+            }
+            let r1 = spawn_ray(g.point, g.point_error, g.geom_normal, r).unwrap();
+            assert!(
+                accel.closest_hit(&r1, f32::INFINITY).is_none(),
+                "case 13: the mirror ray from the unlifted point never hits its own convex mesh"
+            );
+        }
+        assert!(
+            r.is_finite() && r.dot(h.geom_normal) >= 0.0,
+            "case 13: the mirror ray leaves above the geometric surface: {r}"
+        );
+        // The icosphere is convex: a ray leaving above a face never meets it again.
+        let spawned = spawn_ray(h.point, h.point_error, h.geom_normal, r).unwrap();
+        assert!(
+            accel.closest_hit(&spawned, f32::INFINITY).is_none(),
+            "case 13: a reflected ray from {h:?} hit its own convex mesh"
+        );
+    }
+    eprintln!(
+        "case 13: {hits} silhouette hits, {back_facing} with n_s·v < 0 < n_g·v, {geometric_fallback} mirror rays about n_s pointed below the surface (reflected about n_g instead); the plain mirror ray about n_s re-hits the mesh {naive_self_hits} times from the lifted point, {naive_unlifted_self_hits} from the unlifted one"
+    );
+    assert!(
+        back_facing > 0,
+        "case 13: the set includes back-facing shading normals"
+    );
+    assert!(hits > 10_000, "case 13: silhouette rays hit");
+    assert!(
+        geometric_fallback > 0,
+        "case 13: the silhouette set includes mirror rays below the surface"
+    );
+    // One flipped vertex normal: a blend that passes through zero must fall back, never NaN.
+    let tri = [Vec3A::ZERO, Vec3A::X, Vec3A::Y];
+    let normals = [Vec3A::Z, Vec3A::Z, -Vec3A::Z];
+    let m = TriangleMesh::new(
+        tri.to_vec(),
+        vec![[0, 1, 2]],
+        normals.to_vec(),
+        vec![[0, 1, 2]],
+        vec![],
+    )
+    .unwrap();
+    let accel = Accel::build(&[Primitive {
+        shape: Shape::Mesh(Arc::new(m)),
+        material: 0,
+    }]);
+    for i in 0..=40 {
+        for j in 0..=(40 - i) {
+            let p = Vec3A::new(i as f32 / 40.0, j as f32 / 40.0, 0.0) * 0.999 + Vec3A::splat(2e-4);
+            for side in [1.0f32, -1.0] {
+                let ray = Ray::new(p + Vec3A::Z * (2.0 * side), -Vec3A::Z * side).unwrap();
+                let h = accel
+                    .closest_hit(&ray, f32::INFINITY)
+                    .expect("case 13: the flipped-normal triangle is hit inside");
+                assert!(
+                    h.shading_normal.is_finite()
+                        && (h.shading_normal.length() - 1.0).abs() < 1e-5
+                        && h.shading_normal.dot(h.geom_normal) >= 0.0
+                        && h.point.is_finite(),
+                    "case 13 (one flipped vertex normal): n_s unit, finite, n_s·n_g ≥ 0 at {p}: {h:?}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn case_20_huge_coordinates() {
+    for at in [HUGE, FAR] {
+        // Case 1: a unit-featured mesh and spheres here re-hit nothing.
+        let (verts, faces, _) = icosphere(2, at, 4.0);
+        let m = Shape::Mesh(Arc::new(
+            TriangleMesh::new(verts, faces, vec![], vec![], vec![]).unwrap(),
+        ));
+        let mut rng = Rng(20);
+        let (mesh_rehits, _, mesh_rays) = self_hits(&m, at, 4.0, &mut rng, 1000);
+        let sphere = Shape::Sphere(Sphere::new(at, 4.0).unwrap());
+        let (sphere_rehits, _, sphere_rays) = self_hits(&sphere, at, 4.0, &mut rng, 1000);
+        eprintln!(
+            "case 20 at {at}: case 1 mesh {mesh_rehits}/{mesh_rays}, sphere {sphere_rehits}/{sphere_rays} re-hits"
+        );
+        assert_eq!(
+            (mesh_rehits, sphere_rehits),
+            (0, 0),
+            "case 20 at {at}: case 1 (0 re-hits) still holds for a mesh and a sphere"
+        );
+        // Cases 4 and 5 (features ≥ 1 unit: 16-unit patches) and case 6.
+        let (edge, _, er) = shared_edge_misses(at, 16.0, 5000, 204);
+        let (vertex, _, vr) = shared_vertex_misses(at, 16.0, 5000, 205);
+        let (closed, cr) = closed_icosphere_misses(at, 160.0, 5000, 206);
+        eprintln!(
+            "case 20 at {at}: edge {edge}/{er}, fan vertex {vertex}/{vr}, closed mesh {closed}/{cr} misses"
+        );
+        assert_eq!(
+            (edge, vertex, closed),
+            (0, 0, 0),
+            "case 20 at {at}: cases 4 and 5 (0 misses) still hold"
+        );
+        let (n, _) = bvh_matches_brute_force(at, 500);
+        assert!(n > 400, "case 20 at {at}: case 6 compared {n} rays");
+    }
+}
+
+/// Signed distance (f64) from `p` to the torus's tube: `√((ρ − R)² + z²) − r` in its frame.
+fn torus_distance(t: &illum_geometry::Torus, p: DVec3) -> f64 {
+    let q = t.to_local(p);
+    let rho = (q.x * q.x + q.y * q.y).sqrt();
+    ((rho - f64::from(t.major_radius)).powi(2) + q.z * q.z).sqrt() - f64::from(t.minor_radius)
+}
+
+#[test]
+fn case_24_newton_on_torus_and_patch_silhouettes() {
+    use illum_geometry::shape::parametric::MAX_NEWTON_STEPS;
+    use illum_geometry::{Parametric, Surface, Torus};
+    let torus = Torus::new(
+        Vec3A::new(0.5, -0.25, 1.0),
+        Vec3A::new(0.3, 1.0, 0.2),
+        2.0,
+        0.6,
+    )
+    .unwrap();
+    let patch = illum_geometry::shape::parametric::teapot()[6];
+    let surfaces = [
+        (
+            Parametric::new(Surface::Torus(torus), TESS, true).unwrap(),
+            true,
+        ),
+        (
+            Parametric::new(Surface::Bezier(Arc::new(patch)), 8, true).unwrap(),
+            false,
+        ),
+    ];
+    // Grid–surface band of the torus: twice the sagitta of a 2π/TESS arc of the outer equator
+    // (a cell's diagonal midpoint lies deeper than its edges' midpoints).
+    const TESS: u32 = 24;
+    let grid_band = 2.0 * 2.6 * (1.0 - (std::f64::consts::PI / f64::from(TESS)).cos());
+    let mut rng = Rng(24);
+    for (p, is_torus) in &surfaces {
+        let mut deepest_band_miss = 0f64;
+        let accel = Accel::build(&[Primitive {
+            shape: Shape::Parametric(p.clone()),
+            material: 0,
+        }]);
+        let (lo, hi) = p.bounds();
+        let (centre, extent) = (0.5 * (lo + hi), 0.5 * (hi - lo).length());
+        let scale = lo.abs().max(hi.abs()).max_element();
+        let ulp = f64::from(scale) * f64::from(f32::EPSILON);
+        let (mut hits, mut fallbacks, mut flips, mut banded, mut max_steps) = (0, 0, 0, 0, 0);
+        let mut max_residual = 0f64;
+        for k in 0..3000 {
+            // Silhouette-tangent rays: aim at a random surface point, then shift the ray
+            // sideways by up to 1 % of the extent so that it grazes the outline.
+            let (s, t) = (f64::from(rng.f32()), f64::from(rng.f32()));
+            let target = p.point_at(s, t).as_vec3a();
+            let o = centre + rng.unit() * (3.0 * extent);
+            let shift = rng.unit() * (0.01 * extent * (k % 4) as f32);
+            let Some(ray) = Ray::new(o + shift, target - o) else {
+                continue;
+            };
+            let h = accel.closest_hit(&ray, f32::INFINITY);
+            if *is_torus {
+                // f64 reference: the minimum signed tube distance along the ray (dense march).
+                let (o64, d64_) = (d64(ray.origin), d64(ray.dir));
+                let span = 8.0 * f64::from(extent);
+                let min = (0..8000)
+                    .map(|i| torus_distance(&torus, o64 + d64_ * (span * f64::from(i) / 8000.0)))
+                    .fold(f64::INFINITY, f64::min);
+                match (min < 0.0, h.is_some()) {
+                    // A miss of a ray that dips less than the grid's sagitta into the tube is
+                    // the documented limit of tessellate-then-refine (parametric/mod.rs): the
+                    // grid lies inside the convex tube.
+                    (true, false) if -min <= grid_band => {
+                        banded += 1;
+                        deepest_band_miss = deepest_band_miss.max(-min);
+                    }
+                    // A hit of a ray that clears the tube by less than 2e-3: tangency.
+                    (false, true) if min <= 2e-3 => banded += 1,
+                    (a, b) if a != b => {
+                        flips += 1;
+                        if flips < 4 {
+                            eprintln!("flip: min {min:e} hit {h:?} ray {ray:?}");
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            let Some(h) = h else { continue };
+            hits += 1;
+            assert!(
+                h.t.is_finite() && h.point.is_finite() && h.geom_normal.is_finite(),
+                "case 24: no NaN in a hit: {h:?}"
+            );
+            assert!(
+                (0.0..=1.0).contains(&h.uv.x) && (0.0..=1.0).contains(&h.uv.y),
+                "case 24: a hit has (u, v) in the domain: {:?}",
+                h.uv
+            );
+            if h.refine_fallback {
+                fallbacks += 1;
+                continue;
+            }
+            let on_line = (d64(ray.origin) + d64(ray.dir) * f64::from(h.t) - d64(h.point)).length();
+            let on_surface = if *is_torus {
+                torus_distance(&torus, d64(h.point)).abs()
+            } else {
+                (p.point_at(f64::from(h.uv.x), f64::from(h.uv.y)) - d64(h.point)).length()
+            };
+            let residual = on_line.max(on_surface);
+            max_residual = max_residual.max(residual / ulp);
+            assert!(
+                residual <= 64.0 * ulp,
+                "case 24: residual |S(u,v) − o − t·d| ≤ 64 ulp(max|p|), got {:.1} ulp at {h:?}",
+                residual / ulp
+            );
+            // Newton from perturbed and boundary start guesses: the cap is never exceeded and a
+            // converged solve is finite.
+            let (u, v) = (f64::from(h.uv.x), f64::from(h.uv.y));
+            for (s0, t0) in [
+                (u + 0.03, v - 0.03),
+                (u - 0.05, v + 0.02),
+                (0.0, v),
+                (u, 1.0),
+                (0.0, 0.0),
+            ] {
+                let n = p.newton(d64(ray.origin), d64(ray.dir), s0, t0, f64::from(h.t));
+                max_steps = max_steps.max(n.steps);
+                assert!(
+                    n.steps <= MAX_NEWTON_STEPS,
+                    "case 24: Newton's iteration cap {MAX_NEWTON_STEPS} exceeded: {n:?}"
+                );
+                assert!(
+                    !n.converged || (n.s.is_finite() && n.t.is_finite() && n.tau.is_finite()),
+                    "case 24: a converged Newton solve is finite: {n:?}"
+                );
+            }
+        }
+        eprintln!(
+            "case 24 {}: {hits} hits, {fallbacks} fallbacks, {flips} hit/miss flips vs f64 ({banded} in the tangency band), max residual {max_residual:.1} ulp, max {max_steps} Newton steps; deepest grid-band miss {deepest_band_miss:.2e} (band {grid_band:.2e})",
+            if *is_torus { "torus" } else { "teapot patch" }
+        );
+        assert!(hits > 500, "case 24: enough hits");
+        assert_eq!(
+            flips, 0,
+            "case 24: hit/miss matches f64 outside the tangency band and the grid's silhouette band"
+        );
+    }
+}
+
+#[test]
+fn case_25_poles_and_collapsed_edges() {
+    use illum_geometry::{Parametric, ParametricSphere, Surface};
+    let (c, r) = (Vec3A::new(-1.0, 0.5, 2.0), 1.5f32);
+    let sphere = Parametric::new(
+        Surface::Sphere(ParametricSphere::new(c, r).unwrap()),
+        16,
+        true,
+    )
+    .unwrap();
+    let accel = Accel::build(&[Primitive {
+        shape: Shape::Parametric(sphere),
+        material: 0,
+    }]);
+    let unit = |n: Vec3A| n.is_finite() && (n.length() - 1.0).abs() < 1e-6;
+    // Exactly at the poles and within 1e-3 of them.
+    let mut rng = Rng(25);
+    let mut worst = 0f64;
+    for k in 0..2000 {
+        let side = if k % 2 == 0 { 1.0 } else { -1.0 };
+        let jitter = if k < 2 {
+            Vec3A::ZERO
+        } else {
+            Vec3A::new(rng.range(-1e-3, 1e-3), rng.range(-1e-3, 1e-3), 0.0)
+        };
+        let ray = Ray::new(c + jitter + Vec3A::Z * (5.0 * side), -Vec3A::Z * side).unwrap();
+        let h = accel
+            .closest_hit(&ray, f32::INFINITY)
+            .expect("case 25: a ray down the axis hits the pole");
+        let expect = (d64(h.point) - d64(c)) / f64::from(r);
+        let err = (d64(h.geom_normal) - expect.normalize()).length();
+        worst = worst.max(err);
+        assert!(
+            unit(h.geom_normal) && unit(h.shading_normal) && err <= 1e-6,
+            "case 25: pole normal finite, unit, = (p − c)/r within 1e-6: {h:?}, error {err:e}"
+        );
+    }
+    eprintln!("case 25: sphere poles, max |n − (p − c)/r| = {worst:e}");
+    // The teapot's collapsed edges: the lid knob's top and the bottom's centre are patch edges
+    // collapsed to a point on the z axis.
+    let teapot: Vec<Primitive> = illum_geometry::shape::parametric::teapot()
+        .into_iter()
+        .map(|b| Primitive {
+            shape: Shape::Parametric(
+                Parametric::new(Surface::Bezier(Arc::new(b)), 8, true).unwrap(),
+            ),
+            material: 0,
+        })
+        .collect();
+    let accel = Accel::build(&teapot);
+    // Newell's data orients the lid and bottom patches inward (∂p/∂u × ∂p/∂v is −z at the lid's
+    // top, +z at the bottom, at every regular point nearby too); the collapsed point must carry
+    // the same normal as its neighbourhood, along the axis.
+    for (o, d) in [
+        (Vec3A::new(0.0, 0.0, 10.0), -Vec3A::Z),
+        (Vec3A::new(0.0, 0.0, -10.0), Vec3A::Z),
+    ] {
+        let near = accel
+            .closest_hit(
+                &Ray::new(o + Vec3A::new(1e-3, 5e-4, 0.0), d).unwrap(),
+                f32::INFINITY,
+            )
+            .expect("case 25: a ray beside the teapot's axis hits it");
+        for k in 0..200 {
+            let jitter = if k == 0 {
+                Vec3A::ZERO
+            } else {
+                Vec3A::new(rng.range(-1e-4, 1e-4), rng.range(-1e-4, 1e-4), 0.0)
+            };
+            let ray = Ray::new(o + jitter, d).unwrap();
+            let h = accel
+                .closest_hit(&ray, f32::INFINITY)
+                .expect("case 25: a ray along the teapot's axis hits it");
+            assert!(
+                unit(h.geom_normal) && unit(h.shading_normal) && h.point.is_finite(),
+                "case 25: at a collapsed patch edge the normal is finite and unit: {h:?}"
+            );
+            assert!(
+                h.geom_normal.z.abs() > 1.0 - 1e-4 && h.geom_normal.dot(near.geom_normal) > 0.999,
+                "case 25: the collapsed edge's normal lies along the axis, continuous with its neighbourhood ({}): {h:?}",
+                near.geom_normal
+            );
+        }
+    }
+}
+
+#[test]
+fn case_28_every_scene_renders_without_nonfinite_pixels() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let mut scenes: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    scenes.sort();
+    assert!(scenes.len() >= 5, "case 28: the scenes are there");
+    for path in &scenes {
+        let loaded = illum_scene::load_file(path)
+            .unwrap_or_else(|e| panic!("case 28: {} loads: {e}", path.display()));
+        let mut scene = loaded.scene;
+        scene.settings.width = 64;
+        scene.settings.height = 48;
+        scene.settings.window = None;
+        let out = illum_render::render(
+            &scene.world,
+            &scene.camera,
+            &scene.settings,
+            Default::default(),
+        );
+        let bad = out.film.pixels.iter().filter(|p| !p.is_finite()).count();
+        eprintln!(
+            "case 28 {}: {} pixels, {bad} non-finite, {} non-finite samples replaced",
+            path.display(),
+            out.film.pixels.len(),
+            out.stats.nonfinite_samples
+        );
+        assert_eq!(
+            (bad, out.stats.nonfinite_samples),
+            (0, 0),
+            "case 28 {}: 0 NaN/Inf pixels and 0 non-finite samples",
+            path.display()
+        );
+    }
+}

@@ -28,6 +28,20 @@ pub fn reflect(d: Vec3A, n: Vec3A) -> Vec3A {
     d - 2.0 * d.dot(n) * n
 }
 
+/// Mirror reflection about the shading normal `n_s` that never points below the geometric
+/// surface `n_g` (both facing the incoming `d`). An interpolated mesh normal can tilt the
+/// mirror direction under the true surface at silhouettes (robustness.md case 13, "back-facing
+/// shading normals"); such a ray would leave from below the surface and hit the mesh's inside.
+/// Policy: then reflect about the geometric normal instead, which always leaves the surface
+/// (`r·n_g = −d·n_g ≥ 0`). pbrt-v4 zeroes the BSDF in this configuration; a mirror keeps its
+/// energy here, which matters for a Whitted tracer with no other paths. Identical to
+/// [`reflect`] whenever `n_s = n_g` (analytic shapes).
+#[inline]
+pub fn reflect_above(d: Vec3A, n_s: Vec3A, n_g: Vec3A) -> Vec3A {
+    let r = reflect(d, n_s);
+    if r.dot(n_g) > 0.0 { r } else { reflect(d, n_g) }
+}
+
 /// Refraction of unit direction `d` through unit normal `n` that faces against `d`
 /// (`d·n < 0`), with relative index `eta = η_incident / η_transmitted`. Snell's law in vector
 /// form (Heckbert 1989; pbrt-v4 `Refract`). `None` under total internal reflection — never a

@@ -7,7 +7,7 @@ use crate::stats::RenderStats;
 use crate::world::{RenderSettings, World};
 use illum_geometry::SurfaceHit;
 use illum_math::spawn::{spawn_ray, spawn_ray_to};
-use illum_math::vector::{reflect, refract};
+use illum_math::vector::{reflect_above, refract};
 use illum_math::{Ray, Rgb, Vec3A};
 use illum_shading::{LightKind, Material, fresnel};
 use std::ops::ControlFlow;
@@ -95,6 +95,12 @@ impl Tracer<'_> {
         } else {
             -hit.shading_normal
         };
+        // The geometric normal on the same side, to keep mirror rays above the true surface.
+        let g_in = if o.entering {
+            hit.geom_normal
+        } else {
+            -hit.geom_normal
+        };
         // Relative index η_incident / η_transmitted (the outside is vacuum, η = 1).
         let eta = if o.entering { 1.0 / m.ior } else { m.ior };
         let mut tir = false;
@@ -129,7 +135,7 @@ impl Tracer<'_> {
                 } else {
                     RayKind::Reflection
                 };
-                let dir = reflect(ray.dir, n_in);
+                let dir = reflect_above(ray.dir, n_in, g_in);
                 if let Some(c) = self.secondary(&hit, dir, depth, weight, k, kind, stats, deepest) {
                     color += k * c;
                 }
@@ -137,7 +143,7 @@ impl Tracer<'_> {
             return color;
         }
         if kr != Rgb::ZERO {
-            let dir = reflect(ray.dir, n_in);
+            let dir = reflect_above(ray.dir, n_in, g_in);
             let kind = RayKind::Reflection;
             if let Some(c) = self.secondary(&hit, dir, depth, weight, kr, kind, stats, deepest) {
                 color += kr * c;
