@@ -135,4 +135,28 @@ mod tests {
         assert!((r - Vec3A::new(1.0, 1.0, 0.0).normalize()).length() < 1e-7);
         assert_eq!(reflect(d, -Vec3A::Y), r, "either side of the normal");
     }
+
+    #[test]
+    fn reflect_above_keeps_the_mirror_ray_above_the_geometric_surface() {
+        let d = Vec3A::new(1.0, -0.1, 0.0).normalize();
+        // Equal normals: exactly `reflect`.
+        assert_eq!(reflect_above(d, Vec3A::Y, Vec3A::Y), reflect(d, Vec3A::Y));
+        // A shading normal tilted 5° along the grazing ray's travel (still facing it) sends the
+        // plain mirror ray below y = 0.
+        let a = 5f32.to_radians();
+        let ns = Vec3A::new(a.sin(), a.cos(), 0.0);
+        assert!(d.dot(ns) < 0.0, "the shading normal faces the ray");
+        assert!(reflect(d, ns).y < 0.0, "the plain mirror ray points below");
+        let r = reflect_above(d, ns, Vec3A::Y);
+        assert_eq!(
+            r,
+            reflect(d, Vec3A::Y),
+            "falls back to the geometric mirror"
+        );
+        assert!(r.y > 0.0 && (r.length() - 1.0).abs() < 1e-6);
+        // A moderate tilt that stays above keeps the shading mirror.
+        let ns = Vec3A::new(-0.05, 1.0, 0.0).normalize();
+        let d = Vec3A::new(1.0, -1.0, 0.0).normalize();
+        assert_eq!(reflect_above(d, ns, Vec3A::Y), reflect(d, ns));
+    }
 }
