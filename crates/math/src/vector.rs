@@ -28,6 +28,20 @@ pub fn reflect(d: Vec3A, n: Vec3A) -> Vec3A {
     d - 2.0 * d.dot(n) * n
 }
 
+/// Mirror reflection about the shading normal `n_s` that never points below the geometric
+/// surface `n_g` (both facing the incoming `d`). An interpolated mesh normal can tilt the
+/// mirror direction under the true surface at silhouettes (robustness.md case 13, "back-facing
+/// shading normals"); such a ray would leave from below the surface and hit the mesh's inside.
+/// Policy: then reflect about the geometric normal instead, which always leaves the surface
+/// (`r·n_g = −d·n_g ≥ 0`). pbrt-v4 zeroes the BSDF in this configuration; a mirror keeps its
+/// energy here, which matters for a Whitted tracer with no other paths. Identical to
+/// [`reflect`] whenever `n_s = n_g` (analytic shapes).
+#[inline]
+pub fn reflect_above(d: Vec3A, n_s: Vec3A, n_g: Vec3A) -> Vec3A {
+    let r = reflect(d, n_s);
+    if r.dot(n_g) > 0.0 { r } else { reflect(d, n_g) }
+}
+
 /// Refraction of unit direction `d` through unit normal `n` that faces against `d`
 /// (`d·n < 0`), with relative index `eta = η_incident / η_transmitted`. Snell's law in vector
 /// form (Heckbert 1989; pbrt-v4 `Refract`). `None` under total internal reflection — never a
@@ -120,5 +134,29 @@ mod tests {
         let r = reflect(d, Vec3A::Y);
         assert!((r - Vec3A::new(1.0, 1.0, 0.0).normalize()).length() < 1e-7);
         assert_eq!(reflect(d, -Vec3A::Y), r, "either side of the normal");
+    }
+
+    #[test]
+    fn reflect_above_keeps_the_mirror_ray_above_the_geometric_surface() {
+        let d = Vec3A::new(1.0, -0.1, 0.0).normalize();
+        // Equal normals: exactly `reflect`.
+        assert_eq!(reflect_above(d, Vec3A::Y, Vec3A::Y), reflect(d, Vec3A::Y));
+        // A shading normal tilted 5° along the grazing ray's travel (still facing it) sends the
+        // plain mirror ray below y = 0.
+        let a = 5f32.to_radians();
+        let ns = Vec3A::new(a.sin(), a.cos(), 0.0);
+        assert!(d.dot(ns) < 0.0, "the shading normal faces the ray");
+        assert!(reflect(d, ns).y < 0.0, "the plain mirror ray points below");
+        let r = reflect_above(d, ns, Vec3A::Y);
+        assert_eq!(
+            r,
+            reflect(d, Vec3A::Y),
+            "falls back to the geometric mirror"
+        );
+        assert!(r.y > 0.0 && (r.length() - 1.0).abs() < 1e-6);
+        // A moderate tilt that stays above keeps the shading mirror.
+        let ns = Vec3A::new(-0.05, 1.0, 0.0).normalize();
+        let d = Vec3A::new(1.0, -1.0, 0.0).normalize();
+        assert_eq!(reflect_above(d, ns, Vec3A::Y), reflect(d, ns));
     }
 }
