@@ -21,7 +21,7 @@ impl BruteForce {
     pub fn build(input: &[Primitive]) -> BruteForce {
         let ex = prim::expand(input, false);
         let raw: Vec<_> = ex.prims.iter().map(|p| p.bounds(&ex.tables)).collect();
-        let frame = RayFrame::new(raw.iter());
+        let frame = RayFrame::new(raw.iter().copied());
         BruteForce {
             prims: ex.prims,
             tables: ex.tables,

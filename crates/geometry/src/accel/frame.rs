@@ -62,12 +62,12 @@ pub(crate) struct Prepared {
 
 impl RayFrame {
     /// Frame for primitives with the given (unpadded, conservative) boxes.
-    pub fn new<'a>(boxes: impl Iterator<Item = &'a (Vec3A, Vec3A)>) -> RayFrame {
+    pub fn new(boxes: impl Iterator<Item = (Vec3A, Vec3A)>) -> RayFrame {
         let mut lo = Vec3A::splat(f32::INFINITY);
         let mut hi = Vec3A::splat(f32::NEG_INFINITY);
         for (a, b) in boxes {
-            lo = lo.min(*a);
-            hi = hi.max(*b);
+            lo = lo.min(a);
+            hi = hi.max(b);
         }
         if !(lo.cmple(hi).all()) {
             return RayFrame {

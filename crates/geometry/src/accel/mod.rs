@@ -264,18 +264,28 @@ impl Accel {
 
     pub fn build_with(prims: &[Primitive], settings: BuildSettings) -> Accel {
         let start = Instant::now();
-        let ex = prim::expand(prims, true);
-        let raw: Vec<_> = ex.prims.iter().map(|p| p.bounds(&ex.tables)).collect();
-        let frame = RayFrame::new(raw.iter());
-        let boxes: Vec<Aabb> = raw.iter().map(|(lo, hi)| frame.pad_box(*lo, *hi)).collect();
+        let mut ex = prim::expand(prims, true);
+        // Bounds are computed twice (scene box, then padded boxes) rather than kept in a
+        // 32 B/primitive array: peak memory matters more than this pass (docs/performance.md).
+        let frame = RayFrame::new(ex.prims.iter().map(|p| p.bounds(&ex.tables)));
+        let boxes: Vec<Aabb> = ex
+            .prims
+            .iter()
+            .map(|p| {
+                let (lo, hi) = p.bounds(&ex.tables);
+                frame.pad_box(lo, hi)
+            })
+            .collect();
 
-        let (tree, order) = Self::build_tree(&boxes, settings.quality);
+        let (tree, order) = Self::build_tree(boxes, settings.quality);
         // Reorder to leaf order; regroup duplicates behind their kept primitive.
         let mut new_slot = vec![0usize; ex.prims.len()];
         for (slot, &old) in order.iter().enumerate() {
             new_slot[old as usize] = slot;
         }
         let mut prims_sorted: Vec<Prim> = order.iter().map(|&i| ex.prims[i as usize]).collect();
+        drop(order);
+        ex.prims = Vec::new();
         let mut dup_lists: Vec<(usize, Dup)> =
             ex.dups.iter().map(|&(k, d)| (new_slot[k], d)).collect();
         dup_lists.sort_by_key(|&(slot, d)| (slot, d.input));
@@ -326,7 +336,9 @@ impl Accel {
     /// PLOC → reinsertion → CWBVH conversion, as obvhs's `build_cwbvh` does, but with the depth
     /// check between (obvhs's builders `validate()` in debug builds, which panics on the very
     /// trees we want to catch). Returns the tree and the leaf order of the input boxes.
-    fn build_tree(boxes: &[Aabb], quality: BvhQuality) -> (Tree, Vec<u32>) {
+    /// Takes the boxes by value to free them (32 B per primitive) before the CWBVH conversion,
+    /// the build's memory peak (docs/performance.md).
+    fn build_tree(boxes: Vec<Aabb>, quality: BvhQuality) -> (Tree, Vec<u32>) {
         if boxes.is_empty() {
             return (Tree::Empty, Vec::new());
         }
@@ -334,14 +346,16 @@ impl Accel {
         let indices: Vec<u32> = (0..boxes.len() as u32).collect();
         let mut bvh2 = PlocBuilder::with_capacity(boxes.len()).build(
             params.ploc_search_distance,
-            boxes,
+            &boxes,
             indices,
             params.sort_precision,
             params.search_depth_threshold,
         );
         ReinsertionOptimizer::default().run(&mut bvh2, params.reinsertion_batch_ratio, None);
+        let n = boxes.len();
+        drop(boxes);
         let check_permutation = |order: &[u32]| {
-            let mut seen = vec![false; boxes.len()];
+            let mut seen = vec![false; n];
             for &i in order {
                 assert!(
                     !std::mem::replace(&mut seen[i as usize], true),
@@ -350,7 +364,7 @@ impl Accel {
             }
             assert!(seen.iter().all(|&s| s), "every primitive is in the BVH");
         };
-        if boxes.len() > 1 {
+        if n > 1 {
             let wide = bvh2_to_cwbvh(&bvh2, params.max_prims_per_leaf.clamp(1, 3), true, false);
             if cwbvh_depth(&wide) < CWBVH_STACK {
                 check_permutation(&wide.primitive_indices);

@@ -140,7 +140,6 @@ pub(crate) struct Expanded {
 #[derive(Clone, PartialEq, Eq, Hash)]
 enum Key {
     Sphere([u32; 4]),
-    Triangle([u32; 9]),
     Surface(Vec<u32>),
 }
 
@@ -220,11 +219,8 @@ pub(crate) fn expand(input: &[Primitive], dedupe: bool) -> Expanded {
                 ]);
                 single(PrimShape::Sphere(*s), key, &mut ex, &mut seen);
             }
-            Shape::Triangle(t) => {
-                let [a, b, c] = [bits(t.p0), bits(t.p1), bits(t.p2)];
-                let key = Key::Triangle([a[0], a[1], a[2], b[0], b[1], b[2], c[0], c[1], c[2]]);
-                single(PrimShape::Triangle(*t), key, &mut ex, &mut seen);
-            }
+            // Triangles are deduplicated after the loop, by sorting (see `dedupe_triangles`).
+            Shape::Triangle(t) => ex.prims.push(prim(PrimShape::Triangle(*t))),
             Shape::Parametric(param) => {
                 let key = surface_key(param);
                 if dedupe && let Some(&(first, end)) = seen.get(&key) {
@@ -262,22 +258,6 @@ pub(crate) fn expand(input: &[Primitive], dedupe: bool) -> Expanded {
                         continue;
                     };
                     let material = m.material(face, p.material);
-                    if dedupe {
-                        let [a, b, c] = [bits(tri.p0), bits(tri.p1), bits(tri.p2)];
-                        let key =
-                            Key::Triangle([a[0], a[1], a[2], b[0], b[1], b[2], c[0], c[1], c[2]]);
-                        if let Some(&(first, _)) = seen.get(&key) {
-                            ex.dups.push((
-                                first,
-                                Dup {
-                                    material,
-                                    input: input_id,
-                                },
-                            ));
-                            continue;
-                        }
-                        seen.insert(key, (ex.prims.len(), ex.prims.len() + 1));
-                    }
                     ex.prims.push(Prim {
                         shape: PrimShape::MeshTri {
                             tri,
@@ -294,5 +274,110 @@ pub(crate) fn expand(input: &[Primitive], dedupe: bool) -> Expanded {
             }
         }
     }
+    if dedupe {
+        dedupe_triangles(&mut ex);
+    }
     ex
+}
+
+/// The triangle's vertex bits, or `None` for a primitive that is not a plain or mesh triangle.
+fn triangle_bits(p: &Prim) -> Option<[u32; 9]> {
+    match &p.shape {
+        PrimShape::Triangle(t) | PrimShape::MeshTri { tri: t, .. } => {
+            let [a, b, c] = [bits(t.p0), bits(t.p1), bits(t.p2)];
+            Some([a[0], a[1], a[2], b[0], b[1], b[2], c[0], c[1], c[2]])
+        }
+        _ => None,
+    }
+}
+
+/// FNV-1a over the nine words: only a sort key (equal bits ⇒ equal hash; collisions are
+/// resolved by comparing the bits).
+fn hash9(k: &[u32; 9]) -> u64 {
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    for &w in k {
+        h = (h ^ u64::from(w)).wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// Drops bit-identical plain and mesh triangles after the first (in input order), recording
+/// them in `ex.dups` as a `HashMap` keyed by the bits did before — but by sorting 16-byte
+/// (hash, index) pairs instead: for a 1M-triangle mesh that is 16 MB of transient memory
+/// instead of ~120 MB of hash table (56-byte entries at a load factor ≤ 7/8, doubled), and
+/// faster (measured in docs/performance.md).
+fn dedupe_triangles(ex: &mut Expanded) {
+    let mut order: Vec<(u64, u32)> = ex
+        .prims
+        .iter()
+        .enumerate()
+        .filter_map(|(i, p)| triangle_bits(p).map(|k| (hash9(&k), i as u32)))
+        .collect();
+    if order.len() < 2 {
+        return;
+    }
+    order.sort_unstable();
+    // dup_of[i] = the kept primitive that primitive i duplicates (u32::MAX: kept).
+    let mut dup_of: Vec<u32> = Vec::new();
+    let mut run = 0;
+    while run < order.len() {
+        let mut end = run + 1;
+        while end < order.len() && order[end].0 == order[run].0 {
+            end += 1;
+        }
+        // Within one hash, the lowest index of each distinct bit pattern is kept.
+        for j in run + 1..end {
+            let kj = triangle_bits(&ex.prims[order[j].1 as usize]);
+            if let Some(first) = (run..j)
+                .map(|k| order[k].1)
+                .find(|&k| triangle_bits(&ex.prims[k as usize]) == kj)
+            {
+                if dup_of.is_empty() {
+                    dup_of = vec![u32::MAX; ex.prims.len()];
+                }
+                // The first of its pattern is itself kept (indices ascend within the run).
+                let first = if dup_of[first as usize] == u32::MAX {
+                    first
+                } else {
+                    dup_of[first as usize]
+                };
+                dup_of[order[j].1 as usize] = first;
+            }
+        }
+        run = end;
+    }
+    drop(order);
+    if dup_of.is_empty() {
+        return;
+    }
+    // Compact, remapping every recorded duplicate to the kept primitive's new index.
+    let mut new_index = vec![u32::MAX; ex.prims.len()];
+    let mut kept = 0usize;
+    let old = std::mem::take(&mut ex.prims);
+    let mut prims = Vec::with_capacity(old.len());
+    for (i, p) in old.iter().enumerate() {
+        if dup_of[i] == u32::MAX {
+            new_index[i] = kept as u32;
+            kept += 1;
+            prims.push(*p);
+        }
+    }
+    for d in &mut ex.dups {
+        d.0 = new_index[d.0] as usize;
+    }
+    for (i, p) in old.iter().enumerate() {
+        if dup_of[i] != u32::MAX {
+            ex.dups.push((
+                new_index[dup_of[i] as usize] as usize,
+                Dup {
+                    material: p.material,
+                    input: p.input,
+                },
+            ));
+            if matches!(p.shape, PrimShape::MeshTri { .. }) {
+                ex.mesh_triangles -= 1;
+            }
+        }
+    }
+    ex.prims = prims;
 }

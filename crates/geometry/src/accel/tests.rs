@@ -801,3 +801,68 @@ fn meshes_agree_with_loose_triangles_and_interpolate_vertex_normals() {
     }
     assert!(hits > 1000, "the mesh was hit {hits} times");
 }
+
+/// The sort-based deduplication (`prim::dedupe_triangles`) across kinds: a loose triangle, the
+/// same triangle twice in a mesh, and a sphere copy; the first in input order is kept and every
+/// copy is still reported with its own material.
+#[test]
+fn duplicates_across_loose_triangles_and_meshes_keep_the_first() {
+    use crate::shape::TriangleMesh;
+    let (a, b, c, d) = (Vec3A::ZERO, Vec3A::X, Vec3A::Y, Vec3A::new(1.0, 1.0, 0.0));
+    let m = TriangleMesh::new(
+        vec![a, b, c, d],
+        vec![[0, 1, 2], [1, 3, 2], [0, 1, 2]],
+        vec![],
+        vec![],
+        vec![3, 4, 5],
+    )
+    .unwrap();
+    let s = Sphere::new(Vec3A::new(5.0, 0.0, 0.0), 0.5).unwrap();
+    let prims = vec![
+        Primitive {
+            shape: Shape::Sphere(s),
+            material: 0,
+        },
+        Primitive {
+            shape: Shape::Triangle(Triangle::new(a, b, c).unwrap()),
+            material: 1,
+        },
+        Primitive {
+            shape: Shape::Mesh(Arc::new(m)),
+            material: 2,
+        },
+        Primitive {
+            shape: Shape::Sphere(s),
+            material: 6,
+        },
+    ];
+    let accel = Accel::build(&prims);
+    let st = accel.stats();
+    assert_eq!(st.duplicates_dropped, 3, "two mesh faces and one sphere");
+    assert_eq!(st.primitive_count, 3, "sphere, loose triangle, mesh face 1");
+    assert_eq!(
+        st.mesh_triangles, 1,
+        "only the mesh's distinct face is kept"
+    );
+    accel.validate();
+    let ray = Ray::new(Vec3A::new(0.2, 0.2, -1.0), Vec3A::Z).unwrap();
+    let hit = accel.closest_hit(&ray, f32::INFINITY).unwrap();
+    assert_eq!(
+        (hit.prim, hit.material),
+        (1, 1),
+        "the loose triangle comes first"
+    );
+    let seen = crossings_of(|v| {
+        accel.visit_crossings(&ray, 10.0, v);
+    });
+    assert_eq!(seen.len(), 3, "loose triangle and both mesh copies crossed");
+    assert_eq!(
+        accel.used_materials(7),
+        vec![true, true, false, true, true, true, true],
+        "materials of every dropped copy count (mesh face 1 has material 4)"
+    );
+    let brute = BruteForce::build(&prims);
+    assert_eq!(agree(&accel, &brute, &ray, 10.0), Ok(true));
+    let sray = Ray::new(Vec3A::new(5.0, 0.0, -2.0), Vec3A::Z).unwrap();
+    assert_eq!(accel.closest_hit(&sray, 10.0).unwrap().prim, 0);
+}
