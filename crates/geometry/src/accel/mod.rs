@@ -40,7 +40,7 @@ pub use frame::PAD_RELATIVE;
 use crate::shape::{Plane, Shape, ShapeHit};
 use crate::{MaterialId, SurfaceHit};
 use frame::{Prepared, RayFrame};
-use illum_math::Ray;
+use illum_math::{Ray, Vec3A};
 use obvhs::BvhBuildParams;
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
@@ -264,18 +264,28 @@ impl Accel {
 
     pub fn build_with(prims: &[Primitive], settings: BuildSettings) -> Accel {
         let start = Instant::now();
-        let ex = prim::expand(prims, true);
-        let raw: Vec<_> = ex.prims.iter().map(|p| p.bounds(&ex.tables)).collect();
-        let frame = RayFrame::new(raw.iter());
-        let boxes: Vec<Aabb> = raw.iter().map(|(lo, hi)| frame.pad_box(*lo, *hi)).collect();
+        let mut ex = prim::expand(prims, true);
+        // Bounds are computed twice (scene box, then padded boxes) rather than kept in a
+        // 32 B/primitive array: peak memory matters more than this pass (docs/performance.md).
+        let frame = RayFrame::new(ex.prims.iter().map(|p| p.bounds(&ex.tables)));
+        let boxes: Vec<Aabb> = ex
+            .prims
+            .iter()
+            .map(|p| {
+                let (lo, hi) = p.bounds(&ex.tables);
+                frame.pad_box(lo, hi)
+            })
+            .collect();
 
-        let (tree, order) = Self::build_tree(&boxes, settings.quality);
+        let (tree, order) = Self::build_tree(boxes, settings.quality);
         // Reorder to leaf order; regroup duplicates behind their kept primitive.
         let mut new_slot = vec![0usize; ex.prims.len()];
         for (slot, &old) in order.iter().enumerate() {
             new_slot[old as usize] = slot;
         }
         let mut prims_sorted: Vec<Prim> = order.iter().map(|&i| ex.prims[i as usize]).collect();
+        drop(order);
+        ex.prims = Vec::new();
         let mut dup_lists: Vec<(usize, Dup)> =
             ex.dups.iter().map(|&(k, d)| (new_slot[k], d)).collect();
         dup_lists.sort_by_key(|&(slot, d)| (slot, d.input));
@@ -326,7 +336,9 @@ impl Accel {
     /// PLOC → reinsertion → CWBVH conversion, as obvhs's `build_cwbvh` does, but with the depth
     /// check between (obvhs's builders `validate()` in debug builds, which panics on the very
     /// trees we want to catch). Returns the tree and the leaf order of the input boxes.
-    fn build_tree(boxes: &[Aabb], quality: BvhQuality) -> (Tree, Vec<u32>) {
+    /// Takes the boxes by value to free them (32 B per primitive) before the CWBVH conversion,
+    /// the build's memory peak (docs/performance.md).
+    fn build_tree(boxes: Vec<Aabb>, quality: BvhQuality) -> (Tree, Vec<u32>) {
         if boxes.is_empty() {
             return (Tree::Empty, Vec::new());
         }
@@ -334,14 +346,16 @@ impl Accel {
         let indices: Vec<u32> = (0..boxes.len() as u32).collect();
         let mut bvh2 = PlocBuilder::with_capacity(boxes.len()).build(
             params.ploc_search_distance,
-            boxes,
+            &boxes,
             indices,
             params.sort_precision,
             params.search_depth_threshold,
         );
         ReinsertionOptimizer::default().run(&mut bvh2, params.reinsertion_batch_ratio, None);
+        let n = boxes.len();
+        drop(boxes);
         let check_permutation = |order: &[u32]| {
-            let mut seen = vec![false; boxes.len()];
+            let mut seen = vec![false; n];
             for &i in order {
                 assert!(
                     !std::mem::replace(&mut seen[i as usize], true),
@@ -350,7 +364,7 @@ impl Accel {
             }
             assert!(seen.iter().all(|&s| s), "every primitive is in the BVH");
         };
-        if boxes.len() > 1 {
+        if n > 1 {
             let wide = bvh2_to_cwbvh(&bvh2, params.max_prims_per_leaf.clamp(1, 3), true, false);
             if cwbvh_depth(&wide) < CWBVH_STACK {
                 check_permutation(&wide.primitive_indices);
@@ -579,4 +593,116 @@ pub(crate) fn finish_closest<'a>(
         material: p.material,
         refine_fallback: g.refine_fallback,
     })
+}
+
+/// **For benchmarks only**: the raw obvhs traversal of an [`Accel`]'s own tree, to measure how
+/// close the project's query path comes to obvhs's ceiling on the same rays (`benches/bvh.rs`).
+///
+/// "Raw" means: obvhs's own ray (`obvhs::ray::Ray::new`, its `1/d` clamp included), the same
+/// CWBVH (or BVH2) the queries use, and a closure that only runs a triangle test on a
+/// contiguous array in leaf order — obvhs's `Triangle::intersect` (Möller–Trumbore, the
+/// closure obvhs's own benchmarks use) or illum's watertight test ([`RawTraversal::closest_watertight`]).
+/// No scene-box clip, no ray frame, no tie ordering, no hit record, no planes. Only triangle
+/// primitives are kept (spheres and cells are skipped), so it is meaningful for meshes.
+/// Not a query API: it ignores every guard listed in the module doc.
+pub struct RawTraversal<'a> {
+    tree: &'a Tree,
+    mt: Vec<obvhs::triangle::Triangle>,
+    wt: Vec<crate::shape::Triangle>,
+}
+
+impl Accel {
+    /// See [`RawTraversal`] (benchmarks only).
+    pub fn raw_traversal(&self) -> RawTraversal<'_> {
+        let wt: Vec<crate::shape::Triangle> = self
+            .prims
+            .iter()
+            .map(|p| match p.shape {
+                prim::PrimShape::Triangle(t)
+                | prim::PrimShape::MeshTri { tri: t, .. }
+                | prim::PrimShape::Cell { tri: t, .. } => t,
+                // A triangle no ray can hit: spheres are not part of the raw measurement.
+                prim::PrimShape::Sphere(_) => crate::shape::Triangle {
+                    p0: Vec3A::splat(f32::NAN),
+                    p1: Vec3A::splat(f32::NAN),
+                    p2: Vec3A::splat(f32::NAN),
+                },
+            })
+            .collect();
+        let mt = wt
+            .iter()
+            .map(|t| obvhs::triangle::Triangle {
+                v0: t.p0,
+                v1: t.p1,
+                v2: t.p2,
+            })
+            .collect();
+        RawTraversal {
+            tree: &self.tree,
+            mt,
+            wt,
+        }
+    }
+}
+
+impl RawTraversal<'_> {
+    /// Closest `t` (∞ on a miss) of obvhs's traversal with obvhs's Möller–Trumbore closure.
+    #[inline]
+    pub fn closest(&self, origin: Vec3A, dir: Vec3A, t_max: f32) -> f32 {
+        let ray = obvhs::ray::Ray::new(origin, dir, 0.0, t_max);
+        let mut rh = RayHit::none();
+        let tris = &self.mt;
+        let f = |r: &obvhs::ray::Ray, id: usize| tris[id].intersect(r);
+        match self.tree {
+            Tree::Empty => {}
+            Tree::Wide(b) => {
+                b.ray_traverse(ray, &mut rh, f);
+            }
+            Tree::Binary(b) => {
+                b.ray_traverse(ray, &mut rh, f);
+            }
+        }
+        rh.t
+    }
+
+    /// As [`RawTraversal::closest`] with illum's watertight triangle test in the closure.
+    #[inline]
+    pub fn closest_watertight(&self, origin: Vec3A, dir: Vec3A, t_max: f32) -> f32 {
+        let ray = obvhs::ray::Ray::new(origin, dir, 0.0, t_max);
+        let mut rh = RayHit::none();
+        let tris = &self.wt;
+        let f = |r: &obvhs::ray::Ray, id: usize| {
+            let ir = Ray {
+                origin: r.origin,
+                dir: r.direction,
+            };
+            tris[id]
+                .intersect(&ir, r.tmax)
+                .map_or(f32::INFINITY, |h| h.t)
+        };
+        match self.tree {
+            Tree::Empty => {}
+            Tree::Wide(b) => {
+                b.ray_traverse(ray, &mut rh, f);
+            }
+            Tree::Binary(b) => {
+                b.ray_traverse(ray, &mut rh, f);
+            }
+        }
+        rh.t
+    }
+
+    /// True when obvhs's any-hit traversal (Möller–Trumbore closure) finds a blocker in
+    /// `[0, t_max]`.
+    #[inline]
+    pub fn occluded(&self, origin: Vec3A, dir: Vec3A, t_max: f32) -> bool {
+        let ray = obvhs::ray::Ray::new(origin, dir, 0.0, t_max);
+        let tris = &self.mt;
+        let f = |r: &obvhs::ray::Ray, id: usize| tris[id].intersect(r);
+        match self.tree {
+            Tree::Empty => false,
+            Tree::Wide(b) => !b.ray_traverse_miss(ray, f),
+            Tree::Binary(b) => !b.ray_traverse_miss(ray, f),
+        }
+    }
 }
