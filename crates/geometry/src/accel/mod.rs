@@ -649,29 +649,15 @@ impl RawTraversal<'_> {
     /// Closest `t` (∞ on a miss) of obvhs's traversal with obvhs's Möller–Trumbore closure.
     #[inline]
     pub fn closest(&self, origin: Vec3A, dir: Vec3A, t_max: f32) -> f32 {
-        let ray = obvhs::ray::Ray::new(origin, dir, 0.0, t_max);
-        let mut rh = RayHit::none();
         let tris = &self.mt;
-        let f = |r: &obvhs::ray::Ray, id: usize| tris[id].intersect(r);
-        match self.tree {
-            Tree::Empty => {}
-            Tree::Wide(b) => {
-                b.ray_traverse(ray, &mut rh, f);
-            }
-            Tree::Binary(b) => {
-                b.ray_traverse(ray, &mut rh, f);
-            }
-        }
-        rh.t
+        self.traverse(origin, dir, t_max, |r, id| tris[id].intersect(r))
     }
 
     /// As [`RawTraversal::closest`] with illum's watertight triangle test in the closure.
     #[inline]
     pub fn closest_watertight(&self, origin: Vec3A, dir: Vec3A, t_max: f32) -> f32 {
-        let ray = obvhs::ray::Ray::new(origin, dir, 0.0, t_max);
-        let mut rh = RayHit::none();
         let tris = &self.wt;
-        let f = |r: &obvhs::ray::Ray, id: usize| {
+        self.traverse(origin, dir, t_max, |r, id| {
             let ir = Ray {
                 origin: r.origin,
                 dir: r.direction,
@@ -679,14 +665,27 @@ impl RawTraversal<'_> {
             tris[id]
                 .intersect(&ir, r.tmax)
                 .map_or(f32::INFINITY, |h| h.t)
-        };
+        })
+    }
+
+    /// obvhs's closest-hit traversal of the tree with the leaf test `f`.
+    #[inline]
+    fn traverse(
+        &self,
+        origin: Vec3A,
+        dir: Vec3A,
+        t_max: f32,
+        f: impl Fn(&obvhs::ray::Ray, usize) -> f32,
+    ) -> f32 {
+        let ray = obvhs::ray::Ray::new(origin, dir, 0.0, t_max);
+        let mut rh = RayHit::none();
         match self.tree {
             Tree::Empty => {}
             Tree::Wide(b) => {
-                b.ray_traverse(ray, &mut rh, f);
+                b.ray_traverse(ray, &mut rh, &f);
             }
             Tree::Binary(b) => {
-                b.ray_traverse(ray, &mut rh, f);
+                b.ray_traverse(ray, &mut rh, &f);
             }
         }
         rh.t
