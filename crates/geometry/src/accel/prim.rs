@@ -97,8 +97,7 @@ impl Prim {
                 tables.surfaces[*surface as usize].cell_surface(ray, hit)
             }
             PrimShape::MeshTri { tri, mesh, face } => {
-                let front = tri.geometric_normal().dot(ray.dir) < 0.0;
-                tables.meshes[*mesh as usize].surface(*face as usize, tri, hit, front)
+                tables.meshes[*mesh as usize].surface(*face as usize, tri, hit, ray.dir)
             }
         }
     }

@@ -145,8 +145,8 @@ impl TriangleMesh {
         }
     }
 
-    /// Surface geometry at a hit on triangle `face` (`tri` is that triangle), with `front_face`
-    /// telling whether the ray arrived on the geometric normal's side.
+    /// Surface geometry at a hit on triangle `face` (`tri` is that triangle) by a ray travelling
+    /// along `ray_dir`; it arrived on the front when it runs against the geometric normal.
     ///
     /// With vertex normals: the shading normal is their barycentric blend, turned to the
     /// geometric normal's side if it points the other way (so shading never sees the back of a
@@ -160,9 +160,10 @@ impl TriangleMesh {
         face: usize,
         tri: &Triangle,
         hit: ShapeHit,
-        front_face: bool,
+        ray_dir: Vec3A,
     ) -> SurfaceGeometry {
         let mut g = tri.surface(hit);
+        let front_face = g.geom_normal.dot(ray_dir) < 0.0;
         let Some(corners) = self.normal_indices.get(face) else {
             return g;
         };
@@ -248,7 +249,7 @@ mod tests {
         let tri = m.triangle(0).unwrap();
         let ray = Ray::new(Vec3A::new(0.75, 0.25, 1.0), -Vec3A::Z).unwrap();
         let h = tri.intersect(&ray, f32::INFINITY).unwrap();
-        let g = m.surface(0, &tri, h, true);
+        let g = m.surface(0, &tri, h, -Vec3A::Z);
         assert!(g.shading_normal.dot(g.geom_normal) > 0.0);
         assert!((g.shading_normal.length() - 1.0).abs() < 1e-6);
         // Barycentric blend of the corner normals at (0.75, 0.25).
@@ -269,7 +270,7 @@ mod tests {
             g.point
         );
         let flat = quad(false);
-        let gf = flat.surface(0, &tri, h, true);
+        let gf = flat.surface(0, &tri, h, -Vec3A::Z);
         assert_eq!(gf.shading_normal, gf.geom_normal);
         assert_eq!(gf.point.z, 0.0, "no vertex normals, no lift");
     }
@@ -279,7 +280,7 @@ mod tests {
         let m = quad(true);
         let tri = m.triangle(0).unwrap();
         let h = ShapeHit::new(1.0, Vec2::new(0.3, 0.3));
-        let g = m.surface(0, &tri, h, false);
+        let g = m.surface(0, &tri, h, Vec3A::Z);
         assert_eq!(g.point.z, 0.0);
     }
 

@@ -123,9 +123,7 @@ impl Shape {
             Shape::Mesh(m) => {
                 let face = hit.sub as usize;
                 match m.triangle(face) {
-                    Some(tri) => {
-                        m.surface(face, &tri, hit, tri.geometric_normal().dot(ray.dir) < 0.0)
-                    }
+                    Some(tri) => m.surface(face, &tri, hit, ray.dir),
                     None => unreachable!("a zero-area triangle is never hit"),
                 }
             }
