@@ -167,7 +167,17 @@ fn bench(c: &mut Criterion) {
         .num_threads(2)
         .build()
         .unwrap();
-    let build = |q| pool.install(|| Accel::build_with(&prims, BuildSettings { quality: q }));
+    let build = |q| {
+        pool.install(|| {
+            Accel::build_with(
+                &prims,
+                BuildSettings {
+                    quality: q,
+                    ..Default::default()
+                },
+            )
+        })
+    };
 
     let qualities = [BvhQuality::Fast, BvhQuality::Medium, BvhQuality::Slow];
     let mut g = c.benchmark_group("build");

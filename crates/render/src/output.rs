@@ -81,11 +81,71 @@ pub fn write_atomic(
     }
 }
 
+/// [`srgb_encode`] by table: `lower[k]` is the smallest non-negative f32 that encodes to `k` or
+/// more, found by bisection over the f32 bit patterns (which order non-negative floats) with
+/// [`srgb_encode`] itself, so the table gives its results bit for bit — `powf` and a `floorf`
+/// libcall per channel were a fifth of a whole 800×600 local render's instructions
+/// (callgrind), eight comparisons are not. Exactness rests on `srgb_encode` being monotone
+/// on [0, 1], checked over every f32 there by `srgb_table_equals_the_function_everywhere`
+/// (ignored by default: 1e9 evaluations) and around every threshold in the default suite.
+pub struct SrgbTable {
+    lower: [f32; 256],
+}
+
+impl SrgbTable {
+    pub fn new() -> SrgbTable {
+        let mut lower = [0.0f32; 256];
+        for (k, slot) in lower.iter_mut().enumerate().skip(1) {
+            // Invariant: encode(bits lo) < k ≤ encode(bits hi).
+            let (mut lo, mut hi) = (0u32, 1.0f32.to_bits());
+            while hi - lo > 1 {
+                let mid = lo + (hi - lo) / 2;
+                if usize::from(srgb_encode(f32::from_bits(mid))) >= k {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            *slot = f32::from_bits(hi);
+        }
+        SrgbTable { lower }
+    }
+
+    /// The shared table, built on first use (≈ 8,000 `powf`).
+    pub fn get() -> &'static SrgbTable {
+        static TABLE: std::sync::OnceLock<SrgbTable> = std::sync::OnceLock::new();
+        TABLE.get_or_init(SrgbTable::new)
+    }
+
+    /// Equal to `srgb_encode(linear)` for every f32, NaN and infinities included.
+    #[inline]
+    pub fn encode(&self, linear: f32) -> u8 {
+        // Bisection over the 255 thresholds (steps 128 + 64 + … + 1 reach 255). NaN fails
+        // every comparison and encodes to 0, as in `srgb_encode`.
+        let mut k = 0usize;
+        let mut step = 128;
+        while step > 0 {
+            if linear >= self.lower[k + step] {
+                k += step;
+            }
+            step /= 2;
+        }
+        k as u8
+    }
+}
+
+impl Default for SrgbTable {
+    fn default() -> SrgbTable {
+        SrgbTable::new()
+    }
+}
+
 /// 8-bit sRGB bytes, row-major RGB.
 pub fn film_to_srgb8(film: &Film) -> Vec<u8> {
+    let table = SrgbTable::get();
     film.pixels
         .iter()
-        .flat_map(|p| [srgb_encode(p.x), srgb_encode(p.y), srgb_encode(p.z)])
+        .flat_map(|p| [table.encode(p.x), table.encode(p.y), table.encode(p.z)])
         .collect()
 }
 
@@ -299,6 +359,52 @@ pub fn read_exr(path: &Path) -> io::Result<ExrImage> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every f32 within 4096 ulps of each threshold, a stride through the rest of [0, 1], and
+    /// the special values: the table and the function agree bit for bit.
+    #[test]
+    fn srgb_table_equals_the_function_near_every_threshold() {
+        let table = SrgbTable::new();
+        let check = |v: f32| assert_eq!(table.encode(v), srgb_encode(v), "at {v:e}");
+        for k in 1..256 {
+            let b = table.lower[k].to_bits();
+            assert!(table.lower[k] >= table.lower[k - 1], "monotone at {k}");
+            for bits in b.saturating_sub(4096)..=b + 4096 {
+                check(f32::from_bits(bits));
+            }
+        }
+        for bits in (0..=1.0f32.to_bits()).step_by(9973) {
+            check(f32::from_bits(bits));
+        }
+        for v in [
+            f32::NAN,
+            -f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            -0.0,
+            -1.0,
+            2.0,
+            f32::MAX,
+            f32::MIN_POSITIVE,
+            0.0031308,
+        ] {
+            check(v);
+        }
+        assert_eq!(table.encode(0.5), 188);
+        assert_eq!(table.encode(1.0), 255);
+    }
+
+    /// Exhaustive over [0, 1] (about 1.07e9 values, a minute in release): run with
+    /// `cargo test --release -p illum-render -- --ignored srgb_table`.
+    #[test]
+    #[ignore]
+    fn srgb_table_equals_the_function_everywhere() {
+        let table = SrgbTable::new();
+        for bits in 0..=1.0f32.to_bits() {
+            let v = f32::from_bits(bits);
+            assert_eq!(table.encode(v), srgb_encode(v), "at {v:e}");
+        }
+    }
 
     #[test]
     fn srgb_curve_reference_points() {

@@ -119,23 +119,15 @@ fn render_planned(
         })
         .collect();
 
-    let mut film = Film::new(settings.width, settings.height, window);
     let mut stats = RenderStats::with_depth(settings.max_depth);
     let mut tiles_done = Vec::with_capacity(results.len());
-    let fw = window.width() as usize;
-    for (tile, result) in tile_list.iter().zip(results) {
+    for result in &results {
         tiles_done.push(result.is_some());
-        let Some((pixels, tile_stats)) = result else {
-            continue;
-        };
-        stats.merge(&tile_stats);
-        let tw = tile.width() as usize;
-        for (row, chunk) in pixels.chunks_exact(tw).enumerate() {
-            let y = (tile.y0 - window.y0) as usize + row;
-            let x = (tile.x0 - window.x0) as usize;
-            film.pixels[y * fw + x..y * fw + x + tw].copy_from_slice(chunk);
+        if let Some((_, tile_stats)) = result {
+            stats.merge(tile_stats);
         }
     }
+    let film = assemble_film(settings, window, &tile_list, &results);
     let complete = tiles_done.iter().all(|&d| d);
     RenderOutput {
         film,
@@ -145,6 +137,49 @@ fn render_planned(
         threads: rayon::current_num_threads(),
         complete,
         tiles_done,
+    }
+}
+
+/// Copies the tiles into a film, in parallel by rows of tiles: the copy (and the first touch
+/// of the film's pages) is memory-bound work a single thread would do after the parallel part,
+/// about 2 ms of a 25 ms 800×600 render — enough on its own to cap a 2-thread speed-up below
+/// 1.9×. `tiles` is [`tiles`]'s row-major order, so row of tiles `b` is
+/// `tiles[b·nx..(b+1)·nx]`; cancelled tiles stay black.
+fn assemble_film(
+    settings: &RenderSettings,
+    window: PixelWindow,
+    tiles: &[PixelWindow],
+    results: &[Option<(Vec<Rgb>, RenderStats)>],
+) -> Film {
+    let fw = window.width() as usize;
+    let nx = (window.width()).div_ceil(TILE_SIZE) as usize;
+    let band = fw * TILE_SIZE as usize;
+    let mut pixels = Vec::with_capacity(window.area());
+    (0..window.area())
+        .into_par_iter()
+        .with_min_len(band)
+        .map(|_| Rgb::ZERO)
+        .collect_into_vec(&mut pixels);
+    pixels
+        .par_chunks_mut(band)
+        .enumerate()
+        .for_each(|(b, dst)| {
+            for k in b * nx..((b + 1) * nx).min(tiles.len()) {
+                let (tile, Some((src, _))) = (tiles[k], &results[k]) else {
+                    continue;
+                };
+                let tw = tile.width() as usize;
+                let x = (tile.x0 - window.x0) as usize;
+                for (row, chunk) in src.chunks_exact(tw).enumerate() {
+                    dst[row * fw + x..row * fw + x + tw].copy_from_slice(chunk);
+                }
+            }
+        });
+    Film {
+        full_width: settings.width,
+        full_height: settings.height,
+        window,
+        pixels,
     }
 }
 

@@ -272,7 +272,13 @@ impl Loader {
             })?,
             None => BvhQuality::default(),
         };
-        let accel = illum_geometry::Accel::build_with(&prims, BuildSettings { quality });
+        let accel = illum_geometry::Accel::build_with(
+            &prims,
+            BuildSettings {
+                quality,
+                ..Default::default()
+            },
+        );
         let accel_seconds = build_start.elapsed().as_secs_f64();
         let world = World {
             accel,

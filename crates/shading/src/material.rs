@@ -22,14 +22,21 @@ impl Checker {
     #[inline]
     pub fn factor(&self, p: Vec3A) -> Rgb {
         let cell = (p / self.size + Vec3A::splat(Self::EPSILON)).floor();
-        // Cells can exceed i64 only for absurd coordinates; f64 keeps the parity exact to 2^53.
-        let sum = f64::from(cell.x) + f64::from(cell.y) + f64::from(cell.z);
-        if sum.rem_euclid(2.0) == 0.0 {
-            self.color_a
-        } else {
+        // The parity of floor(x) + floor(y) + floor(z) is the xor of the three parities, exact
+        // for every f32 (an f64 sum and `rem_euclid`, a libcall, rounded beyond 2^53).
+        if odd(cell.x) ^ odd(cell.y) ^ odd(cell.z) {
             self.color_b
+        } else {
+            self.color_a
         }
     }
+}
+
+/// Whether the integral f32 `c` is odd: every f32 of magnitude ≥ 2^24 is an even integer, and
+/// below that `c` converts to i32 exactly.
+#[inline]
+fn odd(c: f32) -> bool {
+    c.abs() < 16_777_216.0 && (c as i32) & 1 != 0
 }
 
 /// A surface's response to light.
@@ -104,6 +111,30 @@ impl Material {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn parity_of_integral_floats() {
+        assert!(odd(1.0) && odd(-1.0) && odd(-3.0) && odd(16_777_215.0));
+        assert!(!odd(0.0) && !odd(-0.0) && !odd(2.0) && !odd(-2.0) && !odd(16_777_216.0));
+        assert!(!odd(1e30) && !odd(f32::MAX) && !odd(f32::INFINITY));
+        // The sum's parity, where an f64 sum would round: 2^60 + 1 + 0 is odd.
+        let c = Checker {
+            color_a: Rgb::ZERO,
+            color_b: Rgb::ONE,
+            size: 1.0,
+        };
+        assert_eq!(c.factor(Vec3A::new(2f32.powi(60), 1.5, 0.5)), Rgb::ONE);
+        assert_eq!(
+            c.factor(Vec3A::new(-0.5, -1.5, 0.5)),
+            Rgb::ONE,
+            "-1 - 2 + 0 is odd"
+        );
+        assert_eq!(
+            c.factor(Vec3A::new(-0.5, -0.5, 0.5)),
+            Rgb::ZERO,
+            "-1 - 1 + 0 is even"
+        );
+    }
 
     #[test]
     fn checker_parity_and_floor_bias() {

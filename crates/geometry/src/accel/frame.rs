@@ -44,6 +44,10 @@ pub(crate) struct RayFrame {
     diag: f64,
     kappa: f32,
     inv_cap: f32,
+    /// Centre of the padded box, and the squared radius around it within which an origin needs
+    /// neither the move nor the clip (see [`RayFrame::prepare`]); NaN for an empty frame.
+    center: Vec3A,
+    near_sq: f32,
 }
 
 /// A ray ready for the BVH and the primitive tests.
@@ -55,8 +59,7 @@ pub(crate) struct Prepared {
     pub shift: f32,
     /// The caller's `t_max` on `ray` (rounded up when moved).
     pub t_max: f32,
-    /// The obvhs ray: own inverse direction, distances scaled by `kappa`.
-    pub bvh: obvhs::ray::Ray,
+    /// Scale of every distance given to obvhs ([`RayFrame::bvh_ray`]).
     pub kappa: f32,
 }
 
@@ -77,6 +80,8 @@ impl RayFrame {
                 diag: 0.0,
                 kappa: 1.0,
                 inv_cap: 1.0,
+                center: Vec3A::NAN,
+                near_sq: f32::NAN,
             };
         }
         let diag = (hi.as_dvec3() - lo.as_dvec3()).length().max(1e-30);
@@ -99,10 +104,17 @@ impl RayFrame {
             diag,
             kappa: kappa as f32,
             inv_cap: cap as f32,
+            center: Vec3A::NAN,
+            near_sq: f32::NAN,
         };
         let padded = frame.pad_box(lo, hi);
         frame.lo = padded.min.as_dvec3();
         frame.hi = padded.max.as_dvec3();
+        // An origin within 1.25·diag of the centre enters the box (if at all) at
+        // t0 ≤ |o − c| + padded_diag/2 < 2·diag, so it is never moved; 1.25 leaves a margin of
+        // a quarter diagonal for the f32 rounding of |o − c|² and of the centre.
+        frame.center = ((frame.lo + frame.hi) * 0.5).as_vec3a();
+        frame.near_sq = (1.25 * diag * (1.25 * diag)) as f32;
         frame
     }
 
@@ -126,6 +138,15 @@ impl RayFrame {
     pub fn prepare(&self, ray: &Ray, t_max: f32) -> Option<Prepared> {
         if !(t_max > 0.0) {
             return None;
+        }
+        if (ray.origin - self.center).length_squared() <= self.near_sq {
+            // The common case (camera, shadow and secondary rays of a scene around its
+            // objects): no move, and no clip either. The clip only skips work — a ray that
+            // misses the padded scene box, or enters it past `t_max`, hits no primitive, since
+            // every primitive test reports hits inside its padded box (module doc) — so
+            // skipping it changes no answer. It saves the f64 slab test (7 % of a Whitted
+            // render in `perf`, docs/performance.md).
+            return Some(self.prepared(ray.origin, ray.dir, 0.0, t_max));
         }
         let o = ray.origin.as_dvec3();
         let d = ray.dir.as_dvec3();
@@ -158,6 +179,23 @@ impl RayFrame {
         } else {
             (ray.origin, 0.0, t_max)
         };
+        Some(self.prepared(origin, ray.dir, shift, t_max))
+    }
+
+    #[inline(always)]
+    fn prepared(&self, origin: Vec3A, dir: Vec3A, shift: f32, t_max: f32) -> Prepared {
+        Prepared {
+            ray: Ray { origin, dir },
+            shift,
+            t_max,
+            kappa: self.kappa,
+        }
+    }
+
+    /// The obvhs ray for a prepared ray: own inverse direction, distances scaled by `kappa`.
+    /// Only the trees need it (three divisions), not the linear layout.
+    #[inline]
+    pub fn bvh_ray(&self, prep: &Prepared) -> obvhs::ray::Ray {
         let inv = |x: f32| {
             // 1/(+0) = +∞ → +cap; the sign always matches `dir`'s (no −0 after `Ray::new`).
             let r = 1.0 / x;
@@ -167,20 +205,13 @@ impl RayFrame {
                 r * self.kappa
             }
         };
-        let dir = ray.dir;
-        let bvh = obvhs::ray::Ray {
-            origin,
+        let dir = prep.ray.dir;
+        obvhs::ray::Ray {
+            origin: prep.ray.origin,
             direction: dir,
             inv_direction: Vec3A::new(inv(dir.x), inv(dir.y), inv(dir.z)),
             tmin: 0.0,
-            tmax: t_max * self.kappa,
-        };
-        Some(Prepared {
-            ray: Ray { origin, dir },
-            shift,
-            t_max,
-            bvh,
-            kappa: self.kappa,
-        })
+            tmax: prep.t_max * self.kappa,
+        }
     }
 }

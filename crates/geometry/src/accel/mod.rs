@@ -90,10 +90,31 @@ impl BvhQuality {
     }
 }
 
+/// Bounded primitives up to which the accelerator tests every primitive in a row instead of
+/// traversing a BVH ([`TreeLayout::Linear`]). A CWBVH node test decodes and slab-tests eight
+/// child boxes and sorts the hit ones before a single primitive test runs; for a handful of
+/// spheres that costs more than the primitive tests it saves (measured in
+/// docs/performance.md: the Whitted peer scene, 3 spheres, renders 1.4× faster linearly).
+/// pbrt-v4 gives the same answer with `maxPrimsInNode`, a single leaf; Embree with its small-scene
+/// builders.
+pub const LINEAR_MAX_PRIMS: usize = 8;
+
 /// How to build the accelerator.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct BuildSettings {
     pub quality: BvhQuality,
+    /// Scenes with at most this many bounded primitives get [`TreeLayout::Linear`]; 0 always
+    /// builds a BVH (tests use it to exercise the tree on small inputs).
+    pub linear_max_prims: usize,
+}
+
+impl Default for BuildSettings {
+    fn default() -> BuildSettings {
+        BuildSettings {
+            quality: BvhQuality::default(),
+            linear_max_prims: LINEAR_MAX_PRIMS,
+        }
+    }
 }
 
 /// Which tree the queries traverse.
@@ -102,6 +123,8 @@ pub enum TreeLayout {
     /// No bounded primitive.
     #[default]
     Empty,
+    /// No tree: at most [`BuildSettings::linear_max_prims`] primitives, each tested in turn.
+    Linear,
     /// The CWBVH (the normal case).
     Wide,
     /// The BVH2, because the CWBVH was at least 32 levels deep (its traversal stack has 32
@@ -141,6 +164,7 @@ pub struct BuildStats {
 enum Tree {
     #[default]
     Empty,
+    Linear,
     Wide(CwBvh),
     Binary(Bvh2),
 }
@@ -150,6 +174,7 @@ impl std::fmt::Debug for Tree {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Tree::Empty => f.write_str("Tree::Empty"),
+            Tree::Linear => f.write_str("Tree::Linear"),
             Tree::Wide(b) => write!(f, "Tree::Wide({} nodes)", b.nodes.len()),
             Tree::Binary(b) => write!(f, "Tree::Binary({} nodes)", b.nodes.len()),
         }
@@ -277,7 +302,7 @@ impl Accel {
             })
             .collect();
 
-        let (tree, order) = Self::build_tree(boxes, settings.quality);
+        let (tree, order) = Self::build_tree(boxes, settings);
         // Reorder to leaf order; regroup duplicates behind their kept primitive.
         let mut new_slot = vec![0usize; ex.prims.len()];
         for (slot, &old) in order.iter().enumerate() {
@@ -301,6 +326,7 @@ impl Accel {
 
         let (node_count, tree_depth, layout) = match &tree {
             Tree::Empty => (0, 0, TreeLayout::Empty),
+            Tree::Linear => (0, 0, TreeLayout::Linear),
             Tree::Wide(b) => (b.nodes.len(), cwbvh_depth(b), TreeLayout::Wide),
             Tree::Binary(b) => (b.nodes.len(), bvh2_depth(b), TreeLayout::Binary),
         };
@@ -338,11 +364,15 @@ impl Accel {
     /// trees we want to catch). Returns the tree and the leaf order of the input boxes.
     /// Takes the boxes by value to free them (32 B per primitive) before the CWBVH conversion,
     /// the build's memory peak (docs/performance.md).
-    fn build_tree(boxes: Vec<Aabb>, quality: BvhQuality) -> (Tree, Vec<u32>) {
+    fn build_tree(boxes: Vec<Aabb>, settings: BuildSettings) -> (Tree, Vec<u32>) {
         if boxes.is_empty() {
             return (Tree::Empty, Vec::new());
         }
-        let params = quality.params();
+        if boxes.len() <= settings.linear_max_prims {
+            // Input order, as the brute-force reference.
+            return (Tree::Linear, (0..boxes.len() as u32).collect());
+        }
+        let params = settings.quality.params();
         let indices: Vec<u32> = (0..boxes.len() as u32).collect();
         let mut bvh2 = PlocBuilder::with_capacity(boxes.len()).build(
             params.ploc_search_distance,
@@ -422,7 +452,7 @@ impl Accel {
             })
             .collect();
         match &self.tree {
-            Tree::Empty => 0,
+            Tree::Empty | Tree::Linear => 0,
             Tree::Wide(b) => b.validate(&boxes, true).max_depth,
             Tree::Binary(b) => {
                 b.validate(&boxes, true, false);
@@ -448,11 +478,22 @@ impl Accel {
         let mut rh = RayHit::none();
         match &self.tree {
             Tree::Empty => {}
+            Tree::Linear => {
+                // The loop body is the closure's, written out so it inlines (a closure call per
+                // primitive was a tenth of a 3-sphere render's instructions).
+                let mut best = Best::new(prep.t_max);
+                for (slot, p) in prims.iter().enumerate() {
+                    if let Some(h) = p.intersect(surfaces, ray, best.limit()) {
+                        best.offer(h, p.input, slot);
+                    }
+                }
+                return best.hit.map(|(h, _, slot)| (h, slot));
+            }
             Tree::Wide(b) => {
-                b.ray_traverse(prep.bvh, &mut rh, &mut closure);
+                b.ray_traverse(self.frame.bvh_ray(prep), &mut rh, &mut closure);
             }
             Tree::Binary(b) => {
-                b.ray_traverse(prep.bvh, &mut rh, &mut closure);
+                b.ray_traverse(self.frame.bvh_ray(prep), &mut rh, &mut closure);
             }
         }
         best.hit.map(|(h, _, slot)| (h, slot))
@@ -491,8 +532,12 @@ impl Accel {
         };
         match &self.tree {
             Tree::Empty => false,
-            Tree::Wide(b) => !b.ray_traverse_miss(prep.bvh, closure),
-            Tree::Binary(b) => !b.ray_traverse_miss(prep.bvh, closure),
+            Tree::Linear => prims.iter().any(|p| {
+                p.intersect(surfaces, pray, prep.t_max)
+                    .is_some_and(|h| prep.shift + h.t < t_max)
+            }),
+            Tree::Wide(b) => !b.ray_traverse_miss(self.frame.bvh_ray(&prep), closure),
+            Tree::Binary(b) => !b.ray_traverse_miss(self.frame.bvh_ray(&prep), closure),
         }
     }
 
@@ -514,26 +559,32 @@ impl Accel {
             return true;
         };
         let (prims, surfaces, dups, pray) = (&self.prims, &self.tables, &self.dups, &prep.ray);
-        let closure = |_: &obvhs::ray::Ray, slot: usize| -> f32 {
+        // True to go on.
+        let mut visit_slot = |slot: usize| -> bool {
             let p = &prims[slot];
             let n = p.crossings(surfaces, pray, prep.t_max);
             if n > 0 {
                 if visit(p.material, n).is_break() {
-                    return 0.0;
+                    return false;
                 }
                 let range = p.dup_start as usize..(p.dup_start + p.dup_count) as usize;
                 for d in &dups[range] {
                     if visit(d.material, n).is_break() {
-                        return 0.0;
+                        return false;
                     }
                 }
             }
-            f32::INFINITY
+            true
+        };
+        // obvhs stops an any-hit traversal at the first `t` below the ray's `tmax`.
+        let closure = |_: &obvhs::ray::Ray, slot: usize| -> f32 {
+            if visit_slot(slot) { f32::INFINITY } else { 0.0 }
         };
         match &self.tree {
             Tree::Empty => true,
-            Tree::Wide(b) => b.ray_traverse_miss(prep.bvh, closure),
-            Tree::Binary(b) => b.ray_traverse_miss(prep.bvh, closure),
+            Tree::Linear => (0..prims.len()).all(visit_slot),
+            Tree::Wide(b) => b.ray_traverse_miss(self.frame.bvh_ray(&prep), closure),
+            Tree::Binary(b) => b.ray_traverse_miss(self.frame.bvh_ray(&prep), closure),
         }
     }
 }
@@ -677,10 +728,20 @@ impl RawTraversal<'_> {
         t_max: f32,
         f: impl Fn(&obvhs::ray::Ray, usize) -> f32,
     ) -> f32 {
-        let ray = obvhs::ray::Ray::new(origin, dir, 0.0, t_max);
+        let mut ray = obvhs::ray::Ray::new(origin, dir, 0.0, t_max);
         let mut rh = RayHit::none();
         match self.tree {
             Tree::Empty => {}
+            Tree::Linear => {
+                for id in 0..self.wt.len() {
+                    ray.tmax = ray.tmax.min(f(&ray, id));
+                }
+                rh.t = if ray.tmax < t_max {
+                    ray.tmax
+                } else {
+                    f32::INFINITY
+                };
+            }
             Tree::Wide(b) => {
                 b.ray_traverse(ray, &mut rh, &f);
             }
@@ -700,6 +761,7 @@ impl RawTraversal<'_> {
         let f = |r: &obvhs::ray::Ray, id: usize| tris[id].intersect(r);
         match self.tree {
             Tree::Empty => false,
+            Tree::Linear => (0..tris.len()).any(|id| f(&ray, id) < t_max),
             Tree::Wide(b) => !b.ray_traverse_miss(ray, f),
             Tree::Binary(b) => !b.ray_traverse_miss(ray, f),
         }

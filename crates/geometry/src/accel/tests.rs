@@ -598,7 +598,13 @@ fn quality_presets_all_agree_with_brute_force() {
     let brute = BruteForce::build(&prims);
     let mut rng = Rng::new(99);
     for quality in [BvhQuality::Fast, BvhQuality::Medium, BvhQuality::Slow] {
-        let accel = Accel::build_with(&prims, BuildSettings { quality });
+        let accel = Accel::build_with(
+            &prims,
+            BuildSettings {
+                quality,
+                linear_max_prims: 0,
+            },
+        );
         assert_eq!(accel.stats().quality, quality);
         assert_eq!(
             accel.stats().primitive_count,
@@ -865,4 +871,75 @@ fn duplicates_across_loose_triangles_and_meshes_keep_the_first() {
     assert_eq!(agree(&accel, &brute, &ray, 10.0), Ok(true));
     let sray = Ray::new(Vec3A::new(5.0, 0.0, -2.0), Vec3A::Z).unwrap();
     assert_eq!(accel.closest_hit(&sray, 10.0).unwrap().prim, 0);
+}
+
+/// Scenes of at most [`LINEAR_MAX_PRIMS`] bounded primitives are tested in a row; the answers
+/// are the brute-force reference's and the forced BVH's, field for field, for near and far
+/// origins (the fast `prepare` path and the moved one), with duplicates and a plane.
+#[test]
+fn small_scenes_agree_in_the_linear_and_tree_layouts() {
+    let mut rng = Rng::new(404);
+    for n in 1..=LINEAR_MAX_PRIMS {
+        let mut prims = Vec::new();
+        for k in 0..n {
+            let c = Vec3A::new(
+                rng.range(-3.0, 3.0),
+                rng.range(0.0, 3.0),
+                rng.range(-3.0, 3.0),
+            );
+            if k % 3 == 2 {
+                prims.extend(tri(c, c + rng.unit() * 2.0, c + rng.unit() * 2.0, k as u32));
+            } else {
+                prims.push(Primitive {
+                    shape: Shape::Sphere(Sphere::new(c, rng.range(0.2, 1.5)).unwrap()),
+                    material: k as u32,
+                });
+            }
+        }
+        if n >= 3 {
+            // A bit-identical duplicate with its own material, reported by visit_crossings.
+            let mut dup = prims[0].clone();
+            dup.material = 99;
+            prims.push(dup);
+        }
+        prims.push(Primitive {
+            shape: Shape::Plane(Plane::from_equation(0.0, 1.0, 0.0, 1.0).unwrap()),
+            material: 50,
+        });
+        let linear = Accel::build(&prims);
+        let tree = Accel::build_with(
+            &prims,
+            BuildSettings {
+                linear_max_prims: 0,
+                ..Default::default()
+            },
+        );
+        let brute = BruteForce::build(&prims);
+        assert_eq!(linear.stats().layout, TreeLayout::Linear, "{n} primitives");
+        assert_ne!(tree.stats().layout, TreeLayout::Linear);
+        let mut hits = 0;
+        for i in 0..4000 {
+            let far = if i % 4 == 0 { 1e4 } else { 6.0 };
+            let target = Vec3A::new(
+                rng.range(-3.0, 3.0),
+                rng.range(-1.0, 3.0),
+                rng.range(-3.0, 3.0),
+            );
+            let o = target + rng.unit() * rng.range(0.0, far);
+            let Some(ray) = Ray::new(o, if i % 2 == 0 { target - o } else { rng.unit() }) else {
+                continue;
+            };
+            let t_max = if i % 3 == 0 {
+                rng.range(0.1, 8.0)
+            } else {
+                f32::INFINITY
+            };
+            for accel in [&linear, &tree] {
+                hits += u32::from(
+                    agree(accel, &brute, &ray, t_max).unwrap_or_else(|e| panic!("{n}: {e}")),
+                );
+            }
+        }
+        assert!(hits > 2000, "{n} primitives: {hits} hits of 8000 queries");
+    }
 }

@@ -91,17 +91,24 @@ impl Sphere {
         let local = n * self.radius;
         let point = self.center + local;
         let point_error = gamma(5) * local.abs() + gamma(1) * point.abs();
-        // Spherical coordinates: u = azimuth about +y in [0,1), v = polar angle from +y in [0,1].
-        let u = (n.z.atan2(n.x) / std::f32::consts::TAU).rem_euclid(1.0);
-        let v = n.y.clamp(-1.0, 1.0).acos() / std::f32::consts::PI;
         SurfaceGeometry {
             point,
             point_error,
             geom_normal: n,
             shading_normal: n,
-            uv: Vec2::new(u, v),
+            // Computed on demand ([`Sphere::uv_at`]): an atan2, an acos and a remainder per hit
+            // were 5 % of a Whitted render's instructions (callgrind), and no material reads them.
+            uv: Vec2::ZERO,
             refine_fallback: false,
         }
+    }
+
+    /// Spherical coordinates of the point with outward unit normal `n`: `u` the azimuth about
+    /// +y in [0, 1) (0 toward +x, increasing toward +z), `v` the polar angle from +y in [0, 1].
+    pub fn uv_at(n: Vec3A) -> Vec2 {
+        let u = (n.z.atan2(n.x) / std::f32::consts::TAU).rem_euclid(1.0);
+        let v = n.y.clamp(-1.0, 1.0).acos() / std::f32::consts::PI;
+        Vec2::new(u, v)
     }
 
     /// The ray enters the sphere: it took the near root from outside.
@@ -122,6 +129,18 @@ mod tests {
 
     fn ray(o: [f32; 3], d: [f32; 3]) -> Ray {
         Ray::new(Vec3A::from(o), Vec3A::from(d)).unwrap()
+    }
+
+    #[test]
+    fn spherical_coordinates_of_the_axes() {
+        let uv = |n: Vec3A| Sphere::uv_at(n);
+        // At the poles u is arbitrary (atan2 of two zeros); v is exact.
+        assert_eq!(uv(Vec3A::Y).y, 0.0, "north pole");
+        assert_eq!(uv(-Vec3A::Y).y, 1.0, "south pole");
+        assert_eq!(uv(Vec3A::X), Vec2::new(0.0, 0.5));
+        assert_eq!(uv(Vec3A::Z), Vec2::new(0.25, 0.5));
+        assert_eq!(uv(-Vec3A::X), Vec2::new(0.5, 0.5));
+        assert!((uv(-Vec3A::Z) - Vec2::new(0.75, 0.5)).abs().max_element() < 1e-7);
     }
 
     #[test]
