@@ -42,6 +42,31 @@ impl Ray {
     }
 
     /// The point at parameter `t`.
+    /// The ray from `origin` toward the point `origin + to`, with the distance `|to|`: one
+    /// square root and one division, where `to.length()` followed by [`Ray::new`] takes two of
+    /// each (the shadow-ray path, one per light per shaded point). `to / |to|` is unit to
+    /// within 2 ulps, as a normalisation is. Outside the range where that quotient is
+    /// accurate, the same as `Ray::new(origin, to)` and `to.length()`.
+    #[inline]
+    pub fn toward(origin: Vec3A, to: Vec3A) -> Option<(Ray, f32)> {
+        if !origin.is_finite() {
+            return None;
+        }
+        let len2 = to.length_squared();
+        if (1e-30..=1e30).contains(&len2) {
+            let dist = len2.sqrt();
+            let dir = to / dist;
+            return Some((
+                Ray {
+                    origin,
+                    dir: dir + Vec3A::ZERO,
+                },
+                dist,
+            ));
+        }
+        Some((Ray::new(origin, to)?, to.length()))
+    }
+
     #[inline]
     pub fn at(&self, t: f32) -> Vec3A {
         self.origin + self.dir * t
@@ -70,6 +95,28 @@ mod tests {
             Ray::new(Vec3A::ZERO, Vec3A::new(f32::INFINITY, 0.0, 0.0)).is_none(),
             "inf dir"
         );
+    }
+
+    #[test]
+    fn toward_gives_a_unit_direction_and_the_distance() {
+        let o = Vec3A::new(1.0, 2.0, 3.0);
+        let (r, d) = Ray::toward(o, Vec3A::new(3.0, -4.0, 0.0)).unwrap();
+        assert_eq!(d, 5.0);
+        assert_eq!(r.dir, Vec3A::new(0.6, -0.8, 0.0));
+        assert_eq!(r.origin, o);
+        let (r, _) = Ray::toward(o, Vec3A::new(-0.0, 2.0, -0.0)).unwrap();
+        assert!(
+            r.dir.x.is_sign_positive() && r.dir.z.is_sign_positive(),
+            "no −0"
+        );
+        for to in [Vec3A::new(1e-20, 0.0, 0.0), Vec3A::new(3e38, -3e38, 1.0)] {
+            let (r, d) = Ray::toward(o, to).unwrap();
+            assert!((r.dir.length() - 1.0).abs() < 1e-6, "{to}");
+            assert_eq!(d, to.length());
+        }
+        assert!(Ray::toward(o, Vec3A::ZERO).is_none());
+        assert!(Ray::toward(Vec3A::INFINITY, Vec3A::X).is_none());
+        assert!(Ray::toward(o, Vec3A::new(f32::NAN, 0.0, 1.0)).is_none());
     }
 
     #[test]

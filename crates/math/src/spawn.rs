@@ -59,12 +59,10 @@ pub fn spawn_ray(p: Vec3A, p_error: Vec3A, n_geom: Vec3A, dir: Vec3A) -> Option<
 #[inline]
 pub fn spawn_ray_to(p: Vec3A, p_error: Vec3A, n_geom: Vec3A, target: Vec3A) -> Option<(Ray, f32)> {
     let origin = offset_ray_origin(p, p_error, n_geom, target - p);
-    let to = target - origin;
-    let dist = to.length();
+    let (ray, dist) = Ray::toward(origin, target - origin)?;
     if !(dist > 0.0 && dist.is_finite()) {
         return None;
     }
-    let ray = Ray::new(origin, to / dist)?;
     Some((ray, dist * (1.0 - SHADOW_EPSILON)))
 }
 

@@ -66,7 +66,9 @@ impl Light {
                 if !(distance > 0.0 && distance.is_finite()) {
                     return None;
                 }
-                let l = (to / distance).try_normalize()?;
+                // Unit to within 2 ulps; normalising again would cost a second square root
+                // and division per shaded point for nothing.
+                let l = to / distance;
                 let attenuation = if self.attenuation == [1.0, 0.0, 0.0] {
                     1.0
                 } else {
