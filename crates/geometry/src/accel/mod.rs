@@ -92,11 +92,12 @@ impl BvhQuality {
 
 /// Bounded primitives up to which the accelerator tests every primitive in a row instead of
 /// traversing a BVH ([`TreeLayout::Linear`]). A CWBVH node test decodes and slab-tests eight
-/// child boxes and sorts the hit ones before a single primitive test runs; for a handful of
-/// spheres that costs more than the primitive tests it saves (measured in
-/// docs/performance.md: the Whitted peer scene, 3 spheres, renders 1.4× faster linearly).
-/// pbrt-v4 gives the same answer with `maxPrimsInNode`, a single leaf; Embree with its small-scene
-/// builders.
+/// child boxes and orders the hit ones before a single primitive test runs; for a handful of
+/// spheres that costs more than the primitive tests it saves. Measured with callgrind (whole
+/// process, 400×300, 1 thread; docs/performance.md): the Whitted peer scene (3 spheres) takes
+/// 281 M instructions linearly against 368 M through the CWBVH, the local one 145 M against
+/// 196 M; on random-sphere scenes the two cross between 8 and 12 spheres (8: 187 M vs 190 M,
+/// 12: 224 M vs 197 M). pbrt-v4 reaches the same end with `maxPrimsInNode` (one leaf).
 pub const LINEAR_MAX_PRIMS: usize = 8;
 
 /// How to build the accelerator.
