@@ -17,7 +17,9 @@
 //! change the triangle count.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use illum_geometry::{Accel, BuildSettings, BvhQuality, Primitive, Shape, TriangleMesh};
+mod common;
+
+use illum_geometry::{Accel, BuildSettings, BvhQuality, Primitive, Shape};
 use illum_math::{Ray, Vec3A};
 use rayon::prelude::*;
 use std::hint::black_box;
@@ -25,41 +27,6 @@ use std::sync::Arc;
 use std::time::Duration;
 
 const CHUNK: usize = 256;
-
-fn knot(seg: usize, sides: usize) -> TriangleMesh {
-    let (p, q, big_r, r, tube) = (2.0f64, 3.0f64, 1.0f64, 0.4f64, 0.18f64);
-    let curve = |t: f64| {
-        let phi = q * t;
-        glam::DVec3::new(
-            (big_r + r * phi.cos()) * (p * t).cos(),
-            r * phi.sin(),
-            (big_r + r * phi.cos()) * (p * t).sin(),
-        )
-    };
-    let mut pos = Vec::with_capacity(seg * sides);
-    for i in 0..seg {
-        let t = std::f64::consts::TAU * i as f64 / seg as f64;
-        let c = curve(t);
-        let tangent = (curve(t + 1e-4) - curve(t - 1e-4)).normalize();
-        let side = tangent.cross(glam::DVec3::Y).normalize();
-        let up = side.cross(tangent);
-        for j in 0..sides {
-            let a = std::f64::consts::TAU * j as f64 / sides as f64;
-            let n = a.cos() * side + a.sin() * up;
-            pos.push((c + tube * n).as_vec3a());
-        }
-    }
-    let mut tris = Vec::with_capacity(2 * seg * sides);
-    for i in 0..seg {
-        for j in 0..sides {
-            let id = |i: usize, j: usize| ((i % seg) * sides + j % sides) as u32;
-            let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
-            tris.push([a, b, c]);
-            tris.push([a, c, d]);
-        }
-    }
-    TriangleMesh::new(pos, tris, vec![], vec![], vec![]).expect("valid knot")
-}
 
 /// xorshift64*: deterministic rays without a dependency.
 struct Rng(u64);
@@ -153,12 +120,8 @@ fn par_count(rays: &Rays, f: impl Fn(&Ray, f32) -> bool + Sync) -> usize {
 }
 
 fn bench(c: &mut Criterion) {
-    let tris: usize = std::env::var("ILLUM_BENCH_TRIS")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(1_000_000);
-    let sides = 200;
-    let mesh = Arc::new(knot(tris / (2 * sides), sides));
+    let (seg, sides) = common::knot_size();
+    let mesh = Arc::new(common::knot(seg, sides, false));
     let prims = vec![Primitive {
         shape: Shape::Mesh(mesh.clone()),
         material: 0,

@@ -78,7 +78,7 @@ impl EffectPlan {
         settings: &RenderSettings,
         names: &[String],
     ) -> EffectPlan {
-        let used = world.accel.used_materials(world.materials.len());
+        let used = used_materials(world);
         let in_use: Vec<(usize, &Material)> = world
             .materials
             .iter()
@@ -149,7 +149,7 @@ impl EffectPlan {
         let mut shadow_rays = Vec::with_capacity(world.lights.len());
         let mut attenuation = Vec::with_capacity(world.lights.len());
         for (i, light) in world.lights.iter().enumerate() {
-            let reach = light_reach(world, camera, settings, light);
+            let reach = light_reach_with(world, camera, settings, light, &used);
             let lit = decide(
                 &format!("direct light, light {i}"),
                 reach.is_ok(),
@@ -265,6 +265,38 @@ impl EffectPlan {
     }
 }
 
+/// `used[m]`: some primitive of the accelerator carries material `m` — the answer of
+/// `Accel::used_materials`, computed from the world's input primitives when it has them
+/// (`World::new`): planes, spheres and triangles always count (a dropped duplicate keeps its
+/// material), a parametric surface when one of its grid triangles has area, a mesh through
+/// `TriangleMesh::mark_used_materials`. The accelerator's own answer walks every expanded
+/// primitive (80 B each): on a 1M-triangle mesh that pass took 9 ms, twice per plan, on one
+/// thread before the render starts (docs/performance.md, "Mesh rendering vs raw obvhs").
+fn used_materials(world: &World) -> Vec<bool> {
+    let n = world.materials.len();
+    if world.primitives.len() != world.accel.len() {
+        return world.accel.used_materials(n);
+    }
+    let mut used = vec![false; n];
+    for p in &world.primitives {
+        let present = match &p.shape {
+            Shape::Plane(_) | Shape::Sphere(_) | Shape::Triangle(_) => true,
+            Shape::Parametric(s) => {
+                used.get(p.material as usize) == Some(&false)
+                    && (0..s.triangle_slots()).any(|k| s.cell_triangle(k).is_some())
+            }
+            Shape::Mesh(m) => {
+                m.mark_used_materials(p.material, &mut used);
+                false
+            }
+        };
+        if present && let Some(u) = used.get_mut(p.material as usize) {
+            *u = true;
+        }
+    }
+    used
+}
+
 /// Relative margin of the geometric tests below: a point light must sit this far inside its
 /// enclosing sphere (and every camera ray origin this far outside), so that rounding in the
 /// shading of a hit can never make the test's answer wrong.
@@ -292,14 +324,24 @@ pub fn light_reach(
     settings: &RenderSettings,
     light: &Light,
 ) -> Result<(), String> {
+    light_reach_with(world, camera, settings, light, &used_materials(world))
+}
+
+/// [`light_reach`] with the materials in use (`used_materials(world)`) already known.
+fn light_reach_with(
+    world: &World,
+    camera: &Camera,
+    settings: &RenderSettings,
+    light: &Light,
+    used: &[bool],
+) -> Result<(), String> {
     if light.diffuse == Rgb::ZERO && light.specular == Rgb::ZERO {
         return Err("the light has no diffuse or specular intensity (Ld = Ls = 0)".into());
     }
     if world.accel.is_empty() {
         return Err("the scene has no surfaces".into());
     }
-    let used = world.accel.used_materials(world.materials.len());
-    let responds = world.materials.iter().zip(&used).any(|(m, &u)| {
+    let responds = world.materials.iter().zip(used).any(|(m, &u)| {
         let kd = match &m.checker {
             Some(c) => m.diffuse.abs() * c.color_a.abs().max(c.color_b.abs()),
             None => m.diffuse,
@@ -468,6 +510,81 @@ mod tests {
         let mut no_shadows = shell_world(light_at(Vec3A::new(0.0, 0.5, 0.0)));
         no_shadows.lights[0].cast_shadows = false;
         assert!(light_reach(&no_shadows, &outside, &settings, &no_shadows.lights[0]).is_ok());
+    }
+
+    #[test]
+    fn materials_in_use_from_the_primitives_match_the_accelerators_answer() {
+        use illum_geometry::{Parametric, ParametricSphere, Surface, Triangle, TriangleMesh};
+        use std::sync::Arc;
+        let v = |x: f32, y: f32| Vec3A::new(x, y, 0.0);
+        let tri = Triangle::new(v(0.0, 0.0), v(1.0, 0.0), v(0.0, 1.0)).unwrap();
+        // Faces: 0 good (material 1), 1 degenerate (material 2, on no other face), 2 good
+        // (material 1 again), 3 good with an out-of-range id, 4 degenerate (material 3, which
+        // a good face 5 also carries).
+        let positions = vec![v(0.0, 0.0), v(1.0, 0.0), v(0.0, 1.0), v(2.0, 0.0)];
+        let faces = vec![
+            [0, 1, 2],
+            [0, 1, 3],
+            [1, 3, 2],
+            [0, 2, 3],
+            [0, 0, 1],
+            [0, 3, 2],
+        ];
+        let multi = TriangleMesh::new(
+            positions.clone(),
+            faces,
+            vec![],
+            vec![],
+            vec![1, 2, 1, 99, 3, 3],
+        )
+        .unwrap();
+        // Every face degenerate, no per-face materials: its material 4 is never hit.
+        let flat = TriangleMesh::new(
+            positions,
+            vec![[0, 1, 3], [0, 0, 2]],
+            vec![],
+            vec![],
+            vec![],
+        )
+        .unwrap();
+        let ps = ParametricSphere::new(Vec3A::new(5.0, 0.0, 0.0), 1.0).unwrap();
+        let prims = vec![
+            Primitive {
+                shape: Shape::Mesh(Arc::new(multi)),
+                material: 0,
+            },
+            Primitive {
+                shape: Shape::Mesh(Arc::new(flat)),
+                material: 4,
+            },
+            // An exact duplicate of the first good face: dropped at build, its material kept.
+            Primitive {
+                shape: Shape::Triangle(tri),
+                material: 5,
+            },
+            Primitive {
+                shape: Shape::Parametric(Parametric::new(Surface::Sphere(ps), 8, true).unwrap()),
+                material: 6,
+            },
+            Primitive {
+                shape: Shape::Plane(Plane::from_normal_offset(Vec3A::Y, -2.0).unwrap()),
+                material: 8,
+            },
+        ];
+        let m = Material::local(Rgb::splat(0.1), Rgb::splat(0.5), Rgb::ZERO, 1.0);
+        let world = World::new(prims, vec![m; 9], vec![light_at(Vec3A::Y)], Rgb::ZERO);
+        let expect = [false, true, false, true, false, true, true, false, true];
+        assert_eq!(
+            world.accel.used_materials(9),
+            expect,
+            "the accelerator's answer"
+        );
+        assert_eq!(used_materials(&world), expect, "from the primitives");
+        assert_eq!(world.accel.stats().duplicates_dropped, 1);
+        // A world without its primitive list falls back to the accelerator.
+        let mut bare = world.clone();
+        bare.primitives.clear();
+        assert_eq!(used_materials(&bare), expect);
     }
 
     #[test]

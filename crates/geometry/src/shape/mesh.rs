@@ -120,6 +120,27 @@ impl TriangleMesh {
         self.materials.get(face).copied().unwrap_or(default)
     }
 
+    /// Sets `used[m]` for every material `m` (below `used.len()`) some non-degenerate face
+    /// carries, `default` standing for faces without their own: the materials the accelerator
+    /// keeps for this mesh (degenerate faces are skipped at expansion). Reads the per-face
+    /// table once and tests a face's area only while its material is not yet marked, so a
+    /// 1M-face mesh costs about a millisecond, not a pass over the expanded primitives.
+    pub fn mark_used_materials(&self, default: MaterialId, used: &mut [bool]) {
+        if self.materials.is_empty() {
+            if used.get(default as usize) == Some(&false)
+                && (0..self.len()).any(|f| self.triangle(f).is_some())
+            {
+                used[default as usize] = true;
+            }
+            return;
+        }
+        for (face, &m) in self.materials.iter().enumerate() {
+            if used.get(m as usize) == Some(&false) && self.triangle(face).is_some() {
+                used[m as usize] = true;
+            }
+        }
+    }
+
     /// Triangle `face` as a shape; `None` when it has no area (it is never hit).
     #[inline]
     pub fn triangle(&self, face: usize) -> Option<Triangle> {
