@@ -48,6 +48,9 @@ pub(crate) struct RayFrame {
     /// neither the move nor the clip (see [`RayFrame::prepare`]); NaN for an empty frame.
     center: Vec3A,
     near_sq: f32,
+    /// The padded box in f32 (exactly `lo`, `hi`), for [`RayFrame::bvh_ray`].
+    lo32: Vec3A,
+    hi32: Vec3A,
 }
 
 /// A ray ready for the BVH and the primitive tests.
@@ -82,6 +85,8 @@ impl RayFrame {
                 inv_cap: 1.0,
                 center: Vec3A::NAN,
                 near_sq: f32::NAN,
+                lo32: Vec3A::INFINITY,
+                hi32: Vec3A::NEG_INFINITY,
             };
         }
         let diag = (hi.as_dvec3() - lo.as_dvec3()).length().max(1e-30);
@@ -106,10 +111,14 @@ impl RayFrame {
             inv_cap: cap as f32,
             center: Vec3A::NAN,
             near_sq: f32::NAN,
+            lo32: Vec3A::INFINITY,
+            hi32: Vec3A::NEG_INFINITY,
         };
         let padded = frame.pad_box(lo, hi);
         frame.lo = padded.min.as_dvec3();
         frame.hi = padded.max.as_dvec3();
+        frame.lo32 = padded.min;
+        frame.hi32 = padded.max;
         // An origin within 1.25·diag of the centre enters the box (if at all) at
         // t0 ≤ |o − c| + padded_diag/2 < 2·diag, so it is never moved; 1.25 leaves a margin of
         // a quarter diagonal for the f32 rounding of |o − c|² and of the centre.
@@ -192,10 +201,15 @@ impl RayFrame {
         }
     }
 
-    /// The obvhs ray for a prepared ray: own inverse direction, distances scaled by `kappa`.
-    /// Only the trees need it (three divisions), not the linear layout.
+    /// The obvhs ray for a prepared ray — own inverse direction, distances scaled by `kappa` —
+    /// or `None` when the ray misses the padded scene box or enters it past `t_max`, so the
+    /// traversal need not start. Only the trees need it (three divisions), not the linear
+    /// layout. The box test is obvhs's own node arithmetic (f32 slabs on `(box − o)·(1/d)`),
+    /// whose rounding the padding covers (module doc): it culls only rays no primitive test
+    /// could report a hit for, and saves the root-node test of the many rays that miss the
+    /// scene (a mesh's camera rays around it) now that near origins skip the f64 clip.
     #[inline]
-    pub fn bvh_ray(&self, prep: &Prepared) -> obvhs::ray::Ray {
+    pub fn bvh_ray(&self, prep: &Prepared) -> Option<obvhs::ray::Ray> {
         let inv = |x: f32| {
             // 1/(+0) = +∞ → +cap; the sign always matches `dir`'s (no −0 after `Ray::new`).
             let r = 1.0 / x;
@@ -206,12 +220,17 @@ impl RayFrame {
             }
         };
         let dir = prep.ray.dir;
-        obvhs::ray::Ray {
+        let ray = obvhs::ray::Ray {
             origin: prep.ray.origin,
             direction: dir,
             inv_direction: Vec3A::new(inv(dir.x), inv(dir.y), inv(dir.z)),
             tmin: 0.0,
             tmax: prep.t_max * self.kappa,
-        }
+        };
+        let ta = (self.lo32 - ray.origin) * ray.inv_direction;
+        let tb = (self.hi32 - ray.origin) * ray.inv_direction;
+        let t_in = ta.min(tb).max_element();
+        let t_out = ta.max(tb).min_element();
+        (t_in <= t_out && t_out >= 0.0 && t_in <= ray.tmax).then_some(ray)
     }
 }

@@ -491,10 +491,10 @@ impl Accel {
                 return best.hit.map(|(h, _, slot)| (h, slot));
             }
             Tree::Wide(b) => {
-                b.ray_traverse(self.frame.bvh_ray(prep), &mut rh, &mut closure);
+                b.ray_traverse(self.frame.bvh_ray(prep)?, &mut rh, &mut closure);
             }
             Tree::Binary(b) => {
-                b.ray_traverse(self.frame.bvh_ray(prep), &mut rh, &mut closure);
+                b.ray_traverse(self.frame.bvh_ray(prep)?, &mut rh, &mut closure);
             }
         }
         best.hit.map(|(h, _, slot)| (h, slot))
@@ -537,8 +537,14 @@ impl Accel {
                 p.intersect(surfaces, pray, prep.t_max)
                     .is_some_and(|h| prep.shift + h.t < t_max)
             }),
-            Tree::Wide(b) => !b.ray_traverse_miss(self.frame.bvh_ray(&prep), closure),
-            Tree::Binary(b) => !b.ray_traverse_miss(self.frame.bvh_ray(&prep), closure),
+            Tree::Wide(b) => self
+                .frame
+                .bvh_ray(&prep)
+                .is_some_and(|r| !b.ray_traverse_miss(r, closure)),
+            Tree::Binary(b) => self
+                .frame
+                .bvh_ray(&prep)
+                .is_some_and(|r| !b.ray_traverse_miss(r, closure)),
         }
     }
 
@@ -584,8 +590,14 @@ impl Accel {
         match &self.tree {
             Tree::Empty => true,
             Tree::Linear => (0..prims.len()).all(visit_slot),
-            Tree::Wide(b) => b.ray_traverse_miss(self.frame.bvh_ray(&prep), closure),
-            Tree::Binary(b) => b.ray_traverse_miss(self.frame.bvh_ray(&prep), closure),
+            Tree::Wide(b) => self
+                .frame
+                .bvh_ray(&prep)
+                .is_none_or(|r| b.ray_traverse_miss(r, closure)),
+            Tree::Binary(b) => self
+                .frame
+                .bvh_ray(&prep)
+                .is_none_or(|r| b.ray_traverse_miss(r, closure)),
         }
     }
 }
