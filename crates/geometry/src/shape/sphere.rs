@@ -29,8 +29,17 @@ impl Sphere {
         let f = ray.origin - self.center;
         let b = f.dot(ray.dir);
         let v = f - b * ray.dir;
-        let v_len = v.length();
         let r = self.radius;
+        // Clear misses without a square root (most tests of a small scene miss): with
+        // |v|² > 1.000001·r² in f32, √ rounds to |v| ≥ r·(1 + 3.5e-7) > next_up(r), so the
+        // discriminant below is negative — the same answer, without √'s latency (13 % of a
+        // local render's samples sat on it in `perf`). For r² ≥ 1e-20 the product cannot
+        // underflow to −0, which the test below would take for a tangent hit.
+        let (vv, r2) = (v.length_squared(), r * r);
+        if vv > r2 * 1.000_001 && r2 >= 1e-20 {
+            return None;
+        }
+        let v_len = vv.sqrt();
         let disc = (r + v_len) * (r - v_len);
         if !(disc >= 0.0) {
             return None;
@@ -129,6 +138,66 @@ mod tests {
 
     fn ray(o: [f32; 3], d: [f32; 3]) -> Ray {
         Ray::new(Vec3A::from(o), Vec3A::from(d)).unwrap()
+    }
+
+    /// `roots` without the square-root-free early miss: the pretest must change no answer.
+    fn roots_without_pretest(s: &Sphere, ray: &Ray) -> Option<(f32, f32)> {
+        let f = ray.origin - s.center;
+        let b = f.dot(ray.dir);
+        let v = f - b * ray.dir;
+        let v_len = v.length();
+        let r = s.radius;
+        let disc = (r + v_len) * (r - v_len);
+        if !(disc >= 0.0) {
+            return None;
+        }
+        let sqrt_disc = disc.sqrt();
+        let q = if b < 0.0 {
+            -b + sqrt_disc
+        } else {
+            -b - sqrt_disc
+        };
+        let f_len = f.length();
+        let c = (f_len - r) * (f_len + r);
+        if q == 0.0 {
+            return Some((0.0, 0.0));
+        }
+        let (t_a, t_b) = (c / q, q);
+        Some(if t_a <= t_b { (t_a, t_b) } else { (t_b, t_a) })
+    }
+
+    #[test]
+    fn early_miss_changes_no_answer_near_tangency_or_for_tiny_spheres() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let mut tangent_hits = 0;
+        for k in 0..200_000 {
+            let r = [1.0f32, 1e-3, 1e3, 1e-9, 1e-15, 1e-19][k % 6];
+            let s = Sphere::new(Vec3A::new(next(), next(), next()) * 10.0, r).unwrap();
+            // Aim at a point on the silhouette, pushed in or out by a few ulps of r.
+            let dir = Vec3A::new(next() - 0.5, next() - 0.5, next() - 0.5).normalize();
+            let side = dir.any_orthonormal_vector();
+            let nudge = 1.0 + (next() - 0.5) * 4e-6;
+            let target = s.center + side * (r * nudge);
+            let o = target - dir * (r * 50.0 + next() * 20.0);
+            let ray = Ray::new(o, target - o).unwrap();
+            let (a, b) = (s.roots(&ray), roots_without_pretest(&s, &ray));
+            assert_eq!(
+                a.map(|(x, y)| (x.to_bits(), y.to_bits())),
+                b.map(|(x, y)| (x.to_bits(), y.to_bits())),
+                "r {r}, ray {ray:?}"
+            );
+            tangent_hits += u32::from(b.is_some());
+        }
+        assert!(
+            (20_000..180_000).contains(&tangent_hits),
+            "both sides of the silhouette are exercised: {tangent_hits} hits"
+        );
     }
 
     #[test]
