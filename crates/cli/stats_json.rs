@@ -26,6 +26,15 @@ pub fn stats_json(
             "mesh_degenerate_skipped": b.mesh_degenerate_skipped,
             "depth": b.tree_depth,
             "layout": layout,
+            "chunks": b.chunks,
+    });
+    // What the scene's geometry and the frame keep in memory (array lengths × element sizes),
+    // the breakdown behind scripts/bench-peers' peak RSS line.
+    let memory = json!({
+        "mesh_bytes": b.memory.mesh_bytes,
+        "primitive_bytes": b.memory.primitive_bytes,
+        "bvh_bytes": b.memory.tree_bytes,
+        "film_bytes": std::mem::size_of_val(out.film.pixels.as_slice()),
     });
     json!({
         "seconds": out.seconds,
@@ -64,6 +73,7 @@ pub fn stats_json(
         "aa_subdivided_pixels": st.aa_subdivided_pixels,
         "refine_fallbacks": st.refine_fallbacks,
         "bvh": bvh,
+        "memory": memory,
         "effects": out.plan.decisions,
     })
 }

@@ -18,7 +18,7 @@ pub mod hit;
 pub mod shape;
 pub mod transform;
 
-pub use accel::{Accel, BruteForce, BuildSettings, BuildStats, BvhQuality, Primitive};
+pub use accel::{Accel, BruteForce, BuildSettings, BuildStats, BvhQuality, MemoryStats, Primitive};
 pub use hit::SurfaceHit;
 pub use shape::{
     BezierPatch, MeshError, NewellError, Parametric, ParametricSphere, Plane, PlaneError, Shape,

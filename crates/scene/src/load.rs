@@ -671,12 +671,16 @@ impl Loader {
                 } else {
                     first
                 };
-                let per_face = obj
+                let per_face: Vec<MaterialId> = obj
                     .triangle_materials
                     .iter()
                     .map(|m| m.map_or(default, |i| first + i))
                     .collect();
-                (default, per_face)
+                // One material on every face: no per-face table (4 bytes per triangle).
+                match per_face.first() {
+                    Some(&m) if per_face.iter().all(|&f| f == m) => (m, Vec::new()),
+                    _ => (default, per_face),
+                }
             }
         };
         let mesh = TriangleMesh::new(

@@ -1,16 +1,17 @@
 //! OBJ/MTL meshes into validated triangles.
 //!
-//! [`tobj`] does the parsing; it reports errors without a place (`face parse error`), so a
-//! line-by-line pass runs first and checks what the renderer relies on, naming the file, line
-//! and column of the offending text: numbers that parse and are finite, faces with at least
-//! three vertices, every index inside the vertices defined so far (OBJ indices are 1-based and
-//! negative ones count back from the last vertex: Wavefront's OBJ specification, appendix B1),
-//! and MTL colours that are finite and non-negative. After `tobj` has built the mesh, polygons
-//! are fanned into triangles and each triangle must have an area, or the error names the face's
-//! line.
-//!
-//! The estimated memory of the mesh ([`crate::limits::mesh_bytes`]) is checked against the
-//! limits after counting faces and before building anything.
+//! Two passes over the text. The first checks, line by line, what the renderer relies on,
+//! naming the file, line and column of the offending text: numbers that parse and are finite,
+//! faces with at least three vertices, every index inside the vertices defined so far (OBJ
+//! indices are 1-based and negative ones count back from the last vertex: Wavefront's OBJ
+//! specification, appendix B1), and MTL colours that are finite and non-negative; it also
+//! counts positions, normals and triangles. The estimated memory of the mesh
+//! ([`crate::limits::mesh_bytes`]) is checked against the limits before anything is built.
+//! The second pass parses straight into the mesh's arrays, each allocated once at its counted
+//! size: polygons are fanned into triangles and each triangle must have an area, or the error
+//! names the face's line. [`tobj`] parses the MTL files; it used to parse the OBJ too, but its
+//! buffers (and a copy of the text it needed) were a transient of ~300 bytes per triangle, the
+//! peak of a 1M-triangle render's load (docs/performance.md, "Memory").
 //!
 //! API for the scene loader (`[[object]] kind = "mesh"`): [`load_obj_with`] (or [`load_obj`]
 //! with the default limits) returns an [`ObjMesh`]; `ObjMesh::triangle(i)` gives the vertices of
@@ -19,7 +20,7 @@
 use crate::error::{Location, SceneError};
 use crate::limits::Limits;
 use illum_math::{Rgb, Vec3A};
-use std::cell::RefCell;
+use std::collections::HashMap;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
@@ -58,9 +59,9 @@ pub struct ObjMesh {
     /// Index into `materials` (`usemtl`), per triangle.
     pub triangle_materials: Vec<Option<u32>>,
     pub materials: Vec<ObjMaterial>,
-    /// Vertex normals (`vn`), and per triangle the normal index of each corner. Empty when no
-    /// face has normals; a face without them, in a mesh where others have them, gets its
-    /// geometric normal at all three corners (flat shading, as written).
+    /// Vertex normals (`vn`, then the flat normals below), and per triangle the normal index of
+    /// each corner. Empty when no face has normals; a face without them, in a mesh where others
+    /// have them, gets its geometric normal at all three corners (flat shading, as written).
     pub normals: Vec<Vec3A>,
     pub triangle_normals: Vec<[u32; 3]>,
 }
@@ -200,18 +201,18 @@ fn finite_number(file: &Path, text: &str, w: &Word<'_>, key: &str) -> Result<f32
     Ok(x)
 }
 
-/// What the line-by-line pass learns: the line of each face (in file order) and the number of
-/// triangles the faces fan into.
+/// What the line-by-line pass learns: how many positions and normals the file defines and how
+/// many triangles its faces fan into (so the building pass allocates each array once, exactly).
 struct Prescan {
-    face_lines: Vec<u32>,
+    positions: u64,
+    normals: u64,
     triangles: u64,
 }
 
 fn prescan_obj(file: &Path, text: &str) -> Result<Prescan, SceneError> {
     let mut counts = [0i64; 3]; // v, vt, vn defined so far
-    let mut face_lines = Vec::new();
     let mut triangles = 0u64;
-    for (number, start, line) in lines(text) {
+    for (_, start, line) in lines(text) {
         let ws = split_words(line, start);
         let Some(head) = ws.first() else { continue };
         let args = &ws[1..];
@@ -281,7 +282,6 @@ fn prescan_obj(file: &Path, text: &str) -> Result<Prescan, SceneError> {
                     check_face_vertex(file, text, w, head.text, &counts)?;
                 }
                 if head.text == "f" {
-                    face_lines.push(number);
                     triangles += args.len() as u64 - 2;
                 }
             }
@@ -289,7 +289,8 @@ fn prescan_obj(file: &Path, text: &str) -> Result<Prescan, SceneError> {
         }
     }
     Ok(Prescan {
-        face_lines,
+        positions: counts[0] as u64,
+        normals: counts[2] as u64,
         triangles,
     })
 }
@@ -414,6 +415,44 @@ fn prescan_mtl(file: &Path, text: &str) -> Result<(), SceneError> {
 
 type MtlLoader<'a> = dyn Fn(&Path) -> Result<(PathBuf, String), SceneError> + 'a;
 
+/// Materials of the `mtllib` files read so far, and the index of each name (a later
+/// definition of a name wins, as in tobj).
+#[derive(Default)]
+struct Materials {
+    list: Vec<tobj::Material>,
+    by_name: HashMap<String, u32>,
+}
+
+/// The first four numbers of a prescanned `v`/`vn` line (NaN where absent, which the prescan
+/// rules out) and how many the line has.
+fn numbers<'t>(words: impl Iterator<Item = &'t str>) -> ([f32; 4], usize) {
+    let mut x = [f32::NAN; 4];
+    let mut n = 0;
+    for w in words {
+        if let Some(slot) = x.get_mut(n) {
+            *slot = w.parse().unwrap_or(f32::NAN);
+        }
+        n += 1;
+    }
+    (x, n)
+}
+
+/// The text after an OBJ keyword (`mtllib`, `usemtl`): names may contain spaces.
+fn rest_of_line<'t>(line: &'t str, keyword: &str) -> &'t str {
+    line.trim_start()[keyword.len()..].trim()
+}
+
+/// Parses the text once the prescan has validated it, straight into the arrays the mesh keeps:
+/// no copy of the text, no parser-side buffers to convert, every array allocated once at its
+/// final size (the OBJ text is the only transient; docs/performance.md, "Memory").
+///
+/// The semantics are tobj's (the crate this replaced for geometry, and still used for MTL):
+/// `v x y z w` divides by `w`; `v x y z r g b` ignores the colour; indices are 1-based and
+/// negative ones count back from the last element defined before the line (Wavefront's OBJ
+/// specification, appendix B1); `usemtl` selects among the materials of the `mtllib` files read
+/// before it (an unknown name: no material); `o`, `g`, `s`, `vt`, `l` and `p` carry no
+/// surface. Polygons are fanned from their first vertex. Positions are the file's, in file
+/// order (tobj copied them per object).
 fn parse(
     text: &str,
     file: &Path,
@@ -424,175 +463,192 @@ fn parse(
     limits
         .check_mesh(file, scan.triangles)
         .map_err(|e| SceneError::new(file, None, "", e.message))?;
-
-    // tobj calls the loader once per `mtllib`; the first error is kept and returned.
-    let mtl_error: RefCell<Option<SceneError>> = RefCell::new(None);
-    let loader = |name: &Path| -> tobj::MTLLoadResult {
-        let result = mtl(name).and_then(|(path, text)| {
-            prescan_mtl(&path, &text)?;
-            tobj::load_mtl_buf(&mut text.as_bytes())
-                .map_err(|e| SceneError::new(&path, None, "", format!("MTL: {e}")))
-        });
-        result.map_err(|e| {
-            mtl_error.borrow_mut().get_or_insert(e);
-            tobj::LoadError::MaterialParseError
-        })
-    };
-    let options = tobj::LoadOptions {
-        single_index: false,
-        triangulate: false,
-        ignore_points: true,
-        ignore_lines: true,
-    };
-    // tobj parses `l` (polyline) elements with the face parser and keeps those of three or more
-    // vertices as polygons (`ignore_lines` drops only two-vertex ones); the OBJ specification
-    // makes them curves, never surfaces. Found by the `obj` fuzz target: such a "face" had no
-    // line of its own. They and `p` (points) are blanked before tobj sees the text.
-    let surfaces_only: String = lines(text)
-        .map(|(_, _, l)| {
-            let head = l.split_whitespace().next();
-            if matches!(head, Some("l") | Some("p")) {
-                ""
-            } else {
-                l
-            }
-        })
-        .collect::<Vec<_>>()
-        .join("\n");
-    let (models, materials) = tobj::load_obj_buf(&mut surfaces_only.as_bytes(), &options, loader)
-        .map_err(|e| SceneError::new(file, None, "", format!("OBJ: {e}")))?;
-    if let Some(e) = mtl_error.into_inner() {
-        return Err(e);
-    }
-    let materials = materials.map_err(|e| SceneError::new(file, None, "", format!("MTL: {e}")))?;
-
+    let cap = |n: u64| usize::try_from(n).unwrap_or(0);
     let mut mesh = ObjMesh {
         file: file.to_path_buf(),
-        positions: Vec::new(),
-        triangles: Vec::new(),
-        triangle_lines: Vec::new(),
-        triangle_materials: Vec::new(),
-        normals: Vec::new(),
+        positions: Vec::with_capacity(cap(scan.positions)),
+        triangles: Vec::with_capacity(cap(scan.triangles)),
+        triangle_lines: Vec::with_capacity(cap(scan.triangles)),
+        triangle_materials: Vec::with_capacity(cap(scan.triangles)),
+        materials: Vec::new(),
+        normals: Vec::with_capacity(cap(scan.normals)),
         triangle_normals: Vec::new(),
-        materials: materials
-            .into_iter()
-            .map(|m| ObjMaterial {
-                name: m.name,
-                ambient: m.ambient.map(Rgb::from),
-                diffuse: m.diffuse.map(Rgb::from),
-                specular: m.specular.map(Rgb::from),
-                shininess: m.shininess,
-                ior: m.optical_density,
-                dissolve: m.dissolve.or_else(|| {
-                    let tr = m.unknown_param.get("Tr")?.trim().parse::<f32>().ok()?;
-                    Some(1.0 - tr)
-                }),
-                transmission: m.unknown_param.get("Tf").and_then(|v| {
-                    let c: Vec<f32> = v
-                        .split_whitespace()
-                        .filter_map(|x| x.parse().ok())
-                        .collect();
-                    (c.len() == 3).then(|| Rgb::new(c[0], c[1], c[2]))
-                }),
-                illum: m.illumination_model,
-            })
-            .collect(),
     };
-    // Vertex normals are kept only when some face has them (geometric normals otherwise: no
-    // interpolation cost, no memory).
-    let any_normals = models.iter().any(|m| {
-        !m.mesh.normal_indices.is_empty() && m.mesh.normal_indices.len() == m.mesh.indices.len()
-    });
+    // Flat normals of faces without vertex normals (in a file where some face has them) go
+    // after the file's own normals: `normals[scan.normals + k]`.
+    let mut flat: Vec<Vec3A> = Vec::new();
+    let mut any_normals = false;
+    let mut materials = Materials::default();
+    let mut current: Option<u32> = None;
+    // The first MTL error wins over geometry errors (as when tobj parsed the OBJ and reported
+    // the MTL error after it); a degenerate face stops the geometry but not the scan for it.
+    let mut mtl_error: Option<SceneError> = None;
+    let mut geometry_error: Option<SceneError> = None;
+    let mut counts = [0i64; 3]; // v, vt, vn defined so far
     let mut face = 0usize;
-    for model in &models {
-        let m = &model.mesh;
-        let base = mesh.positions.len() as u64;
-        mesh.positions.extend(
-            m.positions
-                .chunks_exact(3)
-                .map(|p| Vec3A::new(p[0], p[1], p[2])),
-        );
-        let material = m.material_id.map(|i| i as u32);
-        let normal_base = mesh.normals.len() as u64;
-        let has_normals = !m.normal_indices.is_empty() && m.normal_indices.len() == m.indices.len();
-        if has_normals {
-            mesh.normals.extend(
-                m.normals
-                    .chunks_exact(3)
-                    .map(|n| Vec3A::new(n[0], n[1], n[2])),
-            );
-        }
-        let mut at = 0usize;
-        let arities: Box<dyn Iterator<Item = u32>> = if m.face_arities.is_empty() {
-            Box::new(std::iter::repeat_n(3, m.indices.len() / 3))
-        } else {
-            Box::new(m.face_arities.iter().copied())
-        };
-        for arity in arities {
-            let Some(&line) = scan.face_lines.get(face) else {
-                return Err(SceneError::new(
-                    file,
-                    None,
-                    "f",
-                    "OBJ: the parser found more faces than there are `f` lines",
-                ));
-            };
-            face += 1;
-            let idx = m
-                .indices
-                .get(at..at + arity as usize)
-                .ok_or_else(|| SceneError::new(file, None, "f", "OBJ: face indices out of step"))?;
-            let nidx = if has_normals {
-                m.normal_indices.get(at..at + arity as usize)
-            } else {
-                None
-            };
-            at += arity as usize;
-            for k in 1..idx.len().saturating_sub(1) {
-                let t = [idx[0], idx[k], idx[k + 1]].map(|i| (base + u64::from(i)) as u32);
-                let p = t.map(|i| mesh.positions[i as usize]);
-                if illum_geometry::Triangle::new(p[0], p[1], p[2]).is_none() {
-                    let message = format!(
-                        "face {face} is degenerate: its vertices {:?}, {:?}, {:?} are collinear \
-                         or coincide, so it has no area",
-                        p[0].to_array(),
-                        p[1].to_array(),
-                        p[2].to_array()
-                    );
-                    let span = line_span(text, line).unwrap_or(0..0);
-                    return Err(located(file, text, span, "f", message));
+    let mut refs: Vec<(u32, Option<u32>)> = Vec::new();
+    for (number, start, line) in lines(text) {
+        let mut words = line.split_whitespace();
+        let Some(head) = words.next() else { continue };
+        match head {
+            "mtllib" => {
+                let name = rest_of_line(line, "mtllib");
+                let loaded = mtl(Path::new(name)).and_then(|(path, text)| {
+                    prescan_mtl(&path, &text)?;
+                    tobj::load_mtl_buf(&mut text.as_bytes())
+                        .map_err(|e| SceneError::new(&path, None, "", format!("MTL: {e}")))
+                });
+                match loaded {
+                    Ok((list, by_name)) => {
+                        let offset = materials.list.len() as u32;
+                        materials.list.extend(list);
+                        for (name, i) in by_name {
+                            materials.by_name.insert(name, offset + i as u32);
+                        }
+                    }
+                    Err(e) => {
+                        mtl_error.get_or_insert(e);
+                    }
                 }
-                mesh.triangles.push(t);
-                mesh.triangle_lines.push(line);
-                mesh.triangle_materials.push(material);
-                match nidx {
-                    _ if !any_normals => {}
-                    Some(n) => mesh
-                        .triangle_normals
-                        .push([n[0], n[k], n[k + 1]].map(|i| (normal_base + u64::from(i)) as u32)),
-                    None => {
+                continue;
+            }
+            _ if geometry_error.is_some() => continue,
+            "v" => {
+                let (x, n) = numbers(words);
+                let mut p = Vec3A::new(x[0], x[1], x[2]);
+                if n == 4 {
+                    p /= x[3];
+                }
+                mesh.positions.push(p);
+                counts[0] += 1;
+            }
+            "vt" => counts[1] += 1,
+            "vn" => {
+                let (x, _) = numbers(words);
+                mesh.normals.push(Vec3A::new(x[0], x[1], x[2]));
+                counts[2] += 1;
+            }
+            "usemtl" => {
+                let name = rest_of_line(line, "usemtl");
+                if name.is_empty() {
+                    return Err(located(
+                        file,
+                        text,
+                        start..start + line.len(),
+                        "usemtl",
+                        "`usemtl` needs a material name",
+                    ));
+                }
+                current = materials.by_name.get(name).copied();
+            }
+            "f" => {
+                face += 1;
+                // The prescan checked every reference: each resolves inside `counts`.
+                refs.clear();
+                for w in words {
+                    let mut parts = w.split('/');
+                    let resolve = |part: Option<&str>, slot: usize| -> Option<u32> {
+                        let i: i64 = part.filter(|p| !p.is_empty())?.parse().ok()?;
+                        let k = if i < 0 { counts[slot] + i } else { i - 1 };
+                        u32::try_from(k).ok()
+                    };
+                    let v = resolve(parts.next(), 0).unwrap_or(u32::MAX);
+                    let _texcoord = parts.next();
+                    refs.push((v, resolve(parts.next(), 2)));
+                }
+                let normals_given = refs.iter().all(|r| r.1.is_some());
+                if normals_given && !any_normals {
+                    // The first face with vertex normals: every face before it is flat.
+                    any_normals = true;
+                    mesh.triangle_normals.reserve_exact(cap(scan.triangles));
+                    for t in &mesh.triangles {
+                        let p = t.map(|i| mesh.positions[i as usize]);
+                        flat.push((p[1] - p[0]).cross(p[2] - p[0]));
+                        let k = (scan.normals + flat.len() as u64 - 1) as u32;
+                        mesh.triangle_normals.push([k, k, k]);
+                    }
+                }
+                for k in 1..refs.len().saturating_sub(1) {
+                    let corners = [refs[0], refs[k], refs[k + 1]];
+                    let t = corners.map(|r| r.0);
+                    let at = |i: u32| mesh.positions.get(i as usize).copied();
+                    let (Some(a), Some(b), Some(c)) = (at(t[0]), at(t[1]), at(t[2])) else {
+                        return Err(located(
+                            file,
+                            text,
+                            start..start + line.len(),
+                            "f",
+                            "a face refers to a vertex that does not exist",
+                        ));
+                    };
+                    let p = [a, b, c];
+                    if illum_geometry::Triangle::new(p[0], p[1], p[2]).is_none() {
+                        let message = format!(
+                            "face {face} is degenerate: its vertices {:?}, {:?}, {:?} are \
+                             collinear or coincide, so it has no area",
+                            p[0].to_array(),
+                            p[1].to_array(),
+                            p[2].to_array()
+                        );
+                        geometry_error =
+                            Some(located(file, text, start..start + line.len(), "f", message));
+                        break;
+                    }
+                    mesh.triangles.push(t);
+                    mesh.triangle_lines.push(number);
+                    mesh.triangle_materials.push(current);
+                    if !any_normals {
+                        continue;
+                    }
+                    if normals_given {
+                        mesh.triangle_normals
+                            .push(corners.map(|r| r.1.unwrap_or(0)));
+                    } else {
                         // Flat: the face's own normal at its three corners (some other face of
                         // the file has vertex normals).
-                        let flat = (p[1] - p[0]).cross(p[2] - p[0]);
-                        mesh.normals.push(flat);
-                        let i = mesh.normals.len() as u32 - 1;
-                        mesh.triangle_normals.push([i, i, i]);
+                        flat.push((p[1] - p[0]).cross(p[2] - p[0]));
+                        let k = (scan.normals + flat.len() as u64 - 1) as u32;
+                        mesh.triangle_normals.push([k, k, k]);
                     }
                 }
             }
+            _ => {}
         }
     }
-    if face != scan.face_lines.len() {
-        return Err(SceneError::new(
-            file,
-            None,
-            "f",
-            format!(
-                "OBJ: the parser found {face} faces where illum counted {} `f` lines",
-                scan.face_lines.len()
-            ),
-        ));
+    if let Some(e) = mtl_error.or(geometry_error) {
+        return Err(e);
     }
+    if any_normals {
+        mesh.normals.extend(flat);
+    } else {
+        // Vertex normals are kept only when some face has them (geometric normals otherwise:
+        // no interpolation cost, no memory).
+        mesh.normals = Vec::new();
+    }
+    mesh.materials = materials
+        .list
+        .into_iter()
+        .map(|m| ObjMaterial {
+            name: m.name,
+            ambient: m.ambient.map(Rgb::from),
+            diffuse: m.diffuse.map(Rgb::from),
+            specular: m.specular.map(Rgb::from),
+            shininess: m.shininess,
+            ior: m.optical_density,
+            dissolve: m.dissolve.or_else(|| {
+                let tr = m.unknown_param.get("Tr")?.trim().parse::<f32>().ok()?;
+                Some(1.0 - tr)
+            }),
+            transmission: m.unknown_param.get("Tf").and_then(|v| {
+                let c: Vec<f32> = v
+                    .split_whitespace()
+                    .filter_map(|x| x.parse().ok())
+                    .collect();
+                (c.len() == 3).then(|| Rgb::new(c[0], c[1], c[2]))
+            }),
+            illum: m.illumination_model,
+        })
+        .collect();
     if !mesh.normals.iter().all(|n| n.is_finite()) {
         return Err(SceneError::new(
             file,
@@ -605,13 +661,6 @@ fn parse(
         return Err(SceneError::new(file, None, "v", "more than 2^32 vertices"));
     }
     Ok(mesh)
-}
-
-/// Byte span of 1-based line `line` (None for 0 or past the end).
-fn line_span(text: &str, line: u32) -> Option<Range<usize>> {
-    lines(text)
-        .find(|(n, _, _)| *n == line)
-        .map(|(_, start, l)| start..start + l.len())
 }
 
 #[cfg(test)]
@@ -743,5 +792,121 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("cannot read"), "{e}");
+    }
+
+    /// What tobj (the parser this one replaced) makes of `obj`: per triangle, its three
+    /// positions, its corner normals (`None`: the mesh has none) and its material name.
+    type Reference = Vec<([Vec3A; 3], Option<[Vec3A; 3]>, Option<String>)>;
+
+    fn tobj_reference(obj: &str, mtl: &str) -> Reference {
+        let options = tobj::LoadOptions {
+            single_index: false,
+            triangulate: false,
+            ignore_points: true,
+            ignore_lines: true,
+        };
+        // tobj turns `l` polylines of 3+ vertices into faces: the old loader blanked them.
+        let surfaces: String = obj
+            .lines()
+            .map(|l| match l.split_whitespace().next() {
+                Some("l" | "p") => "",
+                _ => l,
+            })
+            .collect::<Vec<_>>()
+            .join("\n");
+        let (models, materials) = tobj::load_obj_buf(&mut surfaces.as_bytes(), &options, |_| {
+            tobj::load_mtl_buf(&mut mtl.as_bytes())
+        })
+        .unwrap();
+        let materials = materials.unwrap();
+        let any_normals = obj.lines().any(|l| l.starts_with("vn "));
+        let mut out = Vec::new();
+        for model in &models {
+            let m = &model.mesh;
+            let v = |i: u32| {
+                let i = 3 * i as usize;
+                Vec3A::new(m.positions[i], m.positions[i + 1], m.positions[i + 2])
+            };
+            let n = |i: u32| {
+                let i = 3 * i as usize;
+                Vec3A::new(m.normals[i], m.normals[i + 1], m.normals[i + 2])
+            };
+            let name = m.material_id.map(|i| materials[i].name.clone());
+            let mut at = 0;
+            let arities: Vec<u32> = if m.face_arities.is_empty() {
+                vec![3; m.indices.len() / 3]
+            } else {
+                m.face_arities.clone()
+            };
+            for arity in arities {
+                let idx = &m.indices[at..at + arity as usize];
+                for k in 1..idx.len() - 1 {
+                    let p = [v(idx[0]), v(idx[k]), v(idx[k + 1])];
+                    // Faces without `vn` (in a file with normals) get some other vertex's
+                    // normal from tobj; illum makes them flat (the caller replaces those).
+                    let normals = any_normals.then(|| {
+                        let ni = &m.normal_indices[at..at + arity as usize];
+                        [n(ni[0]), n(ni[k]), n(ni[k + 1])]
+                    });
+                    out.push((p, normals, name.clone()));
+                }
+                at += arity as usize;
+            }
+        }
+        out
+    }
+
+    fn ours(m: &ObjMesh) -> Reference {
+        (0..m.triangles.len())
+            .map(|i| {
+                let normals = (!m.triangle_normals.is_empty())
+                    .then(|| m.triangle_normals[i].map(|k| m.normals[k as usize]));
+                let name = m.triangle_materials[i].map(|k| m.materials[k as usize].name.clone());
+                (m.triangle(i), normals, name)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_parser_builds_what_tobj_built() {
+        // Several objects and groups, material switches (an unknown name: none), negative
+        // indices, `v x y z w`, texture coordinates, a quad, a pentagon,
+        // comments, CRLF line ends, polylines and points: the same triangles, corner normals
+        // and materials as tobj, bit for bit.
+        let mtl = "newmtl red\nKd 1 0 0\nnewmtl blue\nKd 0 0 1\n";
+        let obj = "mtllib m.mtl\r\n# a comment\no first\nv 0 0 0\nv 1 0 0\nv 1 1 0 2\n\
+                   v 0 1 0\nv 0.3 0.7 0.1\nvt 0 0\nvt 1 0\nvn 0 0 1\nvn 0.1 0 1\n\
+                   usemtl red\nf 1/1/1 2/2/2 3//1 4//2\ng second\nusemtl nowhere\n\
+                   f -5 -4 -1\nf 5 4 1\nl 1 2 3\np 1\nusemtl blue\nv 2 0 0\nv 2 1 0.5\n\
+                   v 3 0.5 0.25\nv 2.5 -1 0\nf 6 7 8 9 2\ng fourth\ns 1\n\
+                   f -3//-1 -2//-2 -1//-1\n";
+        let m = parse_ok(obj, Some(mtl));
+        let mut want = tobj_reference(obj, mtl);
+        assert_eq!(want.len(), 2 + 1 + 1 + 3 + 1);
+        let got = ours(&m);
+        for (i, w) in want.iter_mut().enumerate() {
+            if ![14, 29].contains(&m.triangle_lines[i]) {
+                // No `vn` on the face: flat, the geometric normal at all three corners.
+                let p = w.0;
+                w.1 = Some([(p[1] - p[0]).cross(p[2] - p[0]); 3]);
+            }
+        }
+        assert_eq!(got, want);
+        assert_eq!(m.positions.len(), 9, "the file's positions, each once");
+        assert_eq!(m.triangle_lines, vec![14, 14, 17, 18, 26, 26, 26, 29]);
+        // No face with vertex normals: none kept, even though the file defines one.
+        let flat = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1 2 3\n";
+        let m = parse_ok(flat, None);
+        assert!(m.normals.is_empty() && m.triangle_normals.is_empty());
+        assert_eq!(ours(&m)[0].0, tobj_reference(flat, "")[0].0);
+        // A face without normals among faces with them is flat, face by face (tobj decided
+        // per object).
+        let mixed = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvn 0 0 1\nf 1//1 2//1 3//1\nf 1 2 4\n";
+        let m = parse_ok(mixed, None);
+        assert_eq!(ours(&m)[0].1, Some([Vec3A::Z; 3]));
+        assert_eq!(ours(&m)[1].1, Some([Vec3A::new(0.0, -1.0, 0.0); 3]));
+        // Vertex colours are ignored (tobj refused a file where only some vertices had them).
+        let m = parse_ok("v 0 0 0 1 0 0\nv 1 0 0\nv 0 1 0 0 0 1\nf 1 2 3\n", None);
+        assert_eq!(m.triangle(0), [Vec3A::ZERO, Vec3A::X, Vec3A::Y]);
     }
 }

@@ -5,7 +5,9 @@
 //! triangles of parametric surfaces — built once. Primitives are stored in the BVH's leaf order
 //! (obvhs `primitive_indices`), so a leaf's primitives are read contiguously with no index
 //! indirection (obvhs.md: indirection costs 10–17 %); each keeps its input index for
-//! [`SurfaceHit::prim`]. Planes (unbounded) are tested in a short list beside the BVH.
+//! [`SurfaceHit::prim`]. Planes (unbounded) are tested in a short list beside the BVH. Scenes
+//! of ≥ 262,144 bounded primitives are built in 8 spatial chunks stitched under one root
+//! (`build.rs`), which bounds the build's memory (docs/performance.md, "Memory").
 //! Queries:
 //! - [`Accel::closest_hit`]: the nearest surface with `0 < t < t_max`;
 //! - [`Accel::occluded`]: any surface on the segment (the shadow query; stops at the first);
@@ -29,6 +31,7 @@
 //! exactly what the brute-force reference [`BruteForce`] returns, in any traversal order.
 
 mod brute;
+mod build;
 mod frame;
 mod prim;
 #[cfg(test)]
@@ -49,7 +52,7 @@ use obvhs::cwbvh::CwBvh;
 use obvhs::cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh;
 use obvhs::ploc::PlocBuilder;
 use obvhs::ray::RayHit;
-use prim::{Dup, Prim, Tables};
+use prim::{Dups, Prim, Tables};
 use std::ops::ControlFlow;
 use std::time::Instant;
 
@@ -135,6 +138,25 @@ pub struct BuildStats {
     pub quality: BvhQuality,
     /// Box padding used, world units (see `frame`).
     pub box_padding: f32,
+    /// Spatial chunks the tree was built in (`build.rs`: 8 for scenes of ≥ 262,144 bounded
+    /// primitives, to bound the build's memory), 0 for a one-piece build.
+    pub chunks: usize,
+    /// What the built accelerator keeps in memory.
+    pub memory: MemoryStats,
+}
+
+/// Heap bytes the accelerator holds after the build (lengths × element sizes; capacities are
+/// trimmed), for `--stats` and docs/performance.md's memory breakdown.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MemoryStats {
+    /// Bounded primitives in leaf order (56 bytes each: vertex copy, ids, material) and the
+    /// duplicate table.
+    pub primitive_bytes: usize,
+    /// The traversed tree: nodes and leaf-order indices (CWBVH nodes are 80 bytes).
+    pub tree_bytes: usize,
+    /// Meshes the primitives refer to, each counted once: positions and normals (16 bytes
+    /// each), index triples (12 bytes per triangle, twice with normals), per-face materials.
+    pub mesh_bytes: usize,
 }
 
 #[derive(Clone, Default)]
@@ -163,8 +185,8 @@ pub struct Accel {
     tree: Tree,
     /// Bounded primitives in BVH leaf order.
     prims: Vec<Prim>,
-    /// Dropped duplicates, grouped by the primitive they duplicate (`Prim::dup_start`).
-    dups: Vec<Dup>,
+    /// Dropped duplicates, by the leaf slot of the primitive they duplicate.
+    dups: Dups,
     tables: Tables,
     planes: Vec<(Plane, MaterialId, u32)>,
     frame: RayFrame,
@@ -263,41 +285,38 @@ impl Accel {
     }
 
     pub fn build_with(prims: &[Primitive], settings: BuildSettings) -> Accel {
+        Accel::build_chunked_from(prims, settings, build::CHUNKED_MIN)
+    }
+
+    /// [`Accel::build_with`], building in chunks from `chunked_min` bounded primitives on
+    /// (tests force the chunked build on small scenes with it).
+    pub(crate) fn build_chunked_from(
+        prims: &[Primitive],
+        settings: BuildSettings,
+        chunked_min: usize,
+    ) -> Accel {
         let start = Instant::now();
         let mut ex = prim::expand(prims, true);
-        // Bounds are computed twice (scene box, then padded boxes) rather than kept in a
-        // 32 B/primitive array: peak memory matters more than this pass (docs/performance.md).
+        // Bounds are computed again where boxes are needed rather than kept in a 32 B/primitive
+        // array: peak memory matters more than this pass (docs/performance.md).
         let frame = RayFrame::new(ex.prims.iter().map(|p| p.bounds(&ex.tables)));
-        let boxes: Vec<Aabb> = ex
-            .prims
-            .iter()
-            .map(|p| {
-                let (lo, hi) = p.bounds(&ex.tables);
-                frame.pad_box(lo, hi)
-            })
-            .collect();
-
-        let (tree, order) = Self::build_tree(boxes, settings.quality);
-        // Reorder to leaf order; regroup duplicates behind their kept primitive.
-        let mut new_slot = vec![0usize; ex.prims.len()];
-        for (slot, &old) in order.iter().enumerate() {
-            new_slot[old as usize] = slot;
-        }
-        let mut prims_sorted: Vec<Prim> = order.iter().map(|&i| ex.prims[i as usize]).collect();
-        drop(order);
-        ex.prims = Vec::new();
-        let mut dup_lists: Vec<(usize, Dup)> =
-            ex.dups.iter().map(|&(k, d)| (new_slot[k], d)).collect();
-        dup_lists.sort_by_key(|&(slot, d)| (slot, d.input));
-        let mut dups = Vec::with_capacity(dup_lists.len());
-        for (slot, d) in dup_lists {
-            let p = &mut prims_sorted[slot];
-            if p.dup_count == 0 {
-                p.dup_start = dups.len() as u32;
+        let (tree, order, chunks) =
+            Self::build_tree(&ex.prims, &ex.tables, &frame, settings.quality, chunked_min);
+        // Duplicates follow their kept primitive's leaf slot.
+        let dups = if ex.dups.is_empty() {
+            Dups::default()
+        } else {
+            let mut new_slot = vec![0u32; order.len()];
+            for (slot, &old) in order.iter().enumerate() {
+                new_slot[old as usize] = slot as u32;
             }
-            p.dup_count += 1;
-            dups.push(d);
-        }
+            Dups::new(ex.dups.iter().map(|&(k, d)| (new_slot[k], d)).collect())
+        };
+        // Leaf order, in place: a second array would be the build's largest transient.
+        build::permute_in_place(&mut ex.prims, &order);
+        drop(order);
+        let mut prims_sorted = std::mem::take(&mut ex.prims);
+        prims_sorted.shrink_to_fit();
 
         let (node_count, tree_depth, layout) = match &tree {
             Tree::Empty => (0, 0, TreeLayout::Empty),
@@ -318,6 +337,8 @@ impl Accel {
             layout,
             quality: settings.quality,
             box_padding: frame.pad(),
+            chunks,
+            memory: MemoryStats::default(),
         };
         let mut accel = Accel {
             tree,
@@ -329,31 +350,28 @@ impl Accel {
             input_len: prims.len(),
             stats,
         };
+        accel.stats.memory = accel.memory();
         accel.stats.build_seconds = start.elapsed().as_secs_f64();
         accel
     }
 
     /// PLOC → reinsertion → CWBVH conversion, as obvhs's `build_cwbvh` does, but with the depth
     /// check between (obvhs's builders `validate()` in debug builds, which panics on the very
-    /// trees we want to catch). Returns the tree and the leaf order of the input boxes.
-    /// Takes the boxes by value to free them (32 B per primitive) before the CWBVH conversion,
-    /// the build's memory peak (docs/performance.md).
-    fn build_tree(boxes: Vec<Aabb>, quality: BvhQuality) -> (Tree, Vec<u32>) {
-        if boxes.is_empty() {
-            return (Tree::Empty, Vec::new());
+    /// trees we want to catch). Returns the tree, the leaf order of `prims` and the number of
+    /// chunks it was built in (0: one piece). Large scenes are built in chunks
+    /// ([`build::build_chunked`]); boxes are made here from the primitives (padded by `frame`)
+    /// and freed before the CWBVH conversion.
+    fn build_tree(
+        prims: &[Prim],
+        tables: &Tables,
+        frame: &RayFrame,
+        quality: BvhQuality,
+        chunked_min: usize,
+    ) -> (Tree, Vec<u32>, usize) {
+        if prims.is_empty() {
+            return (Tree::Empty, Vec::new(), 0);
         }
-        let params = quality.params();
-        let indices: Vec<u32> = (0..boxes.len() as u32).collect();
-        let mut bvh2 = PlocBuilder::with_capacity(boxes.len()).build(
-            params.ploc_search_distance,
-            &boxes,
-            indices,
-            params.sort_precision,
-            params.search_depth_threshold,
-        );
-        ReinsertionOptimizer::default().run(&mut bvh2, params.reinsertion_batch_ratio, None);
-        let n = boxes.len();
-        drop(boxes);
+        let n = prims.len();
         let check_permutation = |order: &[u32]| {
             let mut seen = vec![false; n];
             for &i in order {
@@ -364,19 +382,44 @@ impl Accel {
             }
             assert!(seen.iter().all(|&s| s), "every primitive is in the BVH");
         };
+        if n >= chunked_min.max(2 * build::CHUNKS)
+            && let Some(wide) = build::build_chunked(prims, tables, frame, quality)
+        {
+            check_permutation(&wide.primitive_indices);
+            let order = wide.primitive_indices.clone();
+            return (Tree::Wide(wide), order, build::CHUNKS);
+        }
+        let boxes: Vec<Aabb> = prims
+            .iter()
+            .map(|p| {
+                let (lo, hi) = p.bounds(tables);
+                frame.pad_box(lo, hi)
+            })
+            .collect();
+        let params = quality.params();
+        let indices: Vec<u32> = (0..boxes.len() as u32).collect();
+        let mut bvh2 = PlocBuilder::with_capacity(boxes.len()).build(
+            params.ploc_search_distance,
+            &boxes,
+            indices,
+            params.sort_precision,
+            params.search_depth_threshold,
+        );
+        ReinsertionOptimizer::default().run(&mut bvh2, params.reinsertion_batch_ratio, None);
+        drop(boxes);
         if n > 1 {
             let wide = bvh2_to_cwbvh(&bvh2, params.max_prims_per_leaf.clamp(1, 3), true, false);
             if cwbvh_depth(&wide) < CWBVH_STACK {
                 check_permutation(&wide.primitive_indices);
                 let order = wide.primitive_indices.clone();
-                return (Tree::Wide(wide), order);
+                return (Tree::Wide(wide), order, 0);
             }
         }
         bvh2.max_depth = bvh2_depth(&bvh2) as usize + 1;
         check_permutation(&bvh2.primitive_indices);
         let order = bvh2.primitive_indices.clone();
         // Leaves index `primitive_indices` slots; after reordering slot = primitive.
-        (Tree::Binary(bvh2), order)
+        (Tree::Binary(bvh2), order, 0)
     }
 
     /// What the build did.
@@ -521,8 +564,7 @@ impl Accel {
                 if visit(p.material, n).is_break() {
                     return 0.0;
                 }
-                let range = p.dup_start as usize..(p.dup_start + p.dup_count) as usize;
-                for d in &dups[range] {
+                for d in dups.of(slot) {
                     if visit(d.material, n).is_break() {
                         return 0.0;
                     }
@@ -617,16 +659,13 @@ impl Accel {
         let wt: Vec<crate::shape::Triangle> = self
             .prims
             .iter()
-            .map(|p| match p.shape {
-                prim::PrimShape::Triangle(t)
-                | prim::PrimShape::MeshTri { tri: t, .. }
-                | prim::PrimShape::Cell { tri: t, .. } => t,
+            .map(|p| {
                 // A triangle no ray can hit: spheres are not part of the raw measurement.
-                prim::PrimShape::Sphere(_) => crate::shape::Triangle {
+                p.triangle().unwrap_or(crate::shape::Triangle {
                     p0: Vec3A::splat(f32::NAN),
                     p1: Vec3A::splat(f32::NAN),
                     p2: Vec3A::splat(f32::NAN),
-                },
+                })
             })
             .collect();
         let mt = wt

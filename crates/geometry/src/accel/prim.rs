@@ -13,19 +13,66 @@ use illum_math::{Ray, Vec3A};
 use std::collections::HashMap;
 use std::sync::Arc;
 
+/// A triangle's vertices as plain f32 triples: 36 bytes where [`Triangle`] takes 48 (`Vec3A` is
+/// 16-byte aligned with a padding lane). The values are the same f32 bits, so every test on the
+/// unpacked triangle is the test on the original (a million-triangle mesh keeps one of these per
+/// triangle; docs/performance.md, "Memory").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct PackedTri([[f32; 3]; 3]);
+
+impl PackedTri {
+    pub fn pack(t: &Triangle) -> PackedTri {
+        PackedTri([t.p0.to_array(), t.p1.to_array(), t.p2.to_array()])
+    }
+
+    #[inline(always)]
+    pub fn unpack(&self) -> Triangle {
+        let [a, b, c] = self.0;
+        Triangle {
+            p0: Vec3A::from_array(a),
+            p1: Vec3A::from_array(b),
+            p2: Vec3A::from_array(c),
+        }
+    }
+}
+
+/// A sphere as four f32 (16 bytes; [`Sphere`] is 32 with its aligned centre).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct PackedSphere {
+    center: [f32; 3],
+    radius: f32,
+}
+
+impl PackedSphere {
+    pub fn pack(s: &Sphere) -> PackedSphere {
+        PackedSphere {
+            center: s.center.to_array(),
+            radius: s.radius,
+        }
+    }
+
+    #[inline(always)]
+    pub fn unpack(&self) -> Sphere {
+        Sphere {
+            center: Vec3A::from_array(self.center),
+            radius: self.radius,
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum PrimShape {
-    Sphere(Sphere),
-    Triangle(Triangle),
+    Sphere(PackedSphere),
+    Triangle(PackedTri),
     /// Grid triangle `sub` of parametric surface `surface`.
     Cell {
-        tri: Triangle,
+        tri: PackedTri,
         surface: u32,
         sub: u32,
     },
     /// Triangle `face` of mesh `mesh` (its vertices copied here so traversal reads one place).
     MeshTri {
-        tri: Triangle,
+        tri: PackedTri,
         mesh: u32,
         face: u32,
     },
@@ -38,16 +85,16 @@ pub(crate) struct Tables {
     pub meshes: Vec<Arc<TriangleMesh>>,
 }
 
+/// 56 bytes (was 80 with `Vec3A` vertices and the duplicate range inline, now in [`Dups`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Prim {
     pub shape: PrimShape,
     pub material: MaterialId,
     /// Index in the caller's input slice ([`crate::SurfaceHit::prim`]).
     pub input: u32,
-    /// Exact duplicates dropped in favour of this primitive: `dups[dup_start..dup_start + dup_count]`.
-    pub dup_start: u32,
-    pub dup_count: u32,
 }
+
+const _: () = assert!(std::mem::size_of::<Prim>() == 56);
 
 /// A dropped exact duplicate: it is still reported by `visit_crossings` (its material may
 /// differ) and counted by `used_materials`.
@@ -57,16 +104,62 @@ pub(crate) struct Dup {
     pub input: u32,
 }
 
+/// Dropped duplicates by the leaf slot of the primitive they duplicate, sorted by
+/// `(slot, input)`. A side table: most scenes have none, and a per-primitive range would cost
+/// every primitive 8 bytes.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Dups {
+    entries: Vec<(u32, Dup)>,
+}
+
+impl Dups {
+    /// From `(slot, duplicate)` pairs in any order.
+    pub fn new(mut entries: Vec<(u32, Dup)>) -> Dups {
+        entries.sort_by_key(|&(slot, d)| (slot, d.input));
+        entries.shrink_to_fit();
+        Dups { entries }
+    }
+
+    /// The duplicates of the primitive at `slot`, by input index.
+    #[inline]
+    pub fn of(&self, slot: usize) -> impl Iterator<Item = &Dup> {
+        let e = &self.entries;
+        let (lo, hi) = if e.is_empty() {
+            (0, 0)
+        } else {
+            let slot = slot as u32;
+            (
+                e.partition_point(|x| x.0 < slot),
+                e.partition_point(|x| x.0 <= slot),
+            )
+        };
+        e[lo..hi].iter().map(|x| &x.1)
+    }
+
+    pub fn iter(&self) -> impl Iterator<Item = &Dup> {
+        self.entries.iter().map(|x| &x.1)
+    }
+
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+
+    pub fn bytes(&self) -> usize {
+        self.entries.len() * std::mem::size_of::<(u32, Dup)>()
+    }
+}
+
 impl Prim {
     #[inline(always)]
     pub fn intersect(&self, tables: &Tables, ray: &Ray, t_max: f32) -> Option<ShapeHit> {
         match &self.shape {
-            PrimShape::Sphere(s) => s.intersect(ray, t_max),
-            PrimShape::Triangle(t) => t.intersect(ray, t_max),
+            PrimShape::Sphere(s) => s.unpack().intersect(ray, t_max),
+            PrimShape::Triangle(t) => t.unpack().intersect(ray, t_max),
             PrimShape::Cell { tri, surface, sub } => {
-                tables.surfaces[*surface as usize].intersect_cell(*sub, tri, ray, t_max)
+                tables.surfaces[*surface as usize].intersect_cell(*sub, &tri.unpack(), ray, t_max)
             }
             PrimShape::MeshTri { tri, face, .. } => tri
+                .unpack()
                 .intersect(ray, t_max)
                 .map(|h| ShapeHit { sub: *face, ..h }),
         }
@@ -75,7 +168,7 @@ impl Prim {
     #[inline]
     pub fn crossings(&self, tables: &Tables, ray: &Ray, t_max: f32) -> u32 {
         match &self.shape {
-            PrimShape::Sphere(s) => s.crossings(ray, t_max),
+            PrimShape::Sphere(s) => s.unpack().crossings(ray, t_max),
             _ => u32::from(self.intersect(tables, ray, t_max).is_some()),
         }
     }
@@ -91,13 +184,13 @@ impl Prim {
 
     pub fn surface(&self, tables: &Tables, ray: &Ray, hit: ShapeHit) -> SurfaceGeometry {
         match &self.shape {
-            PrimShape::Sphere(s) => s.surface(ray, hit),
-            PrimShape::Triangle(t) => t.surface(hit),
+            PrimShape::Sphere(s) => s.unpack().surface(ray, hit),
+            PrimShape::Triangle(t) => t.unpack().surface(hit),
             PrimShape::Cell { surface, .. } => {
                 tables.surfaces[*surface as usize].cell_surface(ray, hit)
             }
             PrimShape::MeshTri { tri, mesh, face } => {
-                tables.meshes[*mesh as usize].surface(*face as usize, tri, hit, ray.dir)
+                tables.meshes[*mesh as usize].surface(*face as usize, &tri.unpack(), hit, ray.dir)
             }
         }
     }
@@ -107,16 +200,27 @@ impl Prim {
         match &self.shape {
             PrimShape::Sphere(s) => {
                 // c ± r rounded outward: the f32 sum may round inward by half an ulp.
-                let (lo, hi) = s.bounds();
+                let (lo, hi) = s.unpack().bounds();
                 let down = Vec3A::new(lo.x.next_down(), lo.y.next_down(), lo.z.next_down());
                 let up = Vec3A::new(hi.x.next_up(), hi.y.next_up(), hi.z.next_up());
                 (down, up)
             }
-            PrimShape::Triangle(t) => t.bounds(),
+            PrimShape::Triangle(t) => t.unpack().bounds(),
             PrimShape::Cell { tri, surface, sub } => {
-                tables.surfaces[*surface as usize].cell_bounds(*sub, tri)
+                tables.surfaces[*surface as usize].cell_bounds(*sub, &tri.unpack())
             }
-            PrimShape::MeshTri { tri, .. } => tri.bounds(),
+            PrimShape::MeshTri { tri, .. } => tri.unpack().bounds(),
+        }
+    }
+
+    /// The triangle a triangle-like primitive (plain, mesh or grid triangle) tests; `None` for
+    /// a sphere.
+    pub fn triangle(&self) -> Option<Triangle> {
+        match &self.shape {
+            PrimShape::Sphere(_) => None,
+            PrimShape::Triangle(t)
+            | PrimShape::Cell { tri: t, .. }
+            | PrimShape::MeshTri { tri: t, .. } => Some(t.unpack()),
         }
     }
 }
@@ -185,8 +289,6 @@ pub(crate) fn expand(input: &[Primitive], dedupe: bool) -> Expanded {
             shape,
             material: p.material,
             input: input_id,
-            dup_start: 0,
-            dup_count: 0,
         };
         let single = |shape: PrimShape,
                       key: Key,
@@ -216,10 +318,15 @@ pub(crate) fn expand(input: &[Primitive], dedupe: bool) -> Expanded {
                     s.center.z.to_bits(),
                     s.radius.to_bits(),
                 ]);
-                single(PrimShape::Sphere(*s), key, &mut ex, &mut seen);
+                single(
+                    PrimShape::Sphere(PackedSphere::pack(s)),
+                    key,
+                    &mut ex,
+                    &mut seen,
+                );
             }
             // Triangles are deduplicated after the loop, by sorting (see `dedupe_triangles`).
-            Shape::Triangle(t) => ex.prims.push(prim(PrimShape::Triangle(*t))),
+            Shape::Triangle(t) => ex.prims.push(prim(PrimShape::Triangle(PackedTri::pack(t)))),
             Shape::Parametric(param) => {
                 let key = surface_key(param);
                 if dedupe && let Some(&(first, end)) = seen.get(&key) {
@@ -239,7 +346,11 @@ pub(crate) fn expand(input: &[Primitive], dedupe: bool) -> Expanded {
                 let start = ex.prims.len();
                 for sub in 0..param.triangle_slots() {
                     if let Some(tri) = param.cell_triangle(sub) {
-                        ex.prims.push(prim(PrimShape::Cell { tri, surface, sub }));
+                        ex.prims.push(prim(PrimShape::Cell {
+                            tri: PackedTri::pack(&tri),
+                            surface,
+                            sub,
+                        }));
                     }
                 }
                 ex.grid_triangles += ex.prims.len() - start;
@@ -259,14 +370,12 @@ pub(crate) fn expand(input: &[Primitive], dedupe: bool) -> Expanded {
                     let material = m.material(face, p.material);
                     ex.prims.push(Prim {
                         shape: PrimShape::MeshTri {
-                            tri,
+                            tri: PackedTri::pack(&tri),
                             mesh,
                             face: face as u32,
                         },
                         material,
                         input: input_id,
-                        dup_start: 0,
-                        dup_count: 0,
                     });
                     ex.mesh_triangles += 1;
                 }
@@ -283,8 +392,8 @@ pub(crate) fn expand(input: &[Primitive], dedupe: bool) -> Expanded {
 fn triangle_bits(p: &Prim) -> Option<[u32; 9]> {
     match &p.shape {
         PrimShape::Triangle(t) | PrimShape::MeshTri { tri: t, .. } => {
-            let [a, b, c] = [bits(t.p0), bits(t.p1), bits(t.p2)];
-            Some([a[0], a[1], a[2], b[0], b[1], b[2], c[0], c[1], c[2]])
+            let v = t.0.as_flattened();
+            Some(std::array::from_fn(|k| v[k].to_bits()))
         }
         _ => None,
     }
@@ -349,22 +458,19 @@ fn dedupe_triangles(ex: &mut Expanded) {
     if dup_of.is_empty() {
         return;
     }
-    // Compact, remapping every recorded duplicate to the kept primitive's new index.
+    // Compact in place, remapping every recorded duplicate to the kept primitive's new index.
     let mut new_index = vec![u32::MAX; ex.prims.len()];
-    let mut kept = 0usize;
-    let old = std::mem::take(&mut ex.prims);
-    let mut prims = Vec::with_capacity(old.len());
-    for (i, p) in old.iter().enumerate() {
+    let mut kept = 0u32;
+    for (i, n) in new_index.iter_mut().enumerate() {
         if dup_of[i] == u32::MAX {
-            new_index[i] = kept as u32;
+            *n = kept;
             kept += 1;
-            prims.push(*p);
         }
     }
     for d in &mut ex.dups {
         d.0 = new_index[d.0] as usize;
     }
-    for (i, p) in old.iter().enumerate() {
+    for (i, p) in ex.prims.iter().enumerate() {
         if dup_of[i] != u32::MAX {
             ex.dups.push((
                 new_index[dup_of[i] as usize] as usize,
@@ -378,5 +484,89 @@ fn dedupe_triangles(ex: &mut Expanded) {
             }
         }
     }
-    ex.prims = prims;
+    let mut i = 0;
+    ex.prims.retain(|_| {
+        i += 1;
+        dup_of[i - 1] == u32::MAX
+    });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn same_bits(a: Vec3A, b: Vec3A) -> bool {
+        a.to_array().map(f32::to_bits) == b.to_array().map(f32::to_bits)
+    }
+
+    #[test]
+    fn packed_shapes_round_trip_the_exact_f32_bits() {
+        let odd = [
+            -0.0,
+            f32::MIN_POSITIVE / 8.0, // subnormal
+            -f32::MAX,
+            1.0 + f32::EPSILON,
+            0.1,
+            -1e-30,
+            3.4e38,
+            7.0,
+            -2.5e-3,
+        ];
+        let v = |k: usize| Vec3A::new(odd[k], odd[(k + 4) % 9], odd[(k + 7) % 9]);
+        let t = Triangle {
+            p0: v(0),
+            p1: v(1),
+            p2: v(2),
+        };
+        let u = PackedTri::pack(&t).unpack();
+        assert!(same_bits(u.p0, t.p0) && same_bits(u.p1, t.p1) && same_bits(u.p2, t.p2));
+        let s = Sphere {
+            center: v(3),
+            radius: f32::MIN_POSITIVE,
+        };
+        let u = PackedSphere::pack(&s).unpack();
+        assert!(same_bits(u.center, s.center) && u.radius.to_bits() == s.radius.to_bits());
+    }
+
+    #[test]
+    fn expanded_mesh_triangles_are_the_mesh_s_own_vertices() {
+        // A fan with a zero-area face (skipped) and odd coordinates.
+        let positions = vec![
+            Vec3A::new(0.1, -0.0, 3.0e-39),
+            Vec3A::new(1.0 / 3.0, 2.0, -7.5),
+            Vec3A::new(-1e7, 0.25, 1e-3),
+            Vec3A::new(5.0, 5.0, 5.0),
+        ];
+        let faces = vec![[0, 1, 2], [0, 0, 3], [2, 1, 3]];
+        let m = Arc::new(TriangleMesh::new(positions, faces, vec![], vec![], vec![]).unwrap());
+        let ex = expand(
+            &[Primitive {
+                shape: Shape::Mesh(m.clone()),
+                material: 4,
+            }],
+            true,
+        );
+        assert_eq!((ex.mesh_triangles, ex.mesh_degenerate), (2, 1));
+        for (p, face) in ex.prims.iter().zip([0usize, 2]) {
+            let (got, want) = (p.triangle().unwrap(), m.triangle(face).unwrap());
+            assert!(same_bits(got.p0, want.p0));
+            assert!(same_bits(got.p1, want.p1));
+            assert!(same_bits(got.p2, want.p2));
+            assert!(matches!(p.shape, PrimShape::MeshTri { face: f, .. } if f as usize == face));
+            assert_eq!((p.material, p.input), (4, 0));
+        }
+    }
+
+    #[test]
+    fn the_duplicate_table_groups_by_slot() {
+        let d = |input| Dup { material: 1, input };
+        let dups = Dups::new(vec![(5, d(9)), (2, d(4)), (5, d(7)), (0, d(1))]);
+        let of = |slot| dups.of(slot).map(|d| d.input).collect::<Vec<_>>();
+        assert_eq!(of(5), vec![7, 9]);
+        assert_eq!(of(2), vec![4]);
+        assert_eq!(of(0), vec![1]);
+        assert!(of(1).is_empty() && of(6).is_empty());
+        assert_eq!(dups.len(), 4);
+        assert!(Dups::default().of(0).next().is_none());
+    }
 }

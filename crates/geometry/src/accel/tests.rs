@@ -150,7 +150,7 @@ fn mesh(verts: &[Vec3A], faces: &[[u32; 3]], material: MaterialId) -> Vec<Primit
 
 /// Floor + icosphere + spheres + loose triangles + a torus and a parametric sphere + a plane,
 /// everything translated by `offset`.
-fn mixed_scene(offset: Vec3A) -> Vec<Primitive> {
+pub(crate) fn mixed_scene(offset: Vec3A) -> Vec<Primitive> {
     let mut prims = floor(16, 16.0, offset);
     let (v, f) = icosphere(2, offset + Vec3A::new(2.0, 1.5, -1.0), 1.2);
     prims.extend(mesh(&v, &f, 1));
@@ -237,7 +237,12 @@ fn agree_hit(accel: &Accel, brute: &BruteForce, ray: &Ray, t_max: f32) -> Result
 }
 
 /// Every query agrees, field for field; returns whether the brute force hit.
-fn agree(accel: &Accel, brute: &BruteForce, ray: &Ray, t_max: f32) -> Result<bool, String> {
+pub(crate) fn agree(
+    accel: &Accel,
+    brute: &BruteForce,
+    ray: &Ray,
+    t_max: f32,
+) -> Result<bool, String> {
     let a = accel.closest_hit(ray, t_max);
     let b = brute.closest_hit(ray, t_max);
     if a != b {
@@ -273,7 +278,7 @@ const SPECIAL: [f32; 14] = [
     0.0, -0.0, 1e-8, -1e-8, 5e-8, -5e-8, 1e-7, -1e-7, 2e-7, -2e-7, 1e-6, -1e-6, 1.0, -1.0,
 ];
 
-fn direction_strategy() -> impl Strategy<Value = Vec3A> {
+pub(crate) fn direction_strategy() -> impl Strategy<Value = Vec3A> {
     let random =
         (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0).prop_map(|(x, y, z)| Vec3A::new(x, y, z));
     let special = (
@@ -300,7 +305,7 @@ fn direction_strategy() -> impl Strategy<Value = Vec3A> {
     prop_oneof![3 => random, 3 => special, 1 => axis]
 }
 
-fn runner(cases: u32) -> TestRunner {
+pub(crate) fn runner(cases: u32) -> TestRunner {
     let config = Config {
         cases,
         failure_persistence: None,

@@ -114,6 +114,16 @@ impl TriangleMesh {
         self.triangles.is_empty()
     }
 
+    /// Heap bytes of the mesh's arrays (lengths × element sizes).
+    pub fn heap_bytes(&self) -> usize {
+        use std::mem::size_of_val;
+        size_of_val(self.positions.as_slice())
+            + size_of_val(self.triangles.as_slice())
+            + size_of_val(self.normals.as_slice())
+            + size_of_val(self.normal_indices.as_slice())
+            + size_of_val(self.materials.as_slice())
+    }
+
     /// Material of triangle `face`, or `default`.
     #[inline]
     pub fn material(&self, face: usize, default: MaterialId) -> MaterialId {
