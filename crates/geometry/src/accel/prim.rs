@@ -13,66 +13,21 @@ use illum_math::{Ray, Vec3A};
 use std::collections::HashMap;
 use std::sync::Arc;
 
-/// A triangle's vertices as plain f32 triples: 36 bytes where [`Triangle`] takes 48 (`Vec3A` is
-/// 16-byte aligned with a padding lane). The values are the same f32 bits, so every test on the
-/// unpacked triangle is the test on the original (a million-triangle mesh keeps one of these per
-/// triangle; docs/performance.md, "Memory").
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct PackedTri([[f32; 3]; 3]);
-
-impl PackedTri {
-    pub fn pack(t: &Triangle) -> PackedTri {
-        PackedTri([t.p0.to_array(), t.p1.to_array(), t.p2.to_array()])
-    }
-
-    #[inline(always)]
-    pub fn unpack(&self) -> Triangle {
-        let [a, b, c] = self.0;
-        Triangle {
-            p0: Vec3A::from_array(a),
-            p1: Vec3A::from_array(b),
-            p2: Vec3A::from_array(c),
-        }
-    }
-}
-
-/// A sphere as four f32 (16 bytes; [`Sphere`] is 32 with its aligned centre).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct PackedSphere {
-    center: [f32; 3],
-    radius: f32,
-}
-
-impl PackedSphere {
-    pub fn pack(s: &Sphere) -> PackedSphere {
-        PackedSphere {
-            center: s.center.to_array(),
-            radius: s.radius,
-        }
-    }
-
-    #[inline(always)]
-    pub fn unpack(&self) -> Sphere {
-        Sphere {
-            center: Vec3A::from_array(self.center),
-            radius: self.radius,
-        }
-    }
-}
-
+/// What a primitive is: the view [`Prim::shape`] unpacks (by value; after inlining, a branch
+/// on the kind and direct reads of the stored vertices).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum PrimShape {
-    Sphere(PackedSphere),
-    Triangle(PackedTri),
+    Sphere(Sphere),
+    Triangle(Triangle),
     /// Grid triangle `sub` of parametric surface `surface`.
     Cell {
-        tri: PackedTri,
+        tri: Triangle,
         surface: u32,
         sub: u32,
     },
     /// Triangle `face` of mesh `mesh` (its vertices copied here so traversal reads one place).
     MeshTri {
-        tri: PackedTri,
+        tri: Triangle,
         mesh: u32,
         face: u32,
     },
@@ -85,16 +40,85 @@ pub(crate) struct Tables {
     pub meshes: Vec<Arc<TriangleMesh>>,
 }
 
-/// 56 bytes (was 80 with `Vec3A` vertices and the duplicate range inline, now in [`Dups`]).
+/// One cache line: 64 bytes, 64-byte aligned (was 80, unaligned, with the duplicate range
+/// inline — now in [`Dups`] — and the enum's tag and padding). The vertices stay 16-byte
+/// `Vec3A`s, so the traversal closure tests them as stored. Measured in one process against the
+/// old 80-byte layout on the same tree (CPU time, 6 runs, docs/performance.md "Memory"):
+/// closest hit on incoherent rays 0.89–1.09× (median 1.01×), occlusion 0.99–1.05× (median
+/// 1.02×). Packed as 3 × `[f32; 3]` (56 bytes, cache lines straddled) it measured 1.02–1.06×
+/// the time of a plain 64-byte `Vec3A` layout, so the 8 bytes stay.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(align(64))]
 pub(crate) struct Prim {
-    pub shape: PrimShape,
+    /// The triangle (plain, grid or mesh), or a sphere's centre in `p0` and radius in `p1.x`.
+    geom: Triangle,
+    /// The kind in the top two bits ([`KIND_SHIFT`]), the surface or mesh table index below.
+    kind_table: u32,
+    /// Grid slot (cells) or face (mesh triangles).
+    sub: u32,
     pub material: MaterialId,
     /// Index in the caller's input slice ([`crate::SurfaceHit::prim`]).
     pub input: u32,
 }
 
-const _: () = assert!(std::mem::size_of::<Prim>() == 56);
+const _: () = assert!(std::mem::size_of::<Prim>() == 64);
+
+const KIND_SHIFT: u32 = 30;
+const TABLE_MASK: u32 = (1 << KIND_SHIFT) - 1;
+const SPHERE: u32 = 0;
+const TRIANGLE: u32 = 1;
+const CELL: u32 = 2;
+const MESH_TRI: u32 = 3;
+
+impl Prim {
+    /// Packs `shape`. Table indices must be below 2^30 (each stands for an input primitive,
+    /// far more than memory allows).
+    pub fn new(shape: PrimShape, material: MaterialId, input: u32) -> Prim {
+        let (geom, kind, table, sub) = match shape {
+            PrimShape::Sphere(s) => {
+                let geom = Triangle {
+                    p0: s.center,
+                    p1: Vec3A::new(s.radius, 0.0, 0.0),
+                    p2: Vec3A::ZERO,
+                };
+                (geom, SPHERE, 0, 0)
+            }
+            PrimShape::Triangle(t) => (t, TRIANGLE, 0, 0),
+            PrimShape::Cell { tri, surface, sub } => (tri, CELL, surface, sub),
+            PrimShape::MeshTri { tri, mesh, face } => (tri, MESH_TRI, mesh, face),
+        };
+        assert!(table <= TABLE_MASK, "table index {table} out of range");
+        Prim {
+            geom,
+            kind_table: kind << KIND_SHIFT | table,
+            sub,
+            material,
+            input,
+        }
+    }
+
+    #[inline(always)]
+    pub fn shape(&self) -> PrimShape {
+        let table = self.kind_table & TABLE_MASK;
+        match self.kind_table >> KIND_SHIFT {
+            SPHERE => PrimShape::Sphere(Sphere {
+                center: self.geom.p0,
+                radius: self.geom.p1.x,
+            }),
+            TRIANGLE => PrimShape::Triangle(self.geom),
+            CELL => PrimShape::Cell {
+                tri: self.geom,
+                surface: table,
+                sub: self.sub,
+            },
+            _ => PrimShape::MeshTri {
+                tri: self.geom,
+                mesh: table,
+                face: self.sub,
+            },
+        }
+    }
+}
 
 /// A dropped exact duplicate: it is still reported by `visit_crossings` (its material may
 /// differ) and counted by `used_materials`.
@@ -150,25 +174,31 @@ impl Dups {
 }
 
 impl Prim {
+    /// The hot path: branches on the kind bits and tests the stored vertices in place (going
+    /// through the [`Prim::shape`] view copied the 48-byte triangle per test: occlusion queries
+    /// measured 5–8 % slower).
     #[inline(always)]
     pub fn intersect(&self, tables: &Tables, ray: &Ray, t_max: f32) -> Option<ShapeHit> {
-        match &self.shape {
-            PrimShape::Sphere(s) => s.unpack().intersect(ray, t_max),
-            PrimShape::Triangle(t) => t.unpack().intersect(ray, t_max),
-            PrimShape::Cell { tri, surface, sub } => {
-                tables.surfaces[*surface as usize].intersect_cell(*sub, &tri.unpack(), ray, t_max)
-            }
-            PrimShape::MeshTri { tri, face, .. } => tri
-                .unpack()
+        match self.kind_table >> KIND_SHIFT {
+            MESH_TRI => self
+                .geom
                 .intersect(ray, t_max)
-                .map(|h| ShapeHit { sub: *face, ..h }),
+                .map(|h| ShapeHit { sub: self.sub, ..h }),
+            TRIANGLE => self.geom.intersect(ray, t_max),
+            CELL => tables.surfaces[(self.kind_table & TABLE_MASK) as usize]
+                .intersect_cell(self.sub, &self.geom, ray, t_max),
+            _ => Sphere {
+                center: self.geom.p0,
+                radius: self.geom.p1.x,
+            }
+            .intersect(ray, t_max),
         }
     }
 
     #[inline]
     pub fn crossings(&self, tables: &Tables, ray: &Ray, t_max: f32) -> u32 {
-        match &self.shape {
-            PrimShape::Sphere(s) => s.unpack().crossings(ray, t_max),
+        match self.shape() {
+            PrimShape::Sphere(s) => s.crossings(ray, t_max),
             _ => u32::from(self.intersect(tables, ray, t_max).is_some()),
         }
     }
@@ -176,51 +206,51 @@ impl Prim {
     /// See [`crate::Shape::front_face`].
     #[inline]
     pub fn front_face(&self, ray: &Ray, hit: &ShapeHit, geom_normal: Vec3A) -> bool {
-        match &self.shape {
+        match self.shape() {
             PrimShape::Sphere(_) => Sphere::front_face(hit),
             _ => geom_normal.dot(ray.dir) < 0.0,
         }
     }
 
     pub fn surface(&self, tables: &Tables, ray: &Ray, hit: ShapeHit) -> SurfaceGeometry {
-        match &self.shape {
-            PrimShape::Sphere(s) => s.unpack().surface(ray, hit),
-            PrimShape::Triangle(t) => t.unpack().surface(hit),
+        match self.shape() {
+            PrimShape::Sphere(s) => s.surface(ray, hit),
+            PrimShape::Triangle(t) => t.surface(hit),
             PrimShape::Cell { surface, .. } => {
-                tables.surfaces[*surface as usize].cell_surface(ray, hit)
+                tables.surfaces[surface as usize].cell_surface(ray, hit)
             }
             PrimShape::MeshTri { tri, mesh, face } => {
-                tables.meshes[*mesh as usize].surface(*face as usize, &tri.unpack(), hit, ray.dir)
+                tables.meshes[mesh as usize].surface(face as usize, &tri, hit, ray.dir)
             }
         }
     }
 
     /// Conservative world bounds, before the BVH's padding.
     pub fn bounds(&self, tables: &Tables) -> (Vec3A, Vec3A) {
-        match &self.shape {
+        match self.shape() {
             PrimShape::Sphere(s) => {
                 // c ± r rounded outward: the f32 sum may round inward by half an ulp.
-                let (lo, hi) = s.unpack().bounds();
+                let (lo, hi) = s.bounds();
                 let down = Vec3A::new(lo.x.next_down(), lo.y.next_down(), lo.z.next_down());
                 let up = Vec3A::new(hi.x.next_up(), hi.y.next_up(), hi.z.next_up());
                 (down, up)
             }
-            PrimShape::Triangle(t) => t.unpack().bounds(),
+            PrimShape::Triangle(t) => t.bounds(),
             PrimShape::Cell { tri, surface, sub } => {
-                tables.surfaces[*surface as usize].cell_bounds(*sub, &tri.unpack())
+                tables.surfaces[surface as usize].cell_bounds(sub, &tri)
             }
-            PrimShape::MeshTri { tri, .. } => tri.unpack().bounds(),
+            PrimShape::MeshTri { tri, .. } => tri.bounds(),
         }
     }
 
     /// The triangle a triangle-like primitive (plain, mesh or grid triangle) tests; `None` for
     /// a sphere.
     pub fn triangle(&self) -> Option<Triangle> {
-        match &self.shape {
+        match self.shape() {
             PrimShape::Sphere(_) => None,
             PrimShape::Triangle(t)
             | PrimShape::Cell { tri: t, .. }
-            | PrimShape::MeshTri { tri: t, .. } => Some(t.unpack()),
+            | PrimShape::MeshTri { tri: t, .. } => Some(t),
         }
     }
 }
@@ -285,11 +315,7 @@ pub(crate) fn expand(input: &[Primitive], dedupe: bool) -> Expanded {
     let mut seen: HashMap<Key, (usize, usize)> = HashMap::new();
     for (i, p) in input.iter().enumerate() {
         let input_id = i as u32;
-        let prim = |shape| Prim {
-            shape,
-            material: p.material,
-            input: input_id,
-        };
+        let prim = |shape| Prim::new(shape, p.material, input_id);
         let single = |shape: PrimShape,
                       key: Key,
                       ex: &mut Expanded,
@@ -318,15 +344,10 @@ pub(crate) fn expand(input: &[Primitive], dedupe: bool) -> Expanded {
                     s.center.z.to_bits(),
                     s.radius.to_bits(),
                 ]);
-                single(
-                    PrimShape::Sphere(PackedSphere::pack(s)),
-                    key,
-                    &mut ex,
-                    &mut seen,
-                );
+                single(PrimShape::Sphere(*s), key, &mut ex, &mut seen);
             }
             // Triangles are deduplicated after the loop, by sorting (see `dedupe_triangles`).
-            Shape::Triangle(t) => ex.prims.push(prim(PrimShape::Triangle(PackedTri::pack(t)))),
+            Shape::Triangle(t) => ex.prims.push(prim(PrimShape::Triangle(*t))),
             Shape::Parametric(param) => {
                 let key = surface_key(param);
                 if dedupe && let Some(&(first, end)) = seen.get(&key) {
@@ -346,11 +367,7 @@ pub(crate) fn expand(input: &[Primitive], dedupe: bool) -> Expanded {
                 let start = ex.prims.len();
                 for sub in 0..param.triangle_slots() {
                     if let Some(tri) = param.cell_triangle(sub) {
-                        ex.prims.push(prim(PrimShape::Cell {
-                            tri: PackedTri::pack(&tri),
-                            surface,
-                            sub,
-                        }));
+                        ex.prims.push(prim(PrimShape::Cell { tri, surface, sub }));
                     }
                 }
                 ex.grid_triangles += ex.prims.len() - start;
@@ -368,15 +385,15 @@ pub(crate) fn expand(input: &[Primitive], dedupe: bool) -> Expanded {
                         continue;
                     };
                     let material = m.material(face, p.material);
-                    ex.prims.push(Prim {
-                        shape: PrimShape::MeshTri {
-                            tri: PackedTri::pack(&tri),
+                    ex.prims.push(Prim::new(
+                        PrimShape::MeshTri {
+                            tri,
                             mesh,
                             face: face as u32,
                         },
                         material,
-                        input: input_id,
-                    });
+                        input_id,
+                    ));
                     ex.mesh_triangles += 1;
                 }
             }
@@ -390,10 +407,10 @@ pub(crate) fn expand(input: &[Primitive], dedupe: bool) -> Expanded {
 
 /// The triangle's vertex bits, or `None` for a primitive that is not a plain or mesh triangle.
 fn triangle_bits(p: &Prim) -> Option<[u32; 9]> {
-    match &p.shape {
+    match p.shape() {
         PrimShape::Triangle(t) | PrimShape::MeshTri { tri: t, .. } => {
-            let v = t.0.as_flattened();
-            Some(std::array::from_fn(|k| v[k].to_bits()))
+            let [a, b, c] = [bits(t.p0), bits(t.p1), bits(t.p2)];
+            Some([a[0], a[1], a[2], b[0], b[1], b[2], c[0], c[1], c[2]])
         }
         _ => None,
     }
@@ -479,7 +496,7 @@ fn dedupe_triangles(ex: &mut Expanded) {
                     input: p.input,
                 },
             ));
-            if matches!(p.shape, PrimShape::MeshTri { .. }) {
+            if matches!(p.shape(), PrimShape::MeshTri { .. }) {
                 ex.mesh_triangles -= 1;
             }
         }
@@ -500,7 +517,7 @@ mod tests {
     }
 
     #[test]
-    fn packed_shapes_round_trip_the_exact_f32_bits() {
+    fn packed_primitives_round_trip_kind_ids_and_exact_f32_bits() {
         let odd = [
             -0.0,
             f32::MIN_POSITIVE / 8.0, // subnormal
@@ -513,19 +530,49 @@ mod tests {
             -2.5e-3,
         ];
         let v = |k: usize| Vec3A::new(odd[k], odd[(k + 4) % 9], odd[(k + 7) % 9]);
-        let t = Triangle {
+        let tri = Triangle {
             p0: v(0),
             p1: v(1),
             p2: v(2),
         };
-        let u = PackedTri::pack(&t).unpack();
-        assert!(same_bits(u.p0, t.p0) && same_bits(u.p1, t.p1) && same_bits(u.p2, t.p2));
-        let s = Sphere {
+        let sphere = Sphere {
             center: v(3),
             radius: f32::MIN_POSITIVE,
         };
-        let u = PackedSphere::pack(&s).unpack();
-        assert!(same_bits(u.center, s.center) && u.radius.to_bits() == s.radius.to_bits());
+        let top = (1 << KIND_SHIFT) - 1;
+        for shape in [
+            PrimShape::Sphere(sphere),
+            PrimShape::Triangle(tri),
+            PrimShape::Cell {
+                tri,
+                surface: top,
+                sub: u32::MAX,
+            },
+            PrimShape::MeshTri {
+                tri,
+                mesh: 7,
+                face: 123_456_789,
+            },
+            PrimShape::MeshTri {
+                tri,
+                mesh: top,
+                face: 0,
+            },
+        ] {
+            let p = Prim::new(shape, 41, u32::MAX - 1);
+            assert_eq!((p.material, p.input), (41, u32::MAX - 1));
+            let back = p.shape();
+            assert_eq!(back, shape);
+            let vertices = |s: PrimShape| match s {
+                PrimShape::Sphere(s) => vec![s.center, Vec3A::splat(s.radius)],
+                PrimShape::Triangle(t)
+                | PrimShape::Cell { tri: t, .. }
+                | PrimShape::MeshTri { tri: t, .. } => vec![t.p0, t.p1, t.p2],
+            };
+            for (a, b) in vertices(back).into_iter().zip(vertices(shape)) {
+                assert!(same_bits(a, b), "{a} vs {b}");
+            }
+        }
     }
 
     #[test]
@@ -552,7 +599,7 @@ mod tests {
             assert!(same_bits(got.p0, want.p0));
             assert!(same_bits(got.p1, want.p1));
             assert!(same_bits(got.p2, want.p2));
-            assert!(matches!(p.shape, PrimShape::MeshTri { face: f, .. } if f as usize == face));
+            assert!(matches!(p.shape(), PrimShape::MeshTri { face: f, .. } if f as usize == face));
             assert_eq!((p.material, p.input), (4, 0));
         }
     }
