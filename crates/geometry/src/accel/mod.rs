@@ -149,7 +149,7 @@ pub struct BuildStats {
 /// trimmed), for `--stats` and docs/performance.md's memory breakdown.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct MemoryStats {
-    /// Bounded primitives in leaf order (56 bytes each: vertex copy, ids, material) and the
+    /// Bounded primitives in leaf order (64 bytes each: vertex copy, ids, material) and the
     /// duplicate table.
     pub primitive_bytes: usize,
     /// The traversed tree: nodes and leaf-order indices (CWBVH nodes are 80 bytes).
