@@ -569,18 +569,21 @@ impl Accel {
             return false;
         };
         let (prims, surfaces, pray) = (&self.prims, &self.tables, &prep.ray);
+        let blocks = |p: &Prim| {
+            p.intersect(surfaces, pray, prep.t_max)
+                .is_some_and(|h| prep.shift + h.t < t_max)
+        };
+        // obvhs stops an any-hit traversal at the first `t` below the ray's `tmax`.
         let closure = |_: &obvhs::ray::Ray, slot: usize| -> f32 {
-            match prims[slot].intersect(surfaces, pray, prep.t_max) {
-                Some(h) if prep.shift + h.t < t_max => 0.0,
-                _ => f32::INFINITY,
+            if blocks(&prims[slot]) {
+                0.0
+            } else {
+                f32::INFINITY
             }
         };
         match &self.tree {
             Tree::Empty => false,
-            Tree::Linear => prims.iter().any(|p| {
-                p.intersect(surfaces, pray, prep.t_max)
-                    .is_some_and(|h| prep.shift + h.t < t_max)
-            }),
+            Tree::Linear => prims.iter().any(blocks),
             Tree::Wide(b) => self
                 .frame
                 .bvh_ray(&prep)
