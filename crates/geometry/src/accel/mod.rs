@@ -509,8 +509,18 @@ impl Accel {
     /// Closest bounded hit on the prepared ray (`t` on `prep.ray`), as `(hit, slot)`.
     #[inline]
     fn closest_bounded(&self, prep: &Prepared) -> Option<(ShapeHit, usize)> {
-        let mut best = Best::new(prep.t_max);
         let (prims, surfaces, ray, kappa) = (&self.prims, &self.tables, &prep.ray, prep.kappa);
+        let mut best = Best::new(prep.t_max);
+        if let Tree::Linear = self.tree {
+            // The traversal closure's body, written out so it inlines (a closure call per
+            // primitive was a tenth of a 3-sphere render's instructions).
+            for (slot, p) in prims.iter().enumerate() {
+                if let Some(h) = p.intersect(surfaces, ray, best.limit()) {
+                    best.offer(h, p.input, slot);
+                }
+            }
+            return best.hit.map(|(h, _, slot)| (h, slot));
+        }
         let mut closure = |_: &obvhs::ray::Ray, slot: usize| -> f32 {
             let p = &prims[slot];
             if let Some(h) = p.intersect(surfaces, ray, best.limit())
@@ -522,18 +532,7 @@ impl Accel {
         };
         let mut rh = RayHit::none();
         match &self.tree {
-            Tree::Empty => {}
-            Tree::Linear => {
-                // The loop body is the closure's, written out so it inlines (a closure call per
-                // primitive was a tenth of a 3-sphere render's instructions).
-                let mut best = Best::new(prep.t_max);
-                for (slot, p) in prims.iter().enumerate() {
-                    if let Some(h) = p.intersect(surfaces, ray, best.limit()) {
-                        best.offer(h, p.input, slot);
-                    }
-                }
-                return best.hit.map(|(h, _, slot)| (h, slot));
-            }
+            Tree::Empty | Tree::Linear => {}
             Tree::Wide(b) => {
                 b.ray_traverse(self.frame.bvh_ray(prep)?, &mut rh, &mut closure);
             }
