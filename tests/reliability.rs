@@ -566,3 +566,75 @@ fn every_help_lists_defaults() {
         }
     }
 }
+
+/// A render stopped part-way (the library's cancel flag, raised from the progress hook after a
+/// third of the pixels) keeps exactly the tiles it finished, each equal to the same tile of a
+/// full render, and leaves the others black; the per-thread figures count the finished tiles.
+/// Tiles write into the film in place, so a tile stopped half-way must not leave its first
+/// pixels behind.
+#[test]
+fn a_cancelled_render_keeps_whole_tiles_only() {
+    use illum_render::render::tiles;
+    use illum_render::{Hooks, render};
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let loaded = illum_scene::load_file(Path::new("scenes/whitted.toml")).expect("whitted.toml");
+    let scene = &loaded.scene;
+    let mut settings = scene.settings;
+    settings.width = 200;
+    settings.height = 150;
+    settings.spp = 2;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .expect("pool");
+    let full = pool.install(|| render(&scene.world, &scene.camera, &settings, Hooks::default()));
+    assert!(full.complete);
+    let cancel = AtomicBool::new(false);
+    let progress = |done: u64, total: u64| {
+        if done * 3 >= total {
+            cancel.store(true, Ordering::Relaxed);
+        }
+    };
+    let part = pool.install(|| {
+        render(
+            &scene.world,
+            &scene.camera,
+            &settings,
+            Hooks {
+                progress: Some(&progress),
+                cancel: Some(&cancel),
+            },
+        )
+    });
+    assert!(!part.complete);
+    let list = tiles(settings.window());
+    let done = part.tiles_done.iter().filter(|&&d| d).count();
+    assert!(
+        done > 0 && done < list.len(),
+        "{done} of {} tiles",
+        list.len()
+    );
+    let w = settings.width;
+    for (tile, &finished) in list.iter().zip(&part.tiles_done) {
+        for y in tile.y0..tile.y1 {
+            for x in tile.x0..tile.x1 {
+                let k = (y * w + x) as usize;
+                let want = if finished {
+                    full.film.pixels[k]
+                } else {
+                    glam::Vec3A::ZERO
+                };
+                assert_eq!(part.film.pixels[k], want, "pixel ({x},{y})");
+            }
+        }
+    }
+    let counted: u32 = part.thread_times.iter().map(|t| t.tiles).sum();
+    assert_eq!(counted as usize, done);
+    assert_eq!(part.thread_times.len(), 2);
+    let full_tiles: u32 = full.thread_times.iter().map(|t| t.tiles).sum();
+    assert_eq!(full_tiles as usize, list.len());
+    for t in &full.thread_times {
+        assert!(t.busy_seconds >= 0.0 && t.last_tile_end_seconds <= full.seconds);
+        assert!(t.tiles == 0 || t.first_tile_start_seconds <= t.last_tile_end_seconds);
+    }
+}

@@ -77,18 +77,7 @@ pub fn thread_pool_with_stack(
         .num_threads(threads.unwrap_or(0) as usize)
         .stack_size(illum_scene::limits::stack_bytes(max_depth))
         .build()
-        .map(started)
         .map_err(|e| Failure::render(format!("cannot start render threads: {e}")))
-}
-
-/// Waits until every worker of `pool` runs: `build` returns before the OS has started the
-/// threads, so without this the first tiles of a short render wait for the second thread's
-/// creation — milliseconds of a 35 ms render, inside the render time, that showed as a
-/// 2-thread speed-up well below 2× right after another process exited. POV-Ray's "Trace
-/// Time" likewise starts with its render threads up.
-fn started(pool: rayon::ThreadPool) -> rayon::ThreadPool {
-    pool.broadcast(|_| ());
-    pool
 }
 
 /// A rayon pool with the requested thread count (all cores by default).
@@ -97,7 +86,6 @@ pub fn thread_pool(threads: Option<u32>) -> Result<rayon::ThreadPool, Failure> {
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0) as usize)
         .build()
-        .map(started)
         .map_err(|e| Failure::render(format!("cannot start render threads: {e}")))
 }
 

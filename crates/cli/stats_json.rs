@@ -41,6 +41,14 @@ pub fn stats_json(
         "load_seconds": load_seconds,
         "write_seconds": write_seconds,
         "threads": out.threads,
+        // Per pool thread: tiles rendered, seconds in tiles, first tile's start and last tile's
+        // end (seconds from the render's start) — where a speed-up below 2× went.
+        "thread_times": out.thread_times.iter().map(|t| json!({
+            "tiles": t.tiles,
+            "busy_seconds": t.busy_seconds,
+            "first_tile_start_seconds": t.first_tile_start_seconds,
+            "last_tile_end_seconds": t.last_tile_end_seconds,
+        })).collect::<Vec<_>>(),
         "width": s.width,
         "height": s.height,
         "spp": s.spp,

@@ -21,6 +21,6 @@ pub mod world;
 pub use camera::{Camera, Projection};
 pub use film::{Film, PixelWindow};
 pub use plan::EffectPlan;
-pub use render::{Hooks, RenderOutput, render, render_with_plan};
+pub use render::{Hooks, RenderOutput, ThreadTime, render, render_with_plan};
 pub use stats::{RayCounts, RenderStats};
 pub use world::{AaMode, IntegratorKind, RenderSettings, Scene, World};

@@ -12,8 +12,9 @@ use crate::stats::RenderStats;
 use crate::world::{AaMode, RenderSettings, World};
 use illum_math::Rgb;
 use rayon::prelude::*;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// Tile edge in pixels: small enough that the last tiles do not leave a core idle at the end of
 /// a frame, large enough that scheduling costs nothing measurable.
@@ -34,13 +35,53 @@ pub struct RenderOutput {
     pub film: Film,
     pub stats: RenderStats,
     pub plan: EffectPlan,
-    /// Wall time of the render loop alone (not parsing, not writing).
+    /// Wall time of the render alone (not parsing, not writing, not waking the pool's
+    /// threads): the effect plan, the film's set-up and the tile loop.
     pub seconds: f64,
     pub threads: usize,
+    /// Per pool thread (by rayon's thread index), what it did in the tile loop.
+    pub thread_times: Vec<ThreadTime>,
     /// False when the render was cancelled: some tiles are black.
     pub complete: bool,
     /// Per tile, whether it was rendered (same order as [`tiles`]).
     pub tiles_done: Vec<bool>,
+}
+
+/// What one pool thread did during a render's tile loop: how much of the render it spent in
+/// tiles, and when its first and last tiles started and ended, so a 2-thread speed-up below
+/// 2× can be told apart as idle threads (scheduling: a late start, an early end) or busy
+/// threads that ran slower (interference from the host). Times are seconds from the start of
+/// [`RenderOutput::seconds`]; two clock reads per tile, against a tile's 20–60 µs.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ThreadTime {
+    pub tiles: u32,
+    pub busy_seconds: f64,
+    pub first_tile_start_seconds: f64,
+    pub last_tile_end_seconds: f64,
+}
+
+/// When one tile was rendered, and by which thread.
+#[derive(Clone, Copy, Debug)]
+struct TileTime {
+    thread: usize,
+    start: f64,
+    end: f64,
+}
+
+/// Sums tile times into per-thread figures for a pool of `threads` threads.
+fn thread_times<'a>(threads: usize, tiles: impl Iterator<Item = &'a TileTime>) -> Vec<ThreadTime> {
+    let mut out = vec![ThreadTime::default(); threads.max(1)];
+    for t in tiles {
+        let i = t.thread.min(out.len() - 1);
+        let th = &mut out[i];
+        if th.tiles == 0 || t.start < th.first_tile_start_seconds {
+            th.first_tile_start_seconds = t.start;
+        }
+        th.last_tile_end_seconds = th.last_tile_end_seconds.max(t.end);
+        th.busy_seconds += t.end - t.start;
+        th.tiles += 1;
+    }
+    out
 }
 
 /// The tiles covering `window`, row-major.
@@ -67,9 +108,9 @@ pub fn render(
     settings: &RenderSettings,
     hooks: Hooks<'_>,
 ) -> RenderOutput {
-    let start = Instant::now();
+    let setup_start = Instant::now();
     let plan = EffectPlan::new(world, camera, settings);
-    render_planned(world, camera, settings, plan, start, hooks)
+    render_planned(world, camera, settings, plan, setup_start, hooks)
 }
 
 /// Renders with a given effect plan instead of the one [`EffectPlan::new`] computes: for
@@ -87,12 +128,76 @@ pub fn render_with_plan(
     render_planned(world, camera, settings, plan, Instant::now(), hooks)
 }
 
+/// Wakes the current pool's other threads and keeps them awake until the tile loop starts.
+///
+/// A pool's idle threads sleep, and on this project's 2-vCPU virtual machines waking one has
+/// been measured to take up to 4.5 ms: the second thread started its first tile that late in
+/// half of the 2-thread 800×600 renders (`--stats` `thread_times`), even right after a
+/// blocking no-op on every thread, since the threads fell asleep again before the tiles were
+/// queued. So every other thread runs a task that checks in and spins until [`Awake::go`] (the
+/// first tile task calls it: the caller, a pool thread, takes the first tile) or a 20 ms cap;
+/// this returns once all have checked in (or after a 50 ms cap, should a thread be busy
+/// elsewhere). The wake-up is pool start-up, not rendering:
+/// like POV-Ray's "Trace Time", [`RenderOutput::seconds`] leaves it out; the whole-process
+/// figures in docs/performance.md include it.
+fn wake_threads() -> Awake {
+    let flag = Arc::new(AtomicBool::new(false));
+    // Only from inside a pool (`ThreadPool::install`, as the CLI, `illum study` and the
+    // benchmarks render): a caller outside any pool, such as concurrent tests on the global
+    // pool, may find the workers busy with other renders, and its tiles are queued for
+    // whichever threads are free.
+    let Some(me) = rayon::current_thread_index() else {
+        flag.store(true, Ordering::Release);
+        return Awake { flag };
+    };
+    let others = rayon::current_num_threads() - 1;
+    if others > 0 {
+        let arrived = Arc::new(AtomicU64::new(0));
+        let (go, count) = (flag.clone(), arrived.clone());
+        rayon::spawn_broadcast(move |ctx| {
+            if ctx.index() == me {
+                return;
+            }
+            count.fetch_add(1, Ordering::AcqRel);
+            let t = Instant::now();
+            while !go.load(Ordering::Acquire) && t.elapsed() < Duration::from_millis(20) {
+                std::hint::spin_loop();
+            }
+        });
+        let t = Instant::now();
+        while arrived.load(Ordering::Acquire) < others as u64
+            && t.elapsed() < Duration::from_millis(50)
+        {
+            std::hint::spin_loop();
+        }
+    }
+    Awake { flag }
+}
+
+/// The flag that releases the threads [`wake_threads`] keeps awake.
+struct Awake {
+    flag: Arc<AtomicBool>,
+}
+
+impl Awake {
+    fn go(&self) {
+        self.flag.store(true, Ordering::Release);
+    }
+}
+
+impl Drop for Awake {
+    /// Releases the threads on every way out of the render.
+    fn drop(&mut self) {
+        self.go();
+    }
+}
+
 fn render_planned(
     world: &World,
     camera: &Camera,
     settings: &RenderSettings,
     plan: EffectPlan,
-    start: Instant,
+    setup_start: Instant,
     hooks: Hooks<'_>,
 ) -> RenderOutput {
     let tracer = Tracer {
@@ -104,95 +209,178 @@ fn render_planned(
     let tile_list = tiles(window);
     let total = window.area() as u64;
     let done = AtomicU64::new(0);
-    let results: Vec<Option<(Vec<Rgb>, RenderStats)>> = tile_list
-        .par_iter()
-        .map(|tile| {
-            if hooks.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
-                return None;
-            }
-            let r = render_tile(&tracer, camera, *tile, hooks.cancel)?;
-            let n = done.fetch_add(tile.area() as u64, Ordering::Relaxed) + tile.area() as u64;
-            if let Some(p) = hooks.progress {
-                p(n, total);
-            }
-            Some(r)
+    let mut pixels = zeroed_pixels(window.area());
+    let fw = window.width() as usize;
+    let bands = bands(fw, &tile_list, &mut pixels);
+    // The clock: set-up, then the tile loop once every thread is awake.
+    let setup = setup_start.elapsed();
+    let awake = wake_threads();
+    let loop_start = Instant::now();
+    let elapsed = || (setup + loop_start.elapsed()).as_secs_f64();
+    let render_one = |target: &mut TileTarget<'_, '_>| {
+        if hooks.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+            return None;
+        }
+        let tile = target.tile;
+        let tile_start = elapsed();
+        let stats = render_tile(&tracer, camera, target, hooks.cancel)?;
+        let time = TileTime {
+            thread: rayon::current_thread_index().unwrap_or(0),
+            start: tile_start,
+            end: elapsed(),
+        };
+        let n = done.fetch_add(tile.area() as u64, Ordering::Relaxed) + tile.area() as u64;
+        if let Some(p) = hooks.progress {
+            p(n, total);
+        }
+        Some((stats, time))
+    };
+    // Bands of tile rows, and in each band one tile per task (`with_max_len(1)`): rayon's
+    // adaptive splitting otherwise ends in sequential runs of up to a quarter of the tiles
+    // that the other thread cannot steal — measured as one of two threads idle for the last
+    // 2.4 ms of a 43 ms render. A task costs well under a microsecond against a tile's
+    // 20–60 µs. Each band cuts its own rows into tiles (a few kB, freed and reused), where one
+    // frame-wide table of row segments (0.5 MB for 800×600) cost its page faults up front.
+    let results: Vec<Option<(RenderStats, TileTime)>> = bands
+        .into_par_iter()
+        .inspect(|_| awake.go())
+        .with_max_len(1)
+        .map(|(band_tiles, band)| {
+            let mut segments = band_segments(fw, band_tiles, band);
+            let mut targets = tile_targets(band_tiles, &mut segments);
+            targets
+                .par_iter_mut()
+                .with_max_len(1)
+                .map(render_one)
+                .collect::<Vec<_>>()
         })
+        .collect::<Vec<_>>()
+        .into_iter()
+        .flatten()
         .collect();
 
     let mut stats = RenderStats::with_depth(settings.max_depth);
     let mut tiles_done = Vec::with_capacity(results.len());
     for result in &results {
         tiles_done.push(result.is_some());
-        if let Some((_, tile_stats)) = result {
+        if let Some((tile_stats, _)) = result {
             stats.merge(tile_stats);
         }
     }
-    let film = assemble_film(settings, window, &tile_list, &results);
+    let threads = rayon::current_num_threads();
+    let thread_times = thread_times(threads, results.iter().flatten().map(|(_, t)| t));
     let complete = tiles_done.iter().all(|&d| d);
     RenderOutput {
-        film,
+        film: Film {
+            full_width: settings.width,
+            full_height: settings.height,
+            window,
+            pixels,
+        },
         stats,
         plan,
-        seconds: start.elapsed().as_secs_f64(),
-        threads: rayon::current_num_threads(),
+        seconds: elapsed(),
+        threads,
+        thread_times,
         complete,
         tiles_done,
     }
 }
 
-/// Copies the tiles into a film, in parallel by rows of tiles: the copy (and the first touch
-/// of the film's pages) is memory-bound work a single thread would do after the parallel part,
-/// about 2 ms of a 25 ms 800×600 render — enough on its own to cap a 2-thread speed-up below
-/// 1.9×. `tiles` is [`tiles`]'s row-major order, so row of tiles `b` is
-/// `tiles[b·nx..(b+1)·nx]`; cancelled tiles stay black.
-fn assemble_film(
-    settings: &RenderSettings,
-    window: PixelWindow,
-    tiles: &[PixelWindow],
-    results: &[Option<(Vec<Rgb>, RenderStats)>],
-) -> Film {
-    let fw = window.width() as usize;
-    let nx = (window.width()).div_ceil(TILE_SIZE) as usize;
-    let band = fw * TILE_SIZE as usize;
-    let mut pixels = Vec::with_capacity(window.area());
-    (0..window.area())
-        .into_par_iter()
-        .with_min_len(band)
-        .map(|_| Rgb::ZERO)
-        .collect_into_vec(&mut pixels);
-    pixels
-        .par_chunks_mut(band)
-        .enumerate()
-        .for_each(|(b, dst)| {
-            for k in b * nx..((b + 1) * nx).min(tiles.len()) {
-                let (tile, Some((src, _))) = (tiles[k], &results[k]) else {
-                    continue;
-                };
-                let tw = tile.width() as usize;
-                let x = (tile.x0 - window.x0) as usize;
-                for (row, chunk) in src.chunks_exact(tw).enumerate() {
-                    dst[row * fw + x..row * fw + x + tw].copy_from_slice(chunk);
-                }
-            }
-        });
-    Film {
-        full_width: settings.width,
-        full_height: settings.height,
-        window,
-        pixels,
-    }
+/// `n` black pixels from a zeroed allocation (`calloc`: fresh pages the kernel zeroes on first
+/// touch), so the film's page faults — about 1,900 for an 800×600 film of 16-byte pixels —
+/// happen where the tiles first write, spread over the threads and overlapped with rendering.
+/// Writing the zeros first took 2.2–3.6 ms before the first tile could start (measured with
+/// `--stats` `thread_times`), a serial stretch that scaled poorly with the thread count.
+fn zeroed_pixels(n: usize) -> Vec<Rgb> {
+    bytemuck::zeroed_vec(n)
 }
 
-/// Renders one tile; `None` when `cancel` was raised before the tile was finished. The flag is
-/// polled once per pixel (one relaxed load, nothing next to the samples), so a render with many
-/// samples per pixel still stops within a pixel's time of Ctrl-C, not a tile's.
+/// Where one tile's pixels go: its rows of the film, as disjoint row segments.
+struct TileTarget<'s, 'f> {
+    tile: PixelWindow,
+    rows: &'s mut [&'f mut [Rgb]],
+}
+
+/// Splits the row-major film `pixels` (`fw` pixels wide) into bands of tile rows, each with
+/// its tiles ([`tiles`]'s row-major order: a band's tiles are consecutive and share their
+/// rows).
+fn bands<'t, 'f>(
+    fw: usize,
+    tiles: &'t [PixelWindow],
+    pixels: &'f mut [Rgb],
+) -> Vec<(&'t [PixelWindow], &'f mut [Rgb])> {
+    let mut out = Vec::new();
+    let mut rest_tiles = tiles;
+    let mut rest_pixels = pixels;
+    while let Some(first) = rest_tiles.first() {
+        let in_band = rest_tiles.iter().take_while(|t| t.y0 == first.y0).count();
+        let (band_tiles, later_tiles) = rest_tiles.split_at(in_band);
+        let rows = first.height() as usize * fw;
+        let (band, later_pixels) = std::mem::take(&mut rest_pixels).split_at_mut(rows);
+        out.push((band_tiles, band));
+        rest_tiles = later_tiles;
+        rest_pixels = later_pixels;
+    }
+    out
+}
+
+/// Cuts one band of rows (`fw` pixels wide) into the row segments of its tiles, in tile order:
+/// each tile's rows are consecutive. With them each tile writes its pixels in place; before,
+/// each tile returned a vector that was copied into the film afterwards — 1,900 allocations
+/// and a second 7.7 MB buffer for an 800×600 frame, whose page faults and copy took 6.5 ms of a
+/// 90 ms one-thread render.
+fn band_segments<'f>(
+    fw: usize,
+    band_tiles: &[PixelWindow],
+    band: &'f mut [Rgb],
+) -> Vec<&'f mut [Rgb]> {
+    let Some(first) = band_tiles.first() else {
+        return Vec::new();
+    };
+    let band_h = first.height() as usize;
+    let mut segments: Vec<&'f mut [Rgb]> = Vec::new();
+    segments.resize_with(band_tiles.len() * band_h, Default::default);
+    for (r, row) in band.chunks_mut(fw).enumerate() {
+        let mut rest_row = row;
+        for (j, t) in band_tiles.iter().enumerate() {
+            let (seg, tail) = rest_row.split_at_mut(t.width() as usize);
+            segments[j * band_h + r] = seg;
+            rest_row = tail;
+        }
+    }
+    segments
+}
+
+/// Pairs each tile with its rows among [`band_segments`]'s segments.
+fn tile_targets<'s, 'f>(
+    tiles: &[PixelWindow],
+    segments: &'s mut [&'f mut [Rgb]],
+) -> Vec<TileTarget<'s, 'f>> {
+    let mut targets = Vec::with_capacity(tiles.len());
+    let mut rest = segments;
+    for &tile in tiles {
+        let (rows, tail) = std::mem::take(&mut rest).split_at_mut(tile.height() as usize);
+        targets.push(TileTarget { tile, rows });
+        rest = tail;
+    }
+    targets
+}
+
+/// Renders one tile into its rows of the film; `None` when `cancel` was raised before the
+/// tile was finished, and then the tile's pixels stay black: they are kept in a buffer on the
+/// stack until the tile is done. The flag is polled once per pixel (one relaxed load, nothing
+/// next to the samples), so a render with many samples per pixel still stops within a pixel's
+/// time of Ctrl-C, not a tile's.
 fn render_tile(
     tracer: &Tracer<'_>,
     camera: &Camera,
-    tile: PixelWindow,
+    target: &mut TileTarget<'_, '_>,
     cancel: Option<&AtomicBool>,
-) -> Option<(Vec<Rgb>, RenderStats)> {
+) -> Option<RenderStats> {
     let s = tracer.settings;
+    let tile = target.tile;
+    let tw = tile.width() as usize;
     let mut stats = RenderStats::with_depth(s.max_depth);
     if tracer.plan.supersampling && s.aa == AaMode::Adaptive {
         // Adaptive tiles are checked for cancellation once, before they start.
@@ -200,9 +388,12 @@ fn render_tile(
             return None;
         }
         let pixels = crate::adaptive::render_tile_adaptive(tracer, camera, tile, &mut stats);
-        return Some((pixels, stats));
+        for (row, src) in target.rows.iter_mut().zip(pixels.chunks_exact(tw)) {
+            row.copy_from_slice(src);
+        }
+        return Some(stats);
     }
-    let mut pixels = Vec::with_capacity(tile.area());
+    let mut pixels = [Rgb::ZERO; (TILE_SIZE * TILE_SIZE) as usize];
     // The plan keeps one sample per pixel when more cannot change the image.
     let spp = if tracer.plan.supersampling {
         s.spp.max(1)
@@ -210,21 +401,24 @@ fn render_tile(
         1
     };
     let inv_spp = 1.0 / spp as f32;
-    for y in tile.y0..tile.y1 {
-        for x in tile.x0..tile.x1 {
+    for (j, y) in (tile.y0..tile.y1).enumerate() {
+        for (i, x) in (tile.x0..tile.x1).enumerate() {
             if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
                 return None;
             }
             let mut rng = PixelRng::new(x, y, s.seed);
             let mut sum = Rgb::ZERO;
-            for i in 0..spp {
-                let (dx, dy) = sample_offset(i, spp, &mut rng);
+            for k in 0..spp {
+                let (dx, dy) = sample_offset(k, spp, &mut rng);
                 sum += sample(tracer, camera, x as f32 + dx, y as f32 + dy, &mut stats);
             }
-            pixels.push(sum * inv_spp);
+            pixels[j * tw + i] = sum * inv_spp;
         }
     }
-    Some((pixels, stats))
+    for (row, src) in target.rows.iter_mut().zip(pixels.chunks_exact(tw)) {
+        row.copy_from_slice(src);
+    }
+    Some(stats)
 }
 
 /// One camera sample at film position `(fx, fy)`: never NaN or infinite.
@@ -258,6 +452,79 @@ pub(crate) fn sample(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A pixel value naming its frame coordinates.
+    fn mark(x: u32, y: u32) -> Rgb {
+        Rgb::new(x as f32, y as f32, 1.0)
+    }
+
+    #[test]
+    fn tiles_write_their_pixels_in_place_at_the_right_film_positions() {
+        // A crop window whose edges are not multiples of the tile size.
+        let window = PixelWindow {
+            x0: 3,
+            y0: 5,
+            x1: 50,
+            y1: 41,
+        };
+        let tile_list = tiles(window);
+        let fw = window.width() as usize;
+        let mut pixels = zeroed_pixels(window.area());
+        let mut written = 0;
+        for (band_tiles, band) in bands(fw, &tile_list, &mut pixels) {
+            let mut segments = band_segments(fw, band_tiles, band);
+            for target in tile_targets(band_tiles, &mut segments) {
+                let t = target.tile;
+                assert_eq!(target.rows.len(), t.height() as usize);
+                for (j, row) in target.rows.iter_mut().enumerate() {
+                    assert_eq!(row.len(), t.width() as usize);
+                    for (i, p) in row.iter_mut().enumerate() {
+                        assert_eq!(*p, Rgb::ZERO, "written twice");
+                        *p = mark(t.x0 + i as u32, t.y0 + j as u32);
+                        written += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(written, window.area());
+        for y in window.y0..window.y1 {
+            for x in window.x0..window.x1 {
+                let k = (y - window.y0) as usize * fw + (x - window.x0) as usize;
+                assert_eq!(pixels[k], mark(x, y), "pixel ({x},{y})");
+            }
+        }
+    }
+
+    #[test]
+    fn thread_times_add_up_per_thread() {
+        let t = |thread, start, end| TileTime { thread, start, end };
+        let times = [
+            t(1, 0.5, 1.0),
+            t(0, 0.25, 0.5),
+            t(1, 0.125, 0.25),
+            t(0, 1.0, 2.0),
+        ];
+        let got = thread_times(2, times.iter());
+        assert_eq!(
+            got,
+            vec![
+                ThreadTime {
+                    tiles: 2,
+                    busy_seconds: 1.25,
+                    first_tile_start_seconds: 0.25,
+                    last_tile_end_seconds: 2.0,
+                },
+                ThreadTime {
+                    tiles: 2,
+                    busy_seconds: 0.625,
+                    first_tile_start_seconds: 0.125,
+                    last_tile_end_seconds: 1.0,
+                },
+            ]
+        );
+        // A thread that rendered no tile reports zeros.
+        assert_eq!(thread_times(3, times[..1].iter())[2], ThreadTime::default());
+    }
 
     #[test]
     fn tiles_cover_the_window_exactly_once() {
