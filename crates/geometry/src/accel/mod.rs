@@ -40,10 +40,12 @@ pub(crate) mod tests;
 pub use brute::BruteForce;
 pub use frame::PAD_RELATIVE;
 
-use crate::shape::{Plane, Shape, ShapeHit};
+use crate::shape::{Plane, Shape, ShapeHit, WatertightRay};
 use crate::{MaterialId, SurfaceHit};
 use frame::{Prepared, RayFrame};
 use illum_math::{Ray, Vec3A};
+// `obvhs::traverse!` names `UVec2` unqualified.
+use glam::UVec2;
 use obvhs::BvhBuildParams;
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
@@ -521,9 +523,12 @@ impl Accel {
             }
             return best.hit.map(|(h, _, slot)| (h, slot));
         }
+        // Trees only: a scene of spheres small enough for the linear layout would pay the
+        // triangle set-up for nothing.
+        let wray = WatertightRay::new(ray);
         let mut closure = |_: &obvhs::ray::Ray, slot: usize| -> f32 {
             let p = &prims[slot];
-            if let Some(h) = p.intersect(surfaces, ray, best.limit())
+            if let Some(h) = p.intersect_in_tree(surfaces, ray, &wray, best.limit())
                 && best.offer(h, p.input, slot)
             {
                 return h.t * kappa;
@@ -534,7 +539,28 @@ impl Accel {
         match &self.tree {
             Tree::Empty | Tree::Linear => {}
             Tree::Wide(b) => {
-                b.ray_traverse(self.frame.bvh_ray(prep)?, &mut rh, &mut closure);
+                // obvhs's `traverse!` with the primitive test written into the loop: the same
+                // traversal as `CwBvh::ray_traverse` (obvhs's own body of it), whose closure
+                // call LLVM left out of line — spilling the traversal's SSE state at every
+                // primitive. Accepting `t < tmax` is `ray_traverse`'s rule.
+                let mut traverse_ray = self.frame.bvh_ray(prep)?;
+                let mut state = b.new_traversal(traverse_ray.direction);
+                let mut node;
+                obvhs::traverse!(
+                    b,
+                    node,
+                    state,
+                    node.intersect_ray(&traverse_ray, state.oct_inv4),
+                    {
+                        let slot = state.primitive_id as usize;
+                        let p = &prims[slot];
+                        if let Some(h) = p.intersect_in_tree(surfaces, ray, &wray, best.limit())
+                            && best.offer(h, p.input, slot)
+                        {
+                            traverse_ray.tmax = traverse_ray.tmax.min(h.t * kappa);
+                        }
+                    }
+                );
             }
             Tree::Binary(b) => {
                 b.ray_traverse(self.frame.bvh_ray(prep)?, &mut rh, &mut closure);
@@ -568,25 +594,48 @@ impl Accel {
             return false;
         };
         let (prims, surfaces, pray) = (&self.prims, &self.tables, &prep.ray);
-        let blocks = |p: &Prim| {
-            p.intersect(surfaces, pray, prep.t_max)
-                .is_some_and(|h| prep.shift + h.t < t_max)
-        };
+        let blocks = |h: Option<ShapeHit>| h.is_some_and(|h| prep.shift + h.t < t_max);
+        if let Tree::Linear = self.tree {
+            return prims
+                .iter()
+                .any(|p| blocks(p.intersect(surfaces, pray, prep.t_max)));
+        }
+        let wray = WatertightRay::new(pray);
         // obvhs stops an any-hit traversal at the first `t` below the ray's `tmax`.
         let closure = |_: &obvhs::ray::Ray, slot: usize| -> f32 {
-            if blocks(&prims[slot]) {
+            if blocks(prims[slot].intersect_in_tree(surfaces, pray, &wray, prep.t_max)) {
                 0.0
             } else {
                 f32::INFINITY
             }
         };
         match &self.tree {
-            Tree::Empty => false,
-            Tree::Linear => prims.iter().any(blocks),
-            Tree::Wide(b) => self
-                .frame
-                .bvh_ray(&prep)
-                .is_some_and(|r| !b.ray_traverse_miss(r, closure)),
+            Tree::Empty | Tree::Linear => false,
+            Tree::Wide(b) => {
+                // As in `closest_bounded`: `CwBvh::ray_traverse_miss`'s body, the test inline.
+                let Some(traverse_ray) = self.frame.bvh_ray(&prep) else {
+                    return false;
+                };
+                let mut state = b.new_traversal(traverse_ray.direction);
+                let mut node;
+                let mut hit = false;
+                'traversal: {
+                    obvhs::traverse!(
+                        b,
+                        node,
+                        state,
+                        node.intersect_ray(&traverse_ray, state.oct_inv4),
+                        {
+                            let p = &prims[state.primitive_id as usize];
+                            if blocks(p.intersect_in_tree(surfaces, pray, &wray, prep.t_max)) {
+                                hit = true;
+                                break 'traversal;
+                            }
+                        }
+                    );
+                }
+                hit
+            }
             Tree::Binary(b) => self
                 .frame
                 .bvh_ray(&prep)

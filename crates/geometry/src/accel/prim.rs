@@ -8,6 +8,7 @@ use super::Primitive;
 use crate::MaterialId;
 use crate::shape::{
     Parametric, Plane, Shape, ShapeHit, Sphere, SurfaceGeometry, Triangle, TriangleMesh,
+    WatertightRay,
 };
 use illum_math::{Ray, Vec3A};
 use std::collections::HashMap;
@@ -193,6 +194,33 @@ impl Prim {
             }
             .intersect(ray, t_max),
         }
+    }
+
+    /// [`Prim::intersect`] for a tree traversal, with the ray's part of the triangle test done
+    /// once per ray (`wray` is `ray`'s): the same hits, bit for bit.
+    #[inline(always)]
+    pub fn intersect_in_tree(
+        &self,
+        tables: &Tables,
+        ray: &Ray,
+        wray: &WatertightRay,
+        t_max: f32,
+    ) -> Option<ShapeHit> {
+        match self.kind_table >> KIND_SHIFT {
+            MESH_TRI => self
+                .geom
+                .intersect_watertight(wray, t_max)
+                .map(|h| ShapeHit { sub: self.sub, ..h }),
+            TRIANGLE => self.geom.intersect_watertight(wray, t_max),
+            _ => self.intersect_not_triangle(tables, ray, t_max),
+        }
+    }
+
+    /// Spheres and grid cells, out of line: kept out of the traversal closure, the triangle
+    /// path stays small enough to be inlined into obvhs's traversal loop.
+    #[inline(never)]
+    fn intersect_not_triangle(&self, tables: &Tables, ray: &Ray, t_max: f32) -> Option<ShapeHit> {
+        self.intersect(tables, ray, t_max)
     }
 
     #[inline]

@@ -10,7 +10,7 @@ pub use mesh::{MeshError, TriangleMesh};
 pub use parametric::{BezierPatch, NewellError, Parametric, ParametricSphere, Surface, Torus};
 pub use plane::{Plane, PlaneError, orthonormal_basis};
 pub use sphere::Sphere;
-pub use triangle::Triangle;
+pub use triangle::{Triangle, WatertightRay};
 
 use crate::transform::{Transform, TransformError};
 use illum_math::{Ray, Vec2, Vec3A};

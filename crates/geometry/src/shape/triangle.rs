@@ -27,6 +27,37 @@ fn permute(v: Vec3A, kz: usize) -> Vec3A {
     }
 }
 
+/// The ray's part of the watertight test: the dominant axis `kz`, the permuted direction and
+/// the shear constants. Woop et al. (2013, §3) compute these once per ray; recomputing them per
+/// triangle (as pbrt-v4's `IntersectTriangle` does) cost three divisions per triangle test, and
+/// a traversal of a 1M-triangle mesh tests several triangles per ray.
+#[derive(Clone, Copy, Debug)]
+pub struct WatertightRay {
+    origin: Vec3A,
+    kz: usize,
+    /// The direction, permuted so that `kz` is z.
+    d: Vec3A,
+    sx: f32,
+    sy: f32,
+    sz: f32,
+}
+
+impl WatertightRay {
+    #[inline]
+    pub fn new(ray: &Ray) -> WatertightRay {
+        let kz = ray.dir.abs().max_position();
+        let d = permute(ray.dir, kz);
+        WatertightRay {
+            origin: ray.origin,
+            kz,
+            d,
+            sx: -d.x / d.z,
+            sy: -d.y / d.z,
+            sz: 1.0 / d.z,
+        }
+    }
+}
+
 impl Triangle {
     /// `None` for non-finite vertices or zero area (collinear or coincident vertices, checked in
     /// f64 so that thin needles with a non-zero area are kept).
@@ -40,17 +71,20 @@ impl Triangle {
 
     #[inline]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<ShapeHit> {
-        let d = ray.dir;
-        // Translate to the ray origin, permute so that z is the dominant direction axis.
-        let kz = d.abs().max_position();
-        let d = permute(d, kz);
+        self.intersect_watertight(&WatertightRay::new(ray), t_max)
+    }
+
+    /// [`Triangle::intersect`] with the ray's part of the test done beforehand, once for all
+    /// the triangles a traversal tests: the same operations on the same values, so the same
+    /// bits.
+    #[inline(always)]
+    pub fn intersect_watertight(&self, ray: &WatertightRay, t_max: f32) -> Option<ShapeHit> {
+        let (kz, d, sx, sy, sz) = (ray.kz, ray.d, ray.sx, ray.sy, ray.sz);
+        // Translate to the ray origin, permute so that z is the dominant direction axis, shear
+        // so the ray runs along +z.
         let mut p0 = permute(self.p0 - ray.origin, kz);
         let mut p1 = permute(self.p1 - ray.origin, kz);
         let mut p2 = permute(self.p2 - ray.origin, kz);
-        // Shear so the ray runs along +z.
-        let sx = -d.x / d.z;
-        let sy = -d.y / d.z;
-        let sz = 1.0 / d.z;
         p0.x += sx * p0.z;
         p0.y += sy * p0.z;
         p1.x += sx * p1.z;
