@@ -368,8 +368,7 @@ fn tile_targets<'s, 'f>(
 }
 
 /// Renders one tile into its rows of the film; `None` when `cancel` was raised before the
-/// tile was finished, and then the tile's pixels stay black: they are kept in a buffer on the
-/// stack until the tile is done. The flag is polled once per pixel (one relaxed load, nothing
+/// tile was finished, and then the tile's pixels are black again. The flag is polled once per pixel (one relaxed load, nothing
 /// next to the samples), so a render with many samples per pixel still stops within a pixel's
 /// time of Ctrl-C, not a tile's.
 fn render_tile(
@@ -393,7 +392,6 @@ fn render_tile(
         }
         return Some(stats);
     }
-    let mut pixels = [Rgb::ZERO; (TILE_SIZE * TILE_SIZE) as usize];
     // The plan keeps one sample per pixel when more cannot change the image.
     let spp = if tracer.plan.supersampling {
         s.spp.max(1)
@@ -404,6 +402,10 @@ fn render_tile(
     for (j, y) in (tile.y0..tile.y1).enumerate() {
         for (i, x) in (tile.x0..tile.x1).enumerate() {
             if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+                // A cancelled tile stays black, as if never started.
+                for row in &mut target.rows[..=j] {
+                    row.fill(Rgb::ZERO);
+                }
                 return None;
             }
             let mut rng = PixelRng::new(x, y, s.seed);
@@ -412,11 +414,8 @@ fn render_tile(
                 let (dx, dy) = sample_offset(k, spp, &mut rng);
                 sum += sample(tracer, camera, x as f32 + dx, y as f32 + dy, &mut stats);
             }
-            pixels[j * tw + i] = sum * inv_spp;
+            target.rows[j][i] = sum * inv_spp;
         }
-    }
-    for (row, src) in target.rows.iter_mut().zip(pixels.chunks_exact(tw)) {
-        row.copy_from_slice(src);
     }
     Some(stats)
 }
