@@ -241,34 +241,44 @@ fn render_planned(
     // 2.4 ms of a 43 ms render. A task costs well under a microsecond against a tile's
     // 20–60 µs. Each band cuts its own rows into tiles (a few kB, freed and reused), where one
     // frame-wide table of row segments (0.5 MB for 800×600) cost its page faults up front.
-    let results: Vec<Option<(RenderStats, TileTime)>> = bands
+    //
+    // Each band merges its tiles' statistics itself, in parallel with the other bands, and
+    // hands back only when each tile ran (`None`: cancelled): gathering every tile's statistics
+    // into one vector after the loop was a serial 0.38 ms at the end of a 25 ms render.
+    let per_band: Vec<(RenderStats, Vec<Option<TileTime>>)> = bands
         .into_par_iter()
         .inspect(|_| awake.go())
         .with_max_len(1)
         .map(|(band_tiles, band)| {
             let mut segments = band_segments(fw, band_tiles, band);
             let mut targets = tile_targets(band_tiles, &mut segments);
-            targets
+            let per_tile: Vec<Option<(RenderStats, TileTime)>> = targets
                 .par_iter_mut()
                 .with_max_len(1)
                 .map(render_one)
-                .collect::<Vec<_>>()
+                .collect();
+            let mut band_stats = RenderStats::with_depth(settings.max_depth);
+            let times = per_tile
+                .into_iter()
+                .map(|r| {
+                    r.map(|(tile_stats, time)| {
+                        band_stats.merge(&tile_stats);
+                        time
+                    })
+                })
+                .collect();
+            (band_stats, times)
         })
-        .collect::<Vec<_>>()
-        .into_iter()
-        .flatten()
         .collect();
 
     let mut stats = RenderStats::with_depth(settings.max_depth);
-    let mut tiles_done = Vec::with_capacity(results.len());
-    for result in &results {
-        tiles_done.push(result.is_some());
-        if let Some((tile_stats, _)) = result {
-            stats.merge(tile_stats);
-        }
+    for (band_stats, _) in &per_band {
+        stats.merge(band_stats);
     }
+    let tile_times: Vec<Option<TileTime>> = per_band.into_iter().flat_map(|(_, t)| t).collect();
+    let tiles_done: Vec<bool> = tile_times.iter().map(Option::is_some).collect();
     let threads = rayon::current_num_threads();
-    let thread_times = thread_times(threads, results.iter().flatten().map(|(_, t)| t));
+    let thread_times = thread_times(threads, tile_times.iter().flatten());
     let complete = tiles_done.iter().all(|&d| d);
     RenderOutput {
         film: Film {
