@@ -125,7 +125,9 @@ pub fn render_with_hooks(
             &scene.camera,
             &scene.settings,
             Hooks {
-                progress: Some(&progress),
+                // A hidden bar gets no per-tile calls: each is a shared atomic and a clock
+                // read for nothing.
+                progress: show.then_some(&progress as &(dyn Fn(u64, u64) + Sync)),
                 cancel,
             },
         )
