@@ -181,11 +181,7 @@ impl Prim {
     #[inline(always)]
     pub fn intersect(&self, tables: &Tables, ray: &Ray, t_max: f32) -> Option<ShapeHit> {
         match self.kind_table >> KIND_SHIFT {
-            MESH_TRI => self
-                .geom
-                .intersect(ray, t_max)
-                .map(|h| ShapeHit { sub: self.sub, ..h }),
-            TRIANGLE => self.geom.intersect(ray, t_max),
+            MESH_TRI | TRIANGLE => self.intersect_triangle(&WatertightRay::new(ray), t_max),
             CELL => tables.surfaces[(self.kind_table & TABLE_MASK) as usize]
                 .intersect_cell(self.sub, &self.geom, ray, t_max),
             _ => Sphere {
@@ -207,13 +203,18 @@ impl Prim {
         t_max: f32,
     ) -> Option<ShapeHit> {
         match self.kind_table >> KIND_SHIFT {
-            MESH_TRI => self
-                .geom
-                .intersect_watertight(wray, t_max)
-                .map(|h| ShapeHit { sub: self.sub, ..h }),
-            TRIANGLE => self.geom.intersect_watertight(wray, t_max),
+            MESH_TRI | TRIANGLE => self.intersect_triangle(wray, t_max),
             _ => self.intersect_not_triangle(tables, ray, t_max),
         }
+    }
+
+    /// A plain or mesh triangle; `sub` is the mesh face (0 for a plain triangle, as
+    /// [`ShapeHit::new`] has it).
+    #[inline(always)]
+    fn intersect_triangle(&self, wray: &WatertightRay, t_max: f32) -> Option<ShapeHit> {
+        self.geom
+            .intersect_watertight(wray, t_max)
+            .map(|h| ShapeHit { sub: self.sub, ..h })
     }
 
     /// Spheres and grid cells, out of line: kept out of the traversal closure, the triangle
