@@ -378,9 +378,9 @@ fn tile_targets<'s, 'f>(
 }
 
 /// Renders one tile into its rows of the film; `None` when `cancel` was raised before the
-/// tile was finished, and then the tile's pixels are black again. The flag is polled once per pixel (one relaxed load, nothing
-/// next to the samples), so a render with many samples per pixel still stops within a pixel's
-/// time of Ctrl-C, not a tile's.
+/// tile was finished, and then the tile's pixels are black again. The flag is polled once per
+/// pixel (one relaxed load, nothing next to the samples), so a render with many samples per
+/// pixel still stops within a pixel's time of Ctrl-C, not a tile's.
 fn render_tile(
     tracer: &Tracer<'_>,
     camera: &Camera,

@@ -265,6 +265,24 @@ impl Best {
     }
 }
 
+/// The closest-hit test of the primitive at `slot` against the best hit so far, for a tree
+/// traversal: its scaled distance (`t·κ`, the traversal's units) when it became the best. One
+/// body for the CWBVH loop and the BVH2 closure; inlined into both.
+#[inline(always)]
+fn closest_test(
+    prims: &[Prim],
+    tables: &Tables,
+    ray: &Ray,
+    wray: &WatertightRay,
+    kappa: f32,
+    best: &mut Best,
+    slot: usize,
+) -> Option<f32> {
+    let p = &prims[slot];
+    let h = p.intersect_in_tree(tables, ray, wray, best.limit())?;
+    best.offer(h, p.input, slot).then_some(h.t * kappa)
+}
+
 /// Iterative depth of a CWBVH (inner levels below the root), as `CwBvh::validate` counts it.
 fn cwbvh_depth(bvh: &CwBvh) -> u32 {
     if bvh.nodes.is_empty() {
@@ -527,13 +545,8 @@ impl Accel {
         // triangle set-up for nothing.
         let wray = WatertightRay::new(ray);
         let mut closure = |_: &obvhs::ray::Ray, slot: usize| -> f32 {
-            let p = &prims[slot];
-            if let Some(h) = p.intersect_in_tree(surfaces, ray, &wray, best.limit())
-                && best.offer(h, p.input, slot)
-            {
-                return h.t * kappa;
-            }
-            f32::INFINITY
+            closest_test(prims, surfaces, ray, &wray, kappa, &mut best, slot)
+                .unwrap_or(f32::INFINITY)
         };
         let mut rh = RayHit::none();
         match &self.tree {
@@ -553,11 +566,10 @@ impl Accel {
                     node.intersect_ray(&traverse_ray, state.oct_inv4),
                     {
                         let slot = state.primitive_id as usize;
-                        let p = &prims[slot];
-                        if let Some(h) = p.intersect_in_tree(surfaces, ray, &wray, best.limit())
-                            && best.offer(h, p.input, slot)
+                        if let Some(t) =
+                            closest_test(prims, surfaces, ray, &wray, kappa, &mut best, slot)
                         {
-                            traverse_ray.tmax = traverse_ray.tmax.min(h.t * kappa);
+                            traverse_ray.tmax = traverse_ray.tmax.min(t);
                         }
                     }
                 );
