@@ -117,7 +117,9 @@ pub fn render(
 /// counterfactual renders that switch single effects off (`illum compare` attributes what the
 /// Whitted render adds to reflection, refraction and transmitted shadows this way). A plan may
 /// only switch effects off that [`EffectPlan::new`] switched on; the tracer then traces none of
-/// their rays. The time reported includes computing the plan, as in [`render`].
+/// their rays. The plan is the caller's: the time reported starts with the film's set-up,
+/// so it leaves out the plan that [`render`] computes and times (microseconds for the scenes
+/// `illum compare` renders, and the same for each of its renders).
 pub fn render_with_plan(
     world: &World,
     camera: &Camera,
