@@ -32,6 +32,9 @@ pub struct LoadedScene {
     pub material_names: Vec<String>,
     /// Time spent building the accelerator (part of loading), for `illum render -v`.
     pub accel_seconds: f64,
+    /// What loading had to skip or assume, one located line each (`FILE:LINE: what`); the
+    /// commands print them to stderr as `warning: …` and `illum check` lists them.
+    pub warnings: Vec<String>,
 }
 
 /// Largest file accepted as a scene (a scene is a short text; anything bigger is a mistake).
@@ -295,6 +298,7 @@ impl Loader {
             },
             objects_by_kind,
             material_names,
+            warnings: Vec::new(),
             accel_seconds,
         })
     }
