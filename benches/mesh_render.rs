@@ -1,4 +1,4 @@
-//! Mesh rendering against the raw obvhs traversal of the same rays (issue 8): a whole render of
+//! Mesh rendering against the raw obvhs traversal of the same rays: a whole render of
 //! a 1M-triangle mesh by the real renderer (`illum_render::render`, local integrator, one point
 //! light with shadows, 800 × 600, 1 sample per pixel, 2 threads) next to obvhs's own traversal
 //! of exactly the rays that render traced, on the same tree, on the same 2-thread pool.
