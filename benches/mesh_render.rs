@@ -37,7 +37,7 @@ use illum_geometry::accel::RawTraversal;
 use illum_geometry::{Primitive, Shape, SurfaceHit};
 use illum_math::spawn::{spawn_ray, spawn_ray_to};
 use illum_math::{Ray, Rgb, Vec3A};
-use illum_render::render::tiles;
+use illum_render::frame::tiles;
 use illum_render::sampler::{PixelRng, sample_offset};
 use illum_render::{
     AaMode, Camera, EffectPlan, Hooks, IntegratorKind, Projection, RenderSettings, World, render,

@@ -574,7 +574,7 @@ fn every_help_lists_defaults() {
 /// pixels behind.
 #[test]
 fn a_cancelled_render_keeps_whole_tiles_only() {
-    use illum_render::render::tiles;
+    use illum_render::frame::tiles;
     use illum_render::{Hooks, render};
     use std::sync::atomic::{AtomicBool, Ordering};
     let loaded = illum_scene::load_file(Path::new("scenes/whitted.toml")).expect("whitted.toml");

@@ -46,13 +46,7 @@ diffuse = [0.7, 0.3, 0.2]
 specular = [0.5, 0.5, 0.5]
 shininess = 20.0
 
-[materials.mirror]
-ambient = [0.0, 0.0, 0.0]
-diffuse = [0.0, 0.0, 0.0]
-specular = [0.0, 0.0, 0.0]
-shininess = 1.0
-reflect = [1.0, 1.0, 1.0]
-
+{mirror}
 [[object]]
 kind = "sphere"
 center = [0.0, {cy}, 0.0]
@@ -61,11 +55,20 @@ material = "ball"
 "#,
         ly = 4.0 * s,
         cy = CENTER_Y * s,
+        mirror = ambient_only("mirror", [0.0; 3], "reflect = [1.0, 1.0, 1.0]"),
     );
     if with_mirror {
         text += "\n[[object]]\nkind = \"plane\"\nnormal = [0.0, 1.0, 0.0]\noffset = 0.0\nmaterial = \"mirror\"\n";
     }
     text
+}
+
+/// A `[materials.NAME]` table with only an ambient term (kd = ks = 0, so no shadow ray and no
+/// highlight), then the `extra` keys (`reflect`, `transmit`, ...).
+fn ambient_only(name: &str, ambient: [f64; 3], extra: &str) -> String {
+    format!(
+        "[materials.{name}]\nambient = {ambient:?}\ndiffuse = [0.0, 0.0, 0.0]\nspecular = [0.0, 0.0, 0.0]\nshininess = 1.0\n{extra}\n"
+    )
 }
 
 type V = [f64; 3];
@@ -188,13 +191,7 @@ kind = "point"
 position = [0.0, 0.0, 1.0]
 ambient = [1.0, 1.0, 1.0]
 
-[materials.mirror]
-ambient = [0.25, 0.5, 0.125]
-diffuse = [0.0, 0.0, 0.0]
-specular = [0.0, 0.0, 0.0]
-shininess = 1.0
-reflect = [{rho}, {rho}, {rho}]
-
+{mirror}
 [[object]]
 kind = "plane"
 normal = [0.0, 0.0, 1.0]
@@ -205,7 +202,12 @@ material = "mirror"
 kind = "plane"
 equation = [0.0, 0.0, -1.0, 4.0]
 material = "mirror"
-"#
+"#,
+        mirror = ambient_only(
+            "mirror",
+            [0.25, 0.5, 0.125],
+            &format!("reflect = [{rho}, {rho}, {rho}]")
+        ),
     )
 }
 
@@ -285,10 +287,12 @@ fn adaptive_depth_control_stops_at_the_weight_threshold() {
 #[test]
 fn a_ray_the_cap_forbids_is_black_a_ray_that_misses_is_background() {
     let dir = scratch("whitted_cap_black");
+    let half_mirror = ambient_only("half_mirror", [0.0; 3], "reflect = [0.5, 0.5, 0.5]");
     let scene = write(
         &dir,
         "sky_mirror.toml",
-        r#"
+        &format!(
+            r#"
 [render]
 width = 4
 height = 4
@@ -301,19 +305,14 @@ eye = [0.0, 3.0, 0.0]
 look_at = [0.0, 0.0, 0.0]
 up = [0.0, 0.0, -1.0]
 
-[materials.half_mirror]
-ambient = [0.0, 0.0, 0.0]
-diffuse = [0.0, 0.0, 0.0]
-specular = [0.0, 0.0, 0.0]
-shininess = 1.0
-reflect = [0.5, 0.5, 0.5]
-
+{half_mirror}
 [[object]]
 kind = "plane"
 normal = [0.0, 1.0, 0.0]
 offset = 0.0
 material = "half_mirror"
-"#,
+"#
+        ),
     );
     let (_, _, capped, st) = render_exr_stats(&dir, &scene, "d0", &["--max-depth", "0"]);
     assert!(capped.iter().all(|p| *p == [0.0; 3]), "forbidden: black");
@@ -357,21 +356,9 @@ kind = "directional"
 direction = [0.0, -1.0, 0.0]
 ambient = [1.0, 1.0, 1.0]
 
-[materials.glass]
-{material}
-
-[materials.sky]
-ambient = [1.0, 0.0, 0.0]
-diffuse = [0.0, 0.0, 0.0]
-specular = [0.0, 0.0, 0.0]
-shininess = 1.0
-
-[materials.ground]
-ambient = [0.0, 1.0, 0.0]
-diffuse = [0.0, 0.0, 0.0]
-specular = [0.0, 0.0, 0.0]
-shininess = 1.0
-
+{glass}
+{sky}
+{ground}
 [[object]]
 kind = "plane"
 normal = [0.0, 1.0, 0.0]
@@ -392,11 +379,16 @@ material = "ground"
 "#,
         lx = look[0],
         ly = look[1],
+        glass = ambient_only("glass", [0.0; 3], material),
+        sky = ambient_only("sky", [1.0, 0.0, 0.0], ""),
+        ground = ambient_only("ground", [0.0, 1.0, 0.0], ""),
     )
 }
 
-const FRESNEL_GLASS: &str = "ambient = [0.0, 0.0, 0.0]\ndiffuse = [0.0, 0.0, 0.0]\nspecular = [0.0, 0.0, 0.0]\nshininess = 1.0\nreflect = [1.0, 1.0, 1.0]\ntransmit = [1.0, 1.0, 1.0]\nior = 1.5\nfresnel = true";
-const PLAIN_GLASS: &str = "ambient = [0.0, 0.0, 0.0]\ndiffuse = [0.0, 0.0, 0.0]\nspecular = [0.0, 0.0, 0.0]\nshininess = 1.0\ntransmit = [1.0, 1.0, 1.0]\nior = 1.5";
+/// The glass materials' keys after [`ambient_only`]'s.
+const FRESNEL_GLASS: &str =
+    "reflect = [1.0, 1.0, 1.0]\ntransmit = [1.0, 1.0, 1.0]\nior = 1.5\nfresnel = true";
+const PLAIN_GLASS: &str = "transmit = [1.0, 1.0, 1.0]\nior = 1.5";
 
 /// Unpolarised dielectric reflectance in f64 (Born & Wolf §1.5), `eta = η_t/η_i`.
 fn fresnel_f64(theta_i: f64, eta: f64) -> f64 {
@@ -484,7 +476,7 @@ fn total_internal_reflection_sends_the_transmitted_share_into_reflection() {
     assert_eq!(st["total_internal_reflections"], 16);
     assert_eq!(st["rays"]["reflection"], 0);
     assert_eq!(st["rays"]["refraction"], 16);
-    assert!(p.iter().all(|c| c.is_finite()));
+    assert_eq!(st["nonfinite_samples"], 0, "no sample needed replacing");
 }
 
 #[test]

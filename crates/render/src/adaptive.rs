@@ -10,7 +10,7 @@
 use crate::camera::Camera;
 use crate::film::PixelWindow;
 use crate::integrator::Tracer;
-use crate::render::sample;
+use crate::pixel::sample;
 use crate::stats::RenderStats;
 use illum_math::{Rgb, Vec3A};
 

@@ -1,10 +1,12 @@
-//! The integrators. Both run the same code: the local integrator is the Whitted tracer with no
-//! secondary rays (the effect plan turns them off), so "the same local model at every hit" is
-//! true by construction, not by keeping two copies in step.
+//! The local and Whitted integrators, one tracer: the local integrator is the Whitted tracer
+//! with no secondary rays (the effect plan turns them off), so "the same local model at every
+//! hit" is true by construction, not by keeping two copies in step. Each other integrator is a
+//! file of its own; `pixel::sample` picks one by a `match` on [`crate::IntegratorKind`].
 
 use crate::plan::EffectPlan;
+use crate::settings::RenderSettings;
 use crate::stats::RenderStats;
-use crate::world::{RenderSettings, World};
+use crate::world::World;
 use illum_geometry::SurfaceHit;
 use illum_math::spawn::{spawn_ray, spawn_ray_to};
 use illum_math::vector::{reflect_above, refract};
@@ -12,7 +14,7 @@ use illum_math::{Ray, Rgb, Vec3A};
 use illum_shading::{LightKind, Material, fresnel};
 use std::ops::ControlFlow;
 
-/// Read-only state shared by every thread during a render.
+/// Read-only state shared by every thread during a render: what every integrator reads.
 pub struct Tracer<'a> {
     pub world: &'a World,
     pub settings: &'a RenderSettings,
@@ -36,8 +38,11 @@ struct Oriented {
     entering: bool,
 }
 
-fn orient(hit: &SurfaceHit, dir: Vec3A, m: &Material) -> Oriented {
-    let _ = dir;
+/// Orients the hit's normals for shading: toward the ray on a two-sided material, as the shape
+/// gives them on a one-sided one. No ray direction is needed: the side the ray came from is the
+/// hit's `front_face`, which the shape decided robustly (the root taken for a sphere), where
+/// the sign of an f32 `n·d` can be wrong at grazing angles.
+fn orient(hit: &SurfaceHit, m: &Material) -> Oriented {
     let entering = hit.front_face;
     if entering || !m.two_sided {
         Oriented {
@@ -72,7 +77,7 @@ impl Tracer<'_> {
         };
         stats.refine_fallbacks += u64::from(hit.refine_fallback);
         let m = &self.world.materials[hit.material as usize];
-        let o = orient(&hit, ray.dir, m);
+        let o = orient(&hit, m);
         let v = -ray.dir;
         let mut color = self.shade_local(&hit, &o, v, m, stats);
         // The plan turns off whole branches: with neither, this is the local integrator.
@@ -283,7 +288,7 @@ impl Tracer<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::world::IntegratorKind;
+    use crate::settings::IntegratorKind;
     use illum_geometry::{Accel, Plane, Primitive, Shape, Sphere};
     use illum_shading::{Light, ReflectionModel};
 

@@ -1,26 +1,34 @@
 //! illum-render: turning a world into pixels.
 //!
-//! Owns the camera ([`camera`]), the film and its pixel windows ([`film`]), sampling
-//! ([`sampler`]), the effect plan that decides which rays a scene needs ([`plan`]), the
-//! integrators ([`integrator`]: local and Whitted, one code path), the tiled parallel render loop
-//! ([`render`]) with fixed or adaptive ([`adaptive`], Whitted 1980) anti-aliasing, statistics
-//! ([`stats`]) and image output ([`output`]).
+//! Owns the camera ([`camera`]), the film and its pixel windows ([`film`]), the settings and
+//! their defaults ([`settings`]), sampling ([`sampler`]), the effect plan that decides which rays
+//! a scene needs ([`plan`], on the proofs of [`reach`]), the integrators ([`integrator`]: local and Whitted, one code path),
+//! one camera sample and one pixel ([`pixel`]), adaptive anti-aliasing ([`adaptive`], Whitted
+//! 1980), the tiled parallel loop over a frame ([`frame`]), statistics ([`stats`]) and image
+//! output ([`output`]).
+//!
+//! Files depend one way: `frame` → `adaptive` → `pixel` → `integrator` → `plan` →
+//! `reach` → `world`/`settings`/`camera`/`film`.
 #![forbid(unsafe_code)]
 
 pub mod adaptive;
 pub mod camera;
 pub mod film;
+pub mod frame;
 pub mod integrator;
 pub mod output;
+pub mod pixel;
 pub mod plan;
-pub mod render;
+pub mod reach;
 pub mod sampler;
+pub mod settings;
 pub mod stats;
 pub mod world;
 
 pub use camera::{Camera, Projection};
 pub use film::{Film, PixelWindow};
+pub use frame::{Hooks, RenderOutput, ThreadTime, render, render_with_names, render_with_plan};
 pub use plan::EffectPlan;
-pub use render::{Hooks, RenderOutput, ThreadTime, render, render_with_plan};
+pub use settings::{AaMode, IntegratorKind, RenderSettings};
 pub use stats::{RayCounts, RenderStats};
-pub use world::{AaMode, IntegratorKind, RenderSettings, Scene, World};
+pub use world::{Scene, World};

@@ -8,7 +8,7 @@ use illum_geometry::{
     BuildSettings, BvhQuality, MaterialId, Plane, Primitive, Shape, Sphere, Triangle, TriangleMesh,
 };
 use illum_math::{Rgb, Vec3A};
-use illum_render::world::{DEFAULT_AA_MAX_LEVEL, DEFAULT_AA_THRESHOLD, MAX_AA_LEVEL};
+use illum_render::settings::{DEFAULT_AA_MAX_LEVEL, DEFAULT_AA_THRESHOLD, MAX_AA_LEVEL};
 use illum_render::{AaMode, Camera, IntegratorKind, Projection, RenderSettings, Scene, World};
 use illum_shading::{Checker, Light, LightKind, Material, ReflectionModel};
 use std::collections::BTreeMap;

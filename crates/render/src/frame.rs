@@ -1,15 +1,17 @@
-//! The render loop: the frame is cut into small tiles that rayon's work stealing hands to the
+//! A whole frame: the frame is cut into small tiles that rayon's work stealing hands to the
 //! threads; each tile owns its pixels and its statistics, so the hot loop takes no lock, and each
 //! pixel's samples depend only on its coordinates and the seed, so the image is the same bits
-//! whatever the thread count.
+//! whatever the thread count. Pixels come from `pixel` (fixed AA) or `adaptive`.
 
+use crate::adaptive::render_tile_adaptive;
 use crate::camera::Camera;
 use crate::film::{Film, PixelWindow};
 use crate::integrator::Tracer;
+use crate::pixel::fixed_pixel;
 use crate::plan::EffectPlan;
-use crate::sampler::{PixelRng, sample_offset};
+use crate::settings::{AaMode, RenderSettings};
 use crate::stats::RenderStats;
-use crate::world::{AaMode, RenderSettings, World};
+use crate::world::World;
 use illum_math::Rgb;
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -25,7 +27,10 @@ pub const TILE_SIZE: u32 = 16;
 pub struct Hooks<'a> {
     /// Called after each tile with (pixels done, pixels total).
     pub progress: Option<&'a (dyn Fn(u64, u64) + Sync)>,
-    /// When set, tiles not yet started are skipped and the render returns early.
+    /// When raised, the render returns early with the unfinished tiles black. Polled before
+    /// each tile and, with fixed anti-aliasing, before each pixel (a render with many samples
+    /// per pixel stops within a pixel's time); an adaptive tile is polled once, before it
+    /// starts, since its pixels share one grid of corner samples.
     pub cancel: Option<&'a AtomicBool>,
 }
 
@@ -102,14 +107,28 @@ pub fn tiles(window: PixelWindow) -> Vec<PixelWindow> {
 }
 
 /// Renders on the current rayon pool (wrap in `ThreadPool::install` to choose the thread count).
+/// The plan's reasons name materials by index; [`render_with_names`] names them.
 pub fn render(
     world: &World,
     camera: &Camera,
     settings: &RenderSettings,
     hooks: Hooks<'_>,
 ) -> RenderOutput {
+    render_with_names(world, camera, settings, &[], hooks)
+}
+
+/// [`render`], with the effect plan's reasons naming materials by `names` (indexed by material
+/// id, as [`EffectPlan::with_names`]): the plan is computed once, timed with the render, and
+/// returned in [`RenderOutput::plan`] for `--stats` and `illum check` to print.
+pub fn render_with_names(
+    world: &World,
+    camera: &Camera,
+    settings: &RenderSettings,
+    names: &[String],
+    hooks: Hooks<'_>,
+) -> RenderOutput {
     let setup_start = Instant::now();
-    let plan = EffectPlan::new(world, camera, settings);
+    let plan = EffectPlan::with_names(world, camera, settings, names);
     render_planned(world, camera, settings, plan, setup_start, hooks)
 }
 
@@ -117,7 +136,8 @@ pub fn render(
 /// counterfactual renders that switch single effects off (`illum compare` attributes what the
 /// Whitted render adds to reflection, refraction and transmitted shadows this way). A plan may
 /// only switch effects off that [`EffectPlan::new`] switched on; the tracer then traces none of
-/// their rays. The plan is the caller's: the time reported starts with the film's set-up,
+/// their rays; the names in its reasons do not matter ([`EffectPlan::with_names`] decides the
+/// same effects as [`EffectPlan::new`]). The plan is the caller's: the time reported starts with the film's set-up,
 /// so it leaves out the plan that [`render`] computes and times (microseconds for the scenes
 /// `illum compare` renders, and the same for each of its renders).
 pub fn render_with_plan(
@@ -132,14 +152,13 @@ pub fn render_with_plan(
 
 /// Wakes the current pool's other threads and keeps them awake until the tile loop starts.
 ///
-/// A pool's idle threads sleep, and on this project's 2-vCPU virtual machines waking one has
-/// been measured to take up to 4.5 ms: the second thread started its first tile that late in
-/// half of the 2-thread 800×600 renders (`--stats` `thread_times`), even right after a
-/// blocking no-op on every thread, since the threads fell asleep again before the tiles were
-/// queued. So every other thread runs a task that checks in and spins until [`Awake::go`] (the
-/// first tile task calls it: the caller, a pool thread, takes the first tile) or a 20 ms cap;
-/// this returns once all have checked in (or after a 50 ms cap, should a thread be busy
-/// elsewhere). The wake-up is pool start-up, not rendering:
+/// A pool's idle threads sleep, and waking a halted vCPU of a virtual machine can take
+/// milliseconds, a late start of the second thread on a frame of tens of milliseconds; a
+/// blocking no-op on every thread does not help, since they fall asleep again before the tiles
+/// are queued (docs/performance.md, "Scaling"). So every other thread runs a task that checks
+/// in and spins until [`Awake::go`] (the first tile task calls it: the caller, a pool thread,
+/// takes the first tile) or a 20 ms cap; this returns once all have checked in (or after a
+/// 50 ms cap, should a thread be busy elsewhere). The wake-up is pool start-up, not rendering:
 /// like POV-Ray's "Trace Time", [`RenderOutput::seconds`] leaves it out; the whole-process
 /// figures in docs/performance.md include it.
 fn wake_threads() -> Awake {
@@ -239,14 +258,14 @@ fn render_planned(
     };
     // Bands of tile rows, and in each band one tile per task (`with_max_len(1)`): rayon's
     // adaptive splitting otherwise ends in sequential runs of up to a quarter of the tiles
-    // that the other thread cannot steal — measured as one of two threads idle for the last
-    // 2.4 ms of a 43 ms render. A task costs well under a microsecond against a tile's
-    // 20–60 µs. Each band cuts its own rows into tiles (a few kB, freed and reused), where one
-    // frame-wide table of row segments (0.5 MB for 800×600) cost its page faults up front.
+    // that an idle thread cannot steal (docs/performance.md, "Scaling"). A task costs well
+    // under a microsecond against a tile's 20–60 µs. Each band cuts its own rows into tiles
+    // (a few kB, freed and reused), so no frame-wide table of row segments takes its page
+    // faults before the first tile.
     //
     // Each band merges its tiles' statistics itself, in parallel with the other bands, and
-    // hands back only when each tile ran (`None`: cancelled): gathering every tile's statistics
-    // into one vector after the loop was a serial 0.38 ms at the end of a 25 ms render.
+    // hands back only when each tile ran (`None`: cancelled), so no serial gathering of every
+    // tile's statistics is left for after the loop.
     let per_band: Vec<(RenderStats, Vec<Option<TileTime>>)> = bands
         .into_par_iter()
         .inspect(|_| awake.go())
@@ -301,9 +320,8 @@ fn render_planned(
 
 /// `n` black pixels from a zeroed allocation (`calloc`: fresh pages the kernel zeroes on first
 /// touch), so the film's page faults — about 1,900 for an 800×600 film of 16-byte pixels —
-/// happen where the tiles first write, spread over the threads and overlapped with rendering.
-/// Writing the zeros first took 2.2–3.6 ms before the first tile could start (measured with
-/// `--stats` `thread_times`), a serial stretch that scaled poorly with the thread count.
+/// happen where the tiles first write, spread over the threads and overlapped with rendering,
+/// not in a serial zero fill before the first tile (docs/performance.md, "Scaling").
 fn zeroed_pixels(n: usize) -> Vec<Rgb> {
     bytemuck::zeroed_vec(n)
 }
@@ -338,10 +356,9 @@ fn bands<'t, 'f>(
 }
 
 /// Cuts one band of rows (`fw` pixels wide) into the row segments of its tiles, in tile order:
-/// each tile's rows are consecutive. With them each tile writes its pixels in place; before,
-/// each tile returned a vector that was copied into the film afterwards — 1,900 allocations
-/// and a second 7.7 MB buffer for an 800×600 frame, whose page faults and copy took 6.5 ms of a
-/// 90 ms one-thread render.
+/// each tile's rows are consecutive. With them each tile writes its pixels in place: no
+/// per-tile vector, no second frame-sized buffer and no copy into the film afterwards
+/// (docs/performance.md, "Scaling").
 fn band_segments<'f>(
     fw: usize,
     band_tiles: &[PixelWindow],
@@ -380,9 +397,8 @@ fn tile_targets<'s, 'f>(
 }
 
 /// Renders one tile into its rows of the film; `None` when `cancel` was raised before the
-/// tile was finished, and then the tile's pixels are black again. The flag is polled once per
-/// pixel (one relaxed load, nothing next to the samples), so a render with many samples per
-/// pixel still stops within a pixel's time of Ctrl-C, not a tile's.
+/// tile was finished, and then the tile's pixels are black again (see [`Hooks::cancel`] for
+/// how often it is polled).
 fn render_tile(
     tracer: &Tracer<'_>,
     camera: &Camera,
@@ -394,11 +410,11 @@ fn render_tile(
     let tw = tile.width() as usize;
     let mut stats = RenderStats::with_depth(s.max_depth);
     if tracer.plan.supersampling && s.aa == AaMode::Adaptive {
-        // Adaptive tiles are checked for cancellation once, before they start.
         if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
             return None;
         }
-        let pixels = crate::adaptive::render_tile_adaptive(tracer, camera, tile, &mut stats);
+        // The corner grid is the tile's: it renders into its own buffer, copied once.
+        let pixels = render_tile_adaptive(tracer, camera, tile, &mut stats);
         for (row, src) in target.rows.iter_mut().zip(pixels.chunks_exact(tw)) {
             row.copy_from_slice(src);
         }
@@ -410,9 +426,9 @@ fn render_tile(
     } else {
         1
     };
-    let inv_spp = 1.0 / spp as f32;
     for (j, y) in (tile.y0..tile.y1).enumerate() {
         for (i, x) in (tile.x0..tile.x1).enumerate() {
+            // One relaxed load per pixel, nothing next to the samples.
             if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
                 // A cancelled tile stays black, as if never started.
                 for row in &mut target.rows[..=j] {
@@ -420,44 +436,10 @@ fn render_tile(
                 }
                 return None;
             }
-            let mut rng = PixelRng::new(x, y, s.seed);
-            let mut sum = Rgb::ZERO;
-            for k in 0..spp {
-                let (dx, dy) = sample_offset(k, spp, &mut rng);
-                sum += sample(tracer, camera, x as f32 + dx, y as f32 + dy, &mut stats);
-            }
-            target.rows[j][i] = sum * inv_spp;
+            target.rows[j][i] = fixed_pixel(tracer, camera, x, y, spp, &mut stats);
         }
     }
     Some(stats)
-}
-
-/// One camera sample at film position `(fx, fy)`: never NaN or infinite.
-#[inline]
-pub(crate) fn sample(
-    tracer: &Tracer<'_>,
-    camera: &Camera,
-    fx: f32,
-    fy: f32,
-    stats: &mut RenderStats,
-) -> Rgb {
-    let s = tracer.settings;
-    stats.samples += 1;
-    let Some(ray) = camera.ray(fx, fy, s.width, s.height) else {
-        stats.nonfinite_samples += 1;
-        return Rgb::ZERO;
-    };
-    stats.rays.camera += 1;
-    let mut deepest = 0;
-    let value = tracer.radiance(&ray, 0, Rgb::ONE, stats, &mut deepest);
-    stats.record_tree_depth(deepest);
-    // Last line of defence (pbrt-v4 does the same per camera sample): count and replace.
-    if value.is_finite() {
-        value
-    } else {
-        stats.nonfinite_samples += 1;
-        Rgb::ZERO
-    }
 }
 
 #[cfg(test)]
