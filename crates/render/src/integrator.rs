@@ -340,6 +340,14 @@ mod tests {
         }
     }
 
+    /// [`world`] with an opaque grey blocker.
+    fn opaque_blocker(light: Light) -> World {
+        world(
+            Material::local(Rgb::ZERO, Rgb::splat(0.5), Rgb::ZERO, 1.0),
+            light,
+        )
+    }
+
     /// Radiance seen looking straight down at floor point (x, 0, 0).
     fn look_down(w: &World, integrator: IntegratorKind, x: f32) -> (Rgb, RenderStats) {
         let s = settings(integrator);
@@ -367,11 +375,7 @@ mod tests {
 
     #[test]
     fn shadowed_point_gets_only_the_ambient_term() {
-        let opaque = Material::local(Rgb::ZERO, Rgb::splat(0.5), Rgb::ZERO, 1.0);
-        let w = world(
-            opaque,
-            point_light(Vec3A::new(0.0, 4.0, 0.0), [1.0, 0.0, 0.0]),
-        );
+        let w = opaque_blocker(point_light(Vec3A::new(0.0, 4.0, 0.0), [1.0, 0.0, 0.0]));
         // Directly below the blocker: ka·La only = 0.5·(0.1, 0.2, 0.3).
         let (c, stats) = look_down(&w, IntegratorKind::Local, 0.0);
         assert_eq!(c, Rgb::new(0.05, 0.1, 0.15), "shadowed: ambient only");
@@ -387,11 +391,7 @@ mod tests {
 
     #[test]
     fn attenuation_scales_diffuse_and_specular_not_ambient() {
-        let opaque = Material::local(Rgb::ZERO, Rgb::splat(0.5), Rgb::ZERO, 1.0);
-        let w = world(
-            opaque,
-            point_light(Vec3A::new(3.0, 4.0, 0.0), [1.0, 0.25, 0.0625]),
-        );
+        let w = opaque_blocker(point_light(Vec3A::new(3.0, 4.0, 0.0), [1.0, 0.25, 0.0625]));
         // Light straight above (3,0,0) at d = 4: att = 1/(1 + 1 + 1) = 1/3, l·n = 1.
         let (c, _) = look_down(&w, IntegratorKind::Local, 3.0);
         let expect = Rgb::new(0.05, 0.1, 0.15) + Rgb::splat(0.8) * Rgb::new(1.0, 0.5, 0.25) / 3.0;
@@ -425,11 +425,7 @@ mod tests {
 
     #[test]
     fn light_behind_the_surface_spawns_no_shadow_ray() {
-        let opaque = Material::local(Rgb::ZERO, Rgb::splat(0.5), Rgb::ZERO, 1.0);
-        let w = world(
-            opaque,
-            point_light(Vec3A::new(3.0, -4.0, 0.0), [1.0, 0.0, 0.0]),
-        );
+        let w = opaque_blocker(point_light(Vec3A::new(3.0, -4.0, 0.0), [1.0, 0.0, 0.0]));
         let (c, stats) = look_down(&w, IntegratorKind::Local, 3.0);
         assert_eq!(c, Rgb::new(0.05, 0.1, 0.15), "l·n < 0: ambient only");
         assert_eq!(stats.rays.shadow, 0, "no ray that no light needs");
@@ -437,10 +433,9 @@ mod tests {
 
     #[test]
     fn no_shadow_rays_when_the_light_casts_none() {
-        let opaque = Material::local(Rgb::ZERO, Rgb::splat(0.5), Rgb::ZERO, 1.0);
         let mut light = point_light(Vec3A::new(0.0, 4.0, 0.0), [1.0, 0.0, 0.0]);
         light.cast_shadows = false;
-        let w = world(opaque, light);
+        let w = opaque_blocker(light);
         let (c, stats) = look_down(&w, IntegratorKind::Local, 0.0);
         assert_eq!(stats.rays.shadow, 0);
         assert!(c.x > 0.5, "unshadowed although below the blocker: {c}");

@@ -129,11 +129,15 @@ mod tests {
             l.incidence(Vec3A::new(0.0, 4.0, 0.0)).is_none(),
             "light at the point"
         );
-        let near = l.incidence(Vec3A::new(0.0, 4.0 - 1e-30, 0.0));
-        assert!(
-            near.is_none_or(|i| i.attenuation.is_finite()),
-            "never infinite"
+        // At d = 1e-20, c·d² = 1e-40 and 1/(c·d²) overflows f32: no light, never infinite.
+        let near = Vec3A::new(0.0, 4.0, 1e-20);
+        assert_eq!(
+            l.incidence(near),
+            None,
+            "an infinite attenuation lights nothing"
         );
+        let inc = l.incidence(Vec3A::new(0.0, 4.0, 0.5)).unwrap();
+        assert_eq!(inc.attenuation, 4.0, "1/(c·d²) at d = 0.5");
     }
 
     #[test]
