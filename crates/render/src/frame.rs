@@ -41,7 +41,8 @@ pub struct RenderOutput {
     pub stats: RenderStats,
     pub plan: EffectPlan,
     /// Wall time of the render alone (not parsing, not writing, not waking the pool's
-    /// threads): the effect plan, the film's set-up and the tile loop.
+    /// threads): the effect plan (unless the caller made it: [`render_with_plan`]), the film's
+    /// set-up and the tile loop.
     pub seconds: f64,
     pub threads: usize,
     /// Per pool thread (by rayon's thread index), what it did in the tile loop.
@@ -136,9 +137,9 @@ pub fn render_with_names(
 /// counterfactual renders that switch single effects off (`illum compare` attributes what the
 /// Whitted render adds to reflection, refraction and transmitted shadows this way). A plan may
 /// only switch effects off that [`EffectPlan::new`] switched on; the tracer then traces none of
-/// their rays; the names in its reasons do not matter ([`EffectPlan::with_names`] decides the
-/// same effects as [`EffectPlan::new`]). The plan is the caller's: the time reported starts with the film's set-up,
-/// so it leaves out the plan that [`render`] computes and times (microseconds for the scenes
+/// their rays. A plan from [`EffectPlan::with_names`] serves as well: names change only the
+/// reasons. The plan is the caller's: the time reported starts with the film's set-up, so it
+/// leaves out the plan that [`render`] computes and times (microseconds for the scenes
 /// `illum compare` renders, and the same for each of its renders).
 pub fn render_with_plan(
     world: &World,
