@@ -1,10 +1,12 @@
-//! The integrators. Both run the same code: the local integrator is the Whitted tracer with no
-//! secondary rays (the effect plan turns them off), so "the same local model at every hit" is
-//! true by construction, not by keeping two copies in step.
+//! The local and Whitted integrators, one tracer: the local integrator is the Whitted tracer
+//! with no secondary rays (the effect plan turns them off), so "the same local model at every
+//! hit" is true by construction, not by keeping two copies in step. Each other integrator is a
+//! file of its own; `pixel::sample` picks one by a `match` on [`crate::IntegratorKind`].
 
 use crate::plan::EffectPlan;
+use crate::settings::RenderSettings;
 use crate::stats::RenderStats;
-use crate::world::{RenderSettings, World};
+use crate::world::World;
 use illum_geometry::SurfaceHit;
 use illum_math::spawn::{spawn_ray, spawn_ray_to};
 use illum_math::vector::{reflect_above, refract};
@@ -12,7 +14,7 @@ use illum_math::{Ray, Rgb, Vec3A};
 use illum_shading::{LightKind, Material, fresnel};
 use std::ops::ControlFlow;
 
-/// Read-only state shared by every thread during a render.
+/// Read-only state shared by every thread during a render: what every integrator reads.
 pub struct Tracer<'a> {
     pub world: &'a World,
     pub settings: &'a RenderSettings,
@@ -36,8 +38,11 @@ struct Oriented {
     entering: bool,
 }
 
-fn orient(hit: &SurfaceHit, dir: Vec3A, m: &Material) -> Oriented {
-    let _ = dir;
+/// Orients the hit's normals for shading: toward the ray on a two-sided material, as the shape
+/// gives them on a one-sided one. No ray direction is needed: the side the ray came from is the
+/// hit's `front_face`, which the shape decided robustly (the root taken for a sphere), where
+/// the sign of an f32 `n·d` can be wrong at grazing angles.
+fn orient(hit: &SurfaceHit, m: &Material) -> Oriented {
     let entering = hit.front_face;
     if entering || !m.two_sided {
         Oriented {
@@ -72,7 +77,7 @@ impl Tracer<'_> {
         };
         stats.refine_fallbacks += u64::from(hit.refine_fallback);
         let m = &self.world.materials[hit.material as usize];
-        let o = orient(&hit, ray.dir, m);
+        let o = orient(&hit, m);
         let v = -ray.dir;
         let mut color = self.shade_local(&hit, &o, v, m, stats);
         // The plan turns off whole branches: with neither, this is the local integrator.
@@ -283,7 +288,7 @@ impl Tracer<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::world::IntegratorKind;
+    use crate::settings::IntegratorKind;
     use illum_geometry::{Accel, Plane, Primitive, Shape, Sphere};
     use illum_shading::{Light, ReflectionModel};
 
@@ -335,6 +340,14 @@ mod tests {
         }
     }
 
+    /// [`world`] with an opaque grey blocker.
+    fn opaque_blocker(light: Light) -> World {
+        world(
+            Material::local(Rgb::ZERO, Rgb::splat(0.5), Rgb::ZERO, 1.0),
+            light,
+        )
+    }
+
     /// Radiance seen looking straight down at floor point (x, 0, 0).
     fn look_down(w: &World, integrator: IntegratorKind, x: f32) -> (Rgb, RenderStats) {
         let s = settings(integrator);
@@ -362,11 +375,7 @@ mod tests {
 
     #[test]
     fn shadowed_point_gets_only_the_ambient_term() {
-        let opaque = Material::local(Rgb::ZERO, Rgb::splat(0.5), Rgb::ZERO, 1.0);
-        let w = world(
-            opaque,
-            point_light(Vec3A::new(0.0, 4.0, 0.0), [1.0, 0.0, 0.0]),
-        );
+        let w = opaque_blocker(point_light(Vec3A::new(0.0, 4.0, 0.0), [1.0, 0.0, 0.0]));
         // Directly below the blocker: ka·La only = 0.5·(0.1, 0.2, 0.3).
         let (c, stats) = look_down(&w, IntegratorKind::Local, 0.0);
         assert_eq!(c, Rgb::new(0.05, 0.1, 0.15), "shadowed: ambient only");
@@ -382,11 +391,7 @@ mod tests {
 
     #[test]
     fn attenuation_scales_diffuse_and_specular_not_ambient() {
-        let opaque = Material::local(Rgb::ZERO, Rgb::splat(0.5), Rgb::ZERO, 1.0);
-        let w = world(
-            opaque,
-            point_light(Vec3A::new(3.0, 4.0, 0.0), [1.0, 0.25, 0.0625]),
-        );
+        let w = opaque_blocker(point_light(Vec3A::new(3.0, 4.0, 0.0), [1.0, 0.25, 0.0625]));
         // Light straight above (3,0,0) at d = 4: att = 1/(1 + 1 + 1) = 1/3, l·n = 1.
         let (c, _) = look_down(&w, IntegratorKind::Local, 3.0);
         let expect = Rgb::new(0.05, 0.1, 0.15) + Rgb::splat(0.8) * Rgb::new(1.0, 0.5, 0.25) / 3.0;
@@ -420,11 +425,7 @@ mod tests {
 
     #[test]
     fn light_behind_the_surface_spawns_no_shadow_ray() {
-        let opaque = Material::local(Rgb::ZERO, Rgb::splat(0.5), Rgb::ZERO, 1.0);
-        let w = world(
-            opaque,
-            point_light(Vec3A::new(3.0, -4.0, 0.0), [1.0, 0.0, 0.0]),
-        );
+        let w = opaque_blocker(point_light(Vec3A::new(3.0, -4.0, 0.0), [1.0, 0.0, 0.0]));
         let (c, stats) = look_down(&w, IntegratorKind::Local, 3.0);
         assert_eq!(c, Rgb::new(0.05, 0.1, 0.15), "l·n < 0: ambient only");
         assert_eq!(stats.rays.shadow, 0, "no ray that no light needs");
@@ -432,10 +433,9 @@ mod tests {
 
     #[test]
     fn no_shadow_rays_when_the_light_casts_none() {
-        let opaque = Material::local(Rgb::ZERO, Rgb::splat(0.5), Rgb::ZERO, 1.0);
         let mut light = point_light(Vec3A::new(0.0, 4.0, 0.0), [1.0, 0.0, 0.0]);
         light.cast_shadows = false;
-        let w = world(opaque, light);
+        let w = opaque_blocker(light);
         let (c, stats) = look_down(&w, IntegratorKind::Local, 0.0);
         assert_eq!(stats.rays.shadow, 0);
         assert!(c.x > 0.5, "unshadowed although below the blocker: {c}");
