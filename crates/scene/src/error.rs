@@ -9,38 +9,106 @@ use std::path::{Path, PathBuf};
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Location {
     pub line: usize,
+    /// Characters before the offending text on its line, plus one (an invalid byte counts as
+    /// one character).
     pub column: usize,
-    /// The whole source line.
+    /// The whole source line, quoted safely: control characters and bytes that are not UTF-8
+    /// are escaped ([`escape_bytes`]), so a binary file cannot drive the terminal.
     pub source_line: String,
-    /// Width of the offending text on that line, in characters (at least 1).
+    /// Where the caret starts in `source_line` (characters before it).
+    pub caret: usize,
+    /// Width of the offending text as quoted, in characters (at least 1).
     pub width: usize,
 }
 
 impl Location {
     /// Maps a byte span of `text` to a location.
     pub fn from_span(text: &str, span: Range<usize>) -> Location {
+        Location::from_bytes(text.as_bytes(), span)
+    }
+
+    /// Maps a byte span of `text`, which need not be UTF-8, to a location.
+    pub fn from_bytes(text: &[u8], span: Range<usize>) -> Location {
+        let continuation = |b: u8| b & 0xc0 == 0x80;
         let mut start = span.start.min(text.len());
-        while !text.is_char_boundary(start) {
-            start -= 1;
+        // A span inside a multi-byte character points at the character.
+        for _ in 0..3 {
+            if start > 0 && start < text.len() && continuation(text[start]) {
+                start -= 1;
+            }
         }
-        let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
-        let line_end = text[start..].find('\n').map_or(text.len(), |i| start + i);
-        let line = text[..start].matches('\n').count() + 1;
-        let column = text[line_start..start].chars().count() + 1;
+        let line_start = text[..start]
+            .iter()
+            .rposition(|&b| b == b'\n')
+            .map_or(0, |i| i + 1);
+        let line_end = text[start..]
+            .iter()
+            .position(|&b| b == b'\n')
+            .map_or(text.len(), |i| start + i);
+        let line = text[..start].iter().filter(|&&b| b == b'\n').count() + 1;
         let mut end = span.end.clamp(start, line_end);
-        while !text.is_char_boundary(end) {
+        while end < line_end && continuation(text[end]) {
             end += 1;
         }
-        let width = text[start..end].chars().count().max(1);
+        let mut whole = &text[line_start..line_end];
+        if let Some(stripped) = whole.strip_suffix(b"\r") {
+            whole = stripped;
+        }
+        let prefix = &text[line_start..start];
+        let marked = &text[start..end.max(start)];
+        let caret = escape_bytes(prefix).chars().count();
         Location {
             line,
-            column,
-            source_line: text[line_start..line_end]
-                .trim_end_matches('\r')
-                .to_string(),
-            width,
+            column: characters(prefix) + 1,
+            source_line: escape_bytes(whole),
+            caret,
+            width: escape_bytes(marked).chars().count().max(1),
         }
     }
+}
+
+/// Characters of `bytes` read as UTF-8, each invalid byte counting as one.
+fn characters(bytes: &[u8]) -> usize {
+    bytes
+        .utf8_chunks()
+        .map(|c| c.valid().chars().count() + c.invalid().len())
+        .sum()
+}
+
+/// Whether `c` would be unsafe or invisible in a terminal: control characters (C0, DEL, C1)
+/// other than tab, and the bidirectional overrides that reorder what follows them.
+fn unsafe_char(c: char) -> bool {
+    (c.is_control() && c != '\t') || matches!(c, '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}')
+}
+
+/// `bytes` as printable text: valid UTF-8 as written, except control characters (`\x00`,
+/// `\x1b`, `\u{85}`) and every byte that is not UTF-8 (`\xff`), which are escaped.
+pub fn escape_bytes(bytes: &[u8]) -> String {
+    let mut out = String::with_capacity(bytes.len());
+    for chunk in bytes.utf8_chunks() {
+        out.push_str(&escape_str(chunk.valid(), false));
+        for b in chunk.invalid() {
+            out.push_str(&format!("\\x{b:02x}"));
+        }
+    }
+    out
+}
+
+/// `text` with its unsafe characters escaped (newlines kept when `keep_newlines`).
+fn escape_str(text: &str, keep_newlines: bool) -> std::borrow::Cow<'_, str> {
+    let bad = |c: char| unsafe_char(c) && !(keep_newlines && c == '\n');
+    if !text.chars().any(bad) {
+        return text.into();
+    }
+    let mut out = String::with_capacity(text.len() + 8);
+    for c in text.chars() {
+        match c {
+            c if !bad(c) => out.push(c),
+            c if (c as u32) < 0x80 => out.push_str(&format!("\\x{:02x}", c as u32)),
+            c => out.push_str(&format!("\\u{{{:x}}}", c as u32)),
+        }
+    }
+    out.into()
 }
 
 /// Why a scene could not be loaded.
@@ -76,34 +144,63 @@ impl SceneError {
         self.help = Some(help.into());
         self
     }
+
+    /// The error as one located line, `FILE:LINE: `key`: message` (the form of
+    /// `LoadedScene::warnings`), for an error that loading can step over.
+    pub fn one_line(&self) -> String {
+        let line = self.location.as_ref().map(|l| l.line);
+        located_line(&self.file, line, &self.key, &self.message)
+    }
+}
+
+/// `FILE:LINE: `key`: message` on one line, control characters escaped.
+pub fn located_line(file: &Path, line: Option<usize>, key: &str, message: &str) -> String {
+    let mut out = file.display().to_string();
+    if let Some(line) = line {
+        out.push_str(&format!(":{line}"));
+    }
+    out.push_str(": ");
+    if !key.is_empty() {
+        out.push_str(&format!("`{key}`: "));
+    }
+    out.push_str(message);
+    escape_str(&out, false).into_owned()
 }
 
 impl fmt::Display for SceneError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.file.display())?;
+        let safe = |t: &str| escape_str(t, true).into_owned();
+        write!(f, "{}", safe(&self.file.display().to_string()))?;
         if let Some(loc) = &self.location {
             write!(f, ":{}:{}", loc.line, loc.column)?;
         }
         f.write_str(": ")?;
         if !self.key.is_empty() {
-            write!(f, "`{}`: ", self.key)?;
+            write!(f, "`{}`: ", safe(&self.key))?;
         }
-        f.write_str(&self.message)?;
+        f.write_str(&safe(&self.message))?;
         if let Some(loc) = &self.location {
             let gutter = loc.line.to_string().len();
+            // Tabs before the caret stay tabs, so it lines up under the text.
+            let pad: String = loc
+                .source_line
+                .chars()
+                .chain(std::iter::repeat(' '))
+                .take(loc.caret)
+                .map(|c| if c == '\t' { '\t' } else { ' ' })
+                .collect();
             write!(
                 f,
-                "\n{:gutter$} |\n{} | {}\n{:gutter$} | {}{}",
+                "\n{:gutter$} |\n{} | {}\n{:gutter$} | {pad}{}",
                 "",
                 loc.line,
                 loc.source_line,
                 "",
-                " ".repeat(loc.column - 1),
                 "^".repeat(loc.width)
             )?;
         }
         if let Some(help) = &self.help {
-            write!(f, "\n  = help: {help}")?;
+            write!(f, "\n  = help: {}", safe(help))?;
         }
         Ok(())
     }
@@ -157,6 +254,25 @@ mod tests {
         assert_eq!((loc.line, loc.column), (1, 6));
         let loc = Location::from_span("\u{fffd}\u{fffd}", 1..2);
         assert_eq!((loc.line, loc.column), (1, 1));
+    }
+
+    #[test]
+    fn binary_lines_are_quoted_with_escapes() {
+        // A NUL, an escape sequence and two bytes that are not UTF-8 before the offending word.
+        let text: &[u8] = b"v 0 0 0\nv \x00\x1b[2J\xff\xfe x\n";
+        let at = text.len() - 2;
+        let loc = Location::from_bytes(text, at..at + 1);
+        assert_eq!(loc.source_line, "v \\x00\\x1b[2J\\xff\\xfe x");
+        assert_eq!((loc.line, loc.column, loc.caret, loc.width), (2, 11, 22, 1));
+        let e = SceneError::new(Path::new("b.obj"), Some(loc), "v", "bad \u{1b}[31m");
+        let shown = e.to_string();
+        assert!(
+            !shown.bytes().any(|b| b < 0x20 && b != b'\n'),
+            "no control byte reaches the terminal: {shown:?}"
+        );
+        assert!(shown.contains("bad \\x1b[31m"), "{shown}");
+        let caret_line = shown.lines().nth(3).unwrap();
+        assert_eq!(caret_line.find('^'), Some(4 + 22), "{shown}");
     }
 
     #[test]

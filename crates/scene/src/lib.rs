@@ -1,21 +1,28 @@
 //! illum-scene: from files to a [`illum_render::Scene`].
 //!
-//! Owns the TOML scene format ([`load`]), the typed span-aware document reader behind it
-//! ([`doc`]), scene errors that name the file, line, column and key ([`error`]), OBJ/MTL
-//! meshes validated into triangles ([`obj`]) and the resource limits checked before any work
-//! starts ([`limits`]). Nothing is
+//! Owns the TOML scene format ([`load`], one module per table: [`settings`], [`camera`],
+//! [`light`], [`material`], [`object`] with one file per kind), the typed span-aware TOML
+//! reader behind it ([`toml_reader`]), scene errors that name the file, line, column and key
+//! ([`error`]), OBJ meshes validated into triangles ([`obj`]) with their MTL materials
+//! ([`mtl`]), and the resource limits checked before any work starts ([`limits`]). Nothing is
 //! rendered here; nothing downstream parses text.
 #![forbid(unsafe_code)]
 
-pub mod doc;
+pub mod camera;
 pub mod error;
+pub mod light;
 pub mod limits;
 pub mod load;
+pub mod material;
 pub mod mtl;
 pub mod obj;
-pub mod objects;
+pub mod object;
+pub mod settings;
+pub mod text;
+pub mod toml_reader;
 
 pub use error::SceneError;
 pub use limits::Limits;
 pub use load::{LoadedScene, load_file, load_file_with, load_str, load_str_with};
-pub use obj::{ObjMaterial, ObjMesh, load_obj, load_obj_with, parse_obj_str};
+pub use mtl::ObjMaterial;
+pub use obj::{MtlUse, ObjMesh, load_obj, load_obj_with, parse_obj};

@@ -1,9 +1,172 @@
-//! MTL materials onto illum's model (Wavefront's MTL `illum` models 0–10, as listed in the
-//! project notes, anchors.md): every mapping is documented in README "Meshes".
+//! MTL files: read as bytes into [`ObjMaterial`]s, every value the renderer relies on checked
+//! with its file, line and column, then mapped onto illum's model (Wavefront's MTL `illum`
+//! models 0–10; every mapping is documented in README "Meshes").
 
-use crate::obj::ObjMaterial;
+use crate::error::SceneError;
+use crate::text::{Line, finite_number, lines, located, warning};
 use illum_math::Rgb;
 use illum_shading::Material;
+use std::path::Path;
+
+/// A material from an MTL file (colours as written; `None` where the file is silent).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObjMaterial {
+    pub name: String,
+    /// `Ka`
+    pub ambient: Option<Rgb>,
+    /// `Kd`
+    pub diffuse: Option<Rgb>,
+    /// `Ks`
+    pub specular: Option<Rgb>,
+    /// `Ns`, the Phong exponent
+    pub shininess: Option<f32>,
+    /// `Ni`, the index of refraction
+    pub ior: Option<f32>,
+    /// `d`, opacity in [0, 1] (or `Tr` = 1 − d; `d` wins when both are given)
+    pub dissolve: Option<f32>,
+    /// `Tf`, the transmission filter colour
+    pub transmission: Option<Rgb>,
+    /// `illum`, the illumination model 0–10
+    pub illum: Option<u8>,
+}
+
+impl ObjMaterial {
+    fn named(name: String) -> ObjMaterial {
+        ObjMaterial {
+            name,
+            ambient: None,
+            diffuse: None,
+            specular: None,
+            shininess: None,
+            ior: None,
+            dissolve: None,
+            transmission: None,
+            illum: None,
+        }
+    }
+}
+
+/// The materials of one MTL file, in file order. Keys illum does not use (`map_Kd`, `Pr`, …)
+/// are skipped; `Ni 0`, which exporters write for "no refraction", is a warning and ior 1.
+pub fn parse_mtl(
+    file: &Path,
+    text: &[u8],
+    warnings: &mut Vec<String>,
+) -> Result<Vec<ObjMaterial>, SceneError> {
+    let mut out: Vec<ObjMaterial> = Vec::new();
+    // `Tr` of the current material, applied at its end unless `d` was given.
+    let mut transparency: Option<f32> = None;
+    for line in lines(text) {
+        let ws = line.words();
+        let Some(head) = ws.first() else { continue };
+        let key = match head.str() {
+            Some(k @ ("Ka" | "Kd" | "Ks" | "Ke" | "Tf" | "Ns" | "Ni" | "d" | "Tr" | "illum")) => k,
+            Some("newmtl") => {
+                let name = line.rest();
+                if name.is_empty() {
+                    return Err(located(file, text, line.span(), "newmtl", "a material needs a name"));
+                }
+                close(out.last_mut(), transparency.take());
+                out.push(ObjMaterial::named(name.into_owned()));
+                continue;
+            }
+            _ => continue,
+        };
+        let Some(m) = out.last_mut() else {
+            return Err(located(file, text, line.span(), key, format!("`{key}` before any `newmtl`")));
+        };
+        let args = &ws[1..];
+        if key == "illum" {
+            m.illum = Some(illum_model(file, text, &line, args)?);
+            continue;
+        }
+        let colour = key.starts_with('K') || key == "Tf";
+        let n = if colour { 3 } else { 1 };
+        if args.len() != n {
+            return Err(located(
+                file,
+                text,
+                line.span(),
+                key,
+                format!("`{key}` takes {n} number(s), found {}", args.len()),
+            ));
+        }
+        let mut x = [0.0f32; 3];
+        for (slot, w) in x.iter_mut().zip(args) {
+            *slot = finite_number(file, text, w, key)?;
+            let (ok, range) = match key {
+                "Ni" => (*slot >= 0.0, "> 0"),
+                "d" | "Tr" => ((0.0..=1.0).contains(slot), "in [0, 1]"),
+                _ => (*slot >= 0.0, "≥ 0"),
+            };
+            if !ok {
+                return Err(located(
+                    file,
+                    text,
+                    w.span.clone(),
+                    key,
+                    format!("`{key}` must be {range}, found {slot}"),
+                ));
+            }
+        }
+        let rgb = Rgb::from(x);
+        match key {
+            "Ka" => m.ambient = Some(rgb),
+            "Kd" => m.diffuse = Some(rgb),
+            "Ks" => m.specular = Some(rgb),
+            "Tf" => m.transmission = Some(rgb),
+            "Ns" => m.shininess = Some(x[0]),
+            "Ni" if x[0] == 0.0 => {
+                warnings.push(warning(
+                    file,
+                    line.number,
+                    "Ni",
+                    "an index of refraction of 0 has no meaning: using 1 (no refraction)",
+                ));
+                m.ior = Some(1.0);
+            }
+            "Ni" => m.ior = Some(x[0]),
+            "d" => m.dissolve = Some(x[0]),
+            "Tr" => transparency = Some(x[0]),
+            _ => {} // `Ke`: checked, not used (lights are scene objects).
+        }
+    }
+    close(out.last_mut(), transparency);
+    Ok(out)
+}
+
+/// Ends a material: `Tr` gives the opacity when `d` did not.
+fn close(m: Option<&mut ObjMaterial>, transparency: Option<f32>) {
+    if let (Some(m), Some(tr)) = (m, transparency) {
+        m.dissolve = m.dissolve.or(Some(1.0 - tr));
+    }
+}
+
+fn illum_model(
+    file: &Path,
+    text: &[u8],
+    line: &Line<'_>,
+    args: &[crate::text::Word<'_>],
+) -> Result<u8, SceneError> {
+    match args {
+        [w] => w.str().and_then(|s| s.parse().ok()).ok_or_else(|| {
+            located(
+                file,
+                text,
+                w.span.clone(),
+                "illum",
+                format!("`{}` is not an illumination model (an integer 0–10)", w.shown()),
+            )
+        }),
+        _ => Err(located(
+            file,
+            text,
+            line.span(),
+            "illum",
+            format!("`illum` takes 1 integer, found {}", args.len()),
+        )),
+    }
+}
 
 /// MTL's defaults where a file is silent: `Kd` 0.8 grey (the MTL specification's default
 /// diffuse), no ambient, no specular.

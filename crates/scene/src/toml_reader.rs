@@ -193,6 +193,44 @@ impl<'a, 'i> Value<'a, 'i> {
         Ok(v)
     }
 
+    /// A number > 0.
+    pub fn positive(&self) -> Result<f32> {
+        let x = self.f32()?;
+        if x > 0.0 {
+            Ok(x)
+        } else {
+            Err(self.error(format!("must be > 0, found {x}")))
+        }
+    }
+
+    /// A number ≥ 0.
+    pub fn non_negative(&self) -> Result<f32> {
+        let x = self.f32()?;
+        if x >= 0.0 {
+            Ok(x)
+        } else {
+            Err(self.error(format!("must be ≥ 0, found {x}")))
+        }
+    }
+
+    /// One of a fixed set of words, with a suggestion when misspelt.
+    pub fn choice<'w>(&self, options: &[&'w str]) -> Result<&'w str> {
+        let s = self.str()?;
+        match options.iter().find(|o| **o == s) {
+            Some(o) => Ok(o),
+            None => {
+                let e = self.error(format!(
+                    "unknown value \"{s}\"; expected one of: {}",
+                    options.join(", ")
+                ));
+                Err(match nearest(s, options) {
+                    Some(n) => e.with_help(format!("did you mean \"{n}\"?")),
+                    None => e,
+                })
+            }
+        }
+    }
+
     /// An RGB triple with no negative channel.
     pub fn rgb(&self) -> Result<Vec3A> {
         let v = self.vec3()?;
@@ -289,6 +327,27 @@ impl<'a, 'i> Table<'a, 'i> {
         f: impl FnOnce(&Value<'a, 'i>) -> Result<T>,
     ) -> Result<T> {
         Ok(self.opt(key, f)?.unwrap_or(default))
+    }
+
+    /// An array of tables (`[[light]]`); a single table is not accepted. Absent: empty.
+    pub fn tables(&self, key: &str) -> Result<Vec<Table<'a, 'i>>> {
+        let Some(v) = self.get(key) else {
+            return Ok(Vec::new());
+        };
+        let items = v.array().map_err(|_| {
+            v.error(format!(
+                "expected an array of tables: write each entry as [[{key}]]"
+            ))
+        })?;
+        items.iter().map(|item| item.table()).collect()
+    }
+
+    /// The value of `key` if present, else the table: where an error about `key` points.
+    pub fn error_at(&self, key: &str, message: impl Into<String>) -> SceneError {
+        match self.get(key) {
+            Some(v) => v.error(message),
+            None => self.error(message),
+        }
     }
 
     pub fn req<T>(&self, key: &str, f: impl FnOnce(&Value<'a, 'i>) -> Result<T>) -> Result<T> {

@@ -1,0 +1,95 @@
+//! OBJ meshes into triangles, in two passes over the file's bytes: [`prescan`] checks every
+//! line the renderer relies on and counts what to allocate, the estimated memory of the mesh
+//! ([`crate::limits::mesh_bytes`]) is checked against the limits, then [`build`] parses
+//! straight into the mesh's arrays and reads the MTL files ([`crate::mtl`]) as `mtllib` names
+//! them. A separate pass keeps the building one free of checks and of parser-side buffers.
+//!
+//! API for the scene loader (`[[object]] kind = "mesh"`): [`load_obj_with`] (or [`load_obj`]
+//! with the default limits) returns an [`ObjMesh`].
+
+pub mod build;
+pub mod mesh;
+pub mod prescan;
+
+pub use build::MtlUse;
+pub use mesh::ObjMesh;
+
+use crate::error::SceneError;
+use crate::limits::Limits;
+use crate::text::lines;
+use build::{Builder, MtlReader};
+use std::path::Path;
+
+/// Loads an OBJ file (and the MTL files it needs, beside it) within the default limits.
+pub fn load_obj(path: &Path) -> Result<ObjMesh, SceneError> {
+    load_obj_with(path, &Limits::default(), MtlUse::Required)
+}
+
+/// Loads an OBJ file (and the MTL files it names, relative to its directory).
+pub fn load_obj_with(path: &Path, limits: &Limits, mtl_use: MtlUse) -> Result<ObjMesh, SceneError> {
+    let bytes = read_file(path, limits).map_err(|m| SceneError::new(path, None, "", m))?;
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let read_mtl = |name: &Path| {
+        let mtl = dir.join(name);
+        match read_file(&mtl, limits) {
+            Ok(bytes) => Ok((mtl, bytes)),
+            Err(why) => Err((mtl, why)),
+        }
+    };
+    parse(&bytes, path, limits, mtl_use, &read_mtl)
+}
+
+/// Parses OBJ bytes; `path` names them in errors. Every `mtllib` resolves to `mtl` (when
+/// given), named `<path>.mtl` in errors: the form the fuzzer and tests use.
+pub fn parse_obj(
+    obj: &[u8],
+    path: &Path,
+    mtl: Option<&[u8]>,
+    limits: &Limits,
+) -> Result<ObjMesh, SceneError> {
+    let mtl_path = path.with_extension("mtl");
+    let read_mtl = |_: &Path| match mtl {
+        Some(bytes) => Ok((mtl_path.clone(), bytes.to_vec())),
+        None => Err((mtl_path.clone(), "no MTL text given".to_string())),
+    };
+    parse(obj, path, limits, MtlUse::Required, &read_mtl)
+}
+
+/// A mesh or material file: a regular file within the memory limit, as bytes (or why not).
+fn read_file(path: &Path, limits: &Limits) -> Result<Vec<u8>, String> {
+    let meta = std::fs::metadata(path).map_err(|e| format!("cannot read the file: {e}"))?;
+    if !meta.is_file() {
+        return Err("not a regular file".into());
+    }
+    if meta.len() > limits.max_memory {
+        return Err(format!(
+            "the file is {} bytes, more than the memory limit of {} bytes; raise it with \
+             --max-memory",
+            meta.len(),
+            limits.max_memory
+        ));
+    }
+    std::fs::read(path).map_err(|e| format!("cannot read the file: {e}"))
+}
+
+/// The two passes: check and count, check the memory limit, build.
+fn parse(
+    text: &[u8],
+    file: &Path,
+    limits: &Limits,
+    mtl_use: MtlUse,
+    read_mtl: &MtlReader<'_>,
+) -> Result<ObjMesh, SceneError> {
+    let scan = prescan::prescan_obj(file, text)?;
+    limits
+        .check_mesh(file, scan.triangles)
+        .map_err(|e| SceneError::new(file, None, "", e.message))?;
+    let mut builder = Builder::new(file, text, &scan, mtl_use, read_mtl);
+    for line in lines(text) {
+        builder.line(&line)?;
+    }
+    builder.finish()
+}
+
+#[cfg(test)]
+mod tests;

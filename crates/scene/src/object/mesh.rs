@@ -1,0 +1,87 @@
+//! `kind = "mesh"`: an OBJ file (path relative to the scene file) with its MTL materials, or
+//! every face in the object's `material` when it gives one (the MTL files are then optional).
+
+use crate::limits::Limits;
+use crate::material::Materials;
+use crate::mtl;
+use crate::obj::{MtlUse, load_obj_with};
+use crate::toml_reader::{Result, Table};
+use illum_geometry::{MaterialId, Shape, TriangleMesh};
+use std::path::Path;
+use std::sync::Arc;
+
+pub const KEYS: &[&str] = &["path"];
+
+/// The mesh and the material of faces that name none; what loading stepped over goes to
+/// `warnings`.
+pub fn mesh(
+    t: &Table<'_, '_>,
+    limits: &Limits,
+    materials: &mut Materials,
+    warnings: &mut Vec<String>,
+) -> Result<(Shape, MaterialId)> {
+    let pv = t.require("path")?;
+    let rel = pv.str()?;
+    let path = t.src.file.parent().unwrap_or(Path::new(".")).join(rel);
+    let scene_material = match t.get("material") {
+        Some(_) => Some(materials.reference(t)?),
+        None => None,
+    };
+    let mtl_use = match scene_material {
+        Some(_) => MtlUse::Optional,
+        None => MtlUse::Required,
+    };
+    let obj = load_obj_with(&path, limits, mtl_use).map_err(|e| {
+        // The OBJ's own error names its file and line; say which scene key led there.
+        let mut wrapped = pv.error(format!("cannot load mesh: {e}"));
+        wrapped.help = e.help;
+        wrapped
+    })?;
+    warnings.extend(obj.warnings.iter().cloned());
+    if obj.triangles.is_empty() {
+        warnings.push(
+            pv.error(format!(
+                "{} has no faces: the object is empty",
+                path.display()
+            ))
+            .one_line(),
+        );
+    }
+    let stem = Path::new(rel)
+        .file_name()
+        .map_or_else(|| rel.to_string(), |n| n.to_string_lossy().into_owned());
+    let (default, face_materials) = match scene_material {
+        Some(m) => (m, Vec::new()),
+        None => {
+            let first = materials.list.len() as MaterialId;
+            for m in &obj.materials {
+                materials.add(format!("{stem}:{}", m.name), mtl::material(m));
+            }
+            // Faces before any `usemtl` (or naming no MTL material): MTL's default grey.
+            let default = if obj.triangle_materials.iter().any(Option::is_none) {
+                materials.add(format!("{stem}:(default)"), mtl::default_material())
+            } else {
+                first
+            };
+            let per_face: Vec<MaterialId> = obj
+                .triangle_materials
+                .iter()
+                .map(|m| m.map_or(default, |i| first + i))
+                .collect();
+            // One material on every face: no per-face table (4 bytes per triangle).
+            match per_face.first() {
+                Some(&m) if per_face.iter().all(|&f| f == m) => (m, Vec::new()),
+                _ => (default, per_face),
+            }
+        }
+    };
+    let mesh = TriangleMesh::new(
+        obj.positions,
+        obj.triangles,
+        obj.normals,
+        obj.triangle_normals,
+        face_materials,
+    )
+    .map_err(|e| pv.error(format!("{}: {e}", path.display())))?;
+    Ok((Shape::Mesh(Arc::new(mesh)), default))
+}

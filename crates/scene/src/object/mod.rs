@@ -1,0 +1,78 @@
+//! `[[object]]` tables: one file per kind (as Mitsuba keeps one plugin per file), dispatched
+//! from [`KINDS`]. A new kind is a file with its keys and shape constructor, one row in
+//! [`KINDS`] and one arm in [`object`].
+
+pub mod mesh;
+pub mod parametric;
+pub mod plane;
+pub mod sphere;
+pub mod transform;
+pub mod triangle;
+
+use crate::limits::Limits;
+use crate::material::Materials;
+use crate::toml_reader::{Result, Table};
+use illum_geometry::Primitive;
+use transform::{TRANSFORM_KEYS, place, transform};
+
+/// Every kind: its name, its own keys, whether it takes the parametric keys.
+pub const KINDS: &[(&str, &[&str], bool)] = &[
+    ("sphere", sphere::KEYS, false),
+    ("plane", plane::KEYS, false),
+    ("triangle", triangle::KEYS, false),
+    ("mesh", mesh::KEYS, false),
+    ("parametric_sphere", parametric::SPHERE_KEYS, true),
+    ("torus", parametric::TORUS_KEYS, true),
+    ("bezier_patch", parametric::BEZIER_KEYS, true),
+    ("teapot", &[], true),
+];
+
+/// Keys every kind accepts besides its own and the transform.
+const COMMON_KEYS: &[&str] = &["kind", "material", "name"];
+
+/// Adds the primitives of one `[[object]]`; returns its kind. Meshes may add their MTL
+/// materials to `materials` and report what they stepped over in `warnings`.
+pub fn object(
+    t: &Table<'_, '_>,
+    limits: &Limits,
+    materials: &mut Materials,
+    warnings: &mut Vec<String>,
+    prims: &mut Vec<Primitive>,
+) -> Result<&'static str> {
+    let names: Vec<&'static str> = KINDS.iter().map(|k| k.0).collect();
+    let kind = t.require("kind")?.choice(&names)?;
+    let (_, keys, parametric) = KINDS.iter().find(|k| k.0 == kind).copied().unwrap_or_default();
+    let mut allowed: Vec<&str> = COMMON_KEYS.to_vec();
+    allowed.extend_from_slice(keys);
+    allowed.extend_from_slice(TRANSFORM_KEYS);
+    if parametric {
+        allowed.extend_from_slice(parametric::PARAMETRIC_KEYS);
+    }
+    t.check_keys(&allowed)?;
+    let tr = transform(t)?;
+    if kind == "mesh" {
+        let (shape, material) = mesh::mesh(t, limits, materials, warnings)?;
+        prims.push(Primitive {
+            shape: place(t, shape, tr)?,
+            material,
+        });
+        return Ok(kind);
+    }
+    let material = materials.reference(t)?;
+    let shapes = match kind {
+        "sphere" => vec![sphere::shape(t)?],
+        "plane" => vec![plane::shape(t)?],
+        "triangle" => vec![triangle::shape(t)?],
+        "parametric_sphere" => parametric::sphere(t)?,
+        "torus" => parametric::torus(t)?,
+        "bezier_patch" => parametric::bezier(t, t.src.file)?,
+        _ => parametric::teapot_patches(t)?,
+    };
+    for shape in shapes {
+        prims.push(Primitive {
+            shape: place(t, shape, tr)?,
+            material,
+        });
+    }
+    Ok(kind)
+}

@@ -1,0 +1,147 @@
+//! The `[render]` table: image size, integrator, reflection model, depth, anti-aliasing and the
+//! accelerator's build quality. A new setting is one key in [`RENDER_KEYS`] and one line in
+//! [`render`]; its default lives in `RenderSettings::default()` (the one definition of them).
+
+use crate::limits::Limits;
+use crate::toml_reader::{Result, Table, Value};
+use illum_geometry::BvhQuality;
+use illum_math::Rgb;
+use illum_render::world::MAX_AA_LEVEL;
+use illum_render::{AaMode, IntegratorKind, RenderSettings};
+use illum_shading::ReflectionModel;
+
+pub const RENDER_KEYS: &[&str] = &[
+    "width",
+    "height",
+    "integrator",
+    "model",
+    "max_depth",
+    "spp",
+    "background",
+    "min_weight",
+    "seed",
+    "bvh",
+    "aa",
+    "aa_threshold",
+    "aa_max_level",
+    "aa_max_depth",
+];
+
+/// What the `[render]` table sets.
+pub struct RenderTable {
+    pub settings: RenderSettings,
+    pub background: Rgb,
+    pub bvh: BvhQuality,
+}
+
+impl Default for RenderTable {
+    fn default() -> RenderTable {
+        RenderTable {
+            settings: RenderSettings::default(),
+            background: Rgb::ZERO,
+            bvh: BvhQuality::default(),
+        }
+    }
+}
+
+/// Reads `[render]`; settings beyond `limits` are errors at the key that breaks them.
+pub fn render(t: &Table<'_, '_>, limits: &Limits) -> Result<RenderTable> {
+    t.check_keys(RENDER_KEYS)?;
+    let d = RenderSettings::default();
+    let dimension = |v: &Value<'_, '_>| {
+        let x = v.u32()?;
+        if x == 0 {
+            Err(v.error("must be at least 1 pixel"))
+        } else {
+            Ok(x)
+        }
+    };
+    let settings = RenderSettings {
+        width: t.or("width", d.width, dimension)?,
+        height: t.or("height", d.height, dimension)?,
+        integrator: t.or("integrator", d.integrator, |v| {
+            Ok(match v.choice(&["local", "whitted"])? {
+                "whitted" => IntegratorKind::Whitted,
+                _ => IntegratorKind::Local,
+            })
+        })?,
+        model: t.or("model", d.model, |v| {
+            Ok(match v.choice(&["phong", "blinn"])? {
+                "blinn" => ReflectionModel::Blinn,
+                _ => ReflectionModel::Phong,
+            })
+        })?,
+        max_depth: t.or("max_depth", d.max_depth, |v| v.u32())?,
+        spp: t.or("spp", d.spp, |v| {
+            let x = v.u32()?;
+            if x == 0 {
+                Err(v.error("must be at least 1 sample per pixel"))
+            } else {
+                Ok(x)
+            }
+        })?,
+        aa: t.or("aa", d.aa, |v| {
+            Ok(match v.choice(&["fixed", "adaptive"])? {
+                "adaptive" => AaMode::Adaptive,
+                _ => AaMode::Fixed,
+            })
+        })?,
+        aa_threshold: t.or("aa_threshold", d.aa_threshold, |v| v.non_negative())?,
+        aa_max_level: aa_max_level(t, d.aa_max_level)?,
+        min_weight: t.or("min_weight", d.min_weight, |v| v.non_negative())?,
+        seed: t.or("seed", d.seed, |v| v.u64())?,
+        window: None,
+    };
+    check_limits(t, &settings, limits)?;
+    Ok(RenderTable {
+        settings,
+        background: t.or("background", Rgb::ZERO, |v| v.rgb())?,
+        bvh: t.or("bvh", BvhQuality::default(), |v| {
+            Ok(match v.choice(&["fast", "medium", "slow"])? {
+                "fast" => BvhQuality::Fast,
+                "slow" => BvhQuality::Slow,
+                _ => BvhQuality::Medium,
+            })
+        })?,
+    })
+}
+
+/// The scene's own settings within the limits, each error at the key that breaks it.
+fn check_limits(t: &Table<'_, '_>, s: &RenderSettings, limits: &Limits) -> Result<()> {
+    let at = |keys: &[&str], message: String| match keys.iter().find(|k| t.has(k)) {
+        Some(k) => t.error_at(k, message),
+        None => t.error(message),
+    };
+    limits
+        .check_depth(s.max_depth)
+        .map_err(|e| at(&["max_depth"], e.message))?;
+    limits
+        .check_samples(s.width, s.height, s.spp)
+        .map_err(|e| at(&["spp", "width", "height"], e.message))?;
+    limits
+        .check_frame(u64::from(s.width) * u64::from(s.height))
+        .map_err(|e| at(&["width", "height"], e.message))?;
+    Ok(())
+}
+
+/// `aa_max_level` (alias `aa_max_depth`; giving both is an error), 0 ..= MAX_AA_LEVEL.
+fn aa_max_level(t: &Table<'_, '_>, default: u32) -> Result<u32> {
+    if let (true, Some(v)) = (t.has("aa_max_level"), t.get("aa_max_depth")) {
+        return Err(v.error("`aa_max_depth` is another name for `aa_max_level`; give only one"));
+    }
+    let key = if t.has("aa_max_depth") {
+        "aa_max_depth"
+    } else {
+        "aa_max_level"
+    };
+    t.or(key, default, |v| {
+        let x = v.u32()?;
+        if x > MAX_AA_LEVEL {
+            Err(v.error(format!(
+                "must be at most {MAX_AA_LEVEL} (a pixel split into 2^{MAX_AA_LEVEL} × 2^{MAX_AA_LEVEL} squares), found {x}"
+            )))
+        } else {
+            Ok(x)
+        }
+    })
+}
