@@ -163,12 +163,6 @@ fn bad_meshes_are_located_errors() {
             "nan.obj:2:",
             "finite",
         ),
-        (
-            "degenerate.obj",
-            "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n",
-            "degenerate.obj:4:",
-            "degenerate",
-        ),
     ];
     for (file, obj, at, says) in cases {
         write(&dir, file, obj);
@@ -215,24 +209,6 @@ fn bad_meshes_are_located_errors() {
     assert_eq!(o.status.code(), Some(2));
     assert!(
         stderr(&o).contains("nowhere.obj") && stderr(&o).contains("m.toml:"),
-        "{}",
-        stderr(&o)
-    );
-    write(&dir, "plain.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
-    let s = write(
-        &dir,
-        "n.toml",
-        &scene("kind = \"mesh\"\npath = \"plain.obj\"", ""),
-    );
-    let o = run(&[
-        "render",
-        s.to_str().unwrap(),
-        "-o",
-        dir.join("x.png").to_str().unwrap(),
-    ]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).contains("give the object a `material`"),
         "{}",
         stderr(&o)
     );
@@ -314,4 +290,209 @@ fn bad_parametric_and_transform_keys_are_located() {
             "{obj}: want {key} / {says}: {err}"
         );
     }
+}
+
+/// A scene in `dir` with one mesh object from tests/data (and the object's `material`, when
+/// given), loaded through the library: its warnings are what the commands print.
+fn load_data_mesh(
+    dir: &Path,
+    obj: &str,
+    material: Option<&str>,
+) -> Result<illum_scene::LoadedScene, illum_scene::SceneError> {
+    let data = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/");
+    let object = match material {
+        Some(m) => format!("kind = \"mesh\"\npath = \"{data}{obj}\"\nmaterial = \"{m}\""),
+        None => format!("kind = \"mesh\"\npath = \"{data}{obj}\""),
+    };
+    let s = write(dir, "s.toml", &scene(&object, ""));
+    illum_scene::load_file(&s)
+}
+
+fn data_file(name: &str) -> String {
+    concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/").to_string() + name
+}
+
+#[test]
+fn a_fan_that_repeats_vertices_or_corners_that_coincide_are_skipped_and_counted_once() {
+    let dir = scratch("exporter_degenerate");
+    let loaded = load_data_mesh(&dir, "degenerate_fan.obj", None).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        loaded.warnings,
+        vec![format!(
+            "{}:9: `f`: 3 triangle(s) without area skipped (a polygon repeating a vertex, or \
+             corners that coincide or are collinear); the first comes from this face",
+            data_file("degenerate_fan.obj")
+        )]
+    );
+    let b = loaded.scene.world.accel.stats();
+    assert_eq!(
+        (b.mesh_triangles, b.mesh_degenerate_skipped),
+        (2, 3),
+        "the accelerator's count is the warning's"
+    );
+}
+
+#[test]
+fn names_and_comments_that_are_not_utf8_load_lossily() {
+    let dir = scratch("exporter_latin1");
+    let loaded = load_data_mesh(&dir, "latin1.obj", None).unwrap_or_else(|e| panic!("{e}"));
+    assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
+    // `usemtl` found the MTL's material through the same lossy name: its red `Kd`.
+    let i = loaded
+        .material_names
+        .iter()
+        .position(|n| n == "latin1.obj:rouge_\u{fffd}t\u{fffd}")
+        .unwrap_or_else(|| panic!("{:?}", loaded.material_names));
+    let w = &loaded.scene.world;
+    assert_eq!(w.materials[i].diffuse, illum_math::Rgb::new(0.9, 0.1, 0.1));
+    assert_eq!(w.primitives[0].material, i as u32, "every face in it");
+    assert_eq!(w.materials.len(), i + 1, "no default material needed");
+}
+
+#[test]
+fn ni_0_is_a_warning_and_ior_1() {
+    let dir = scratch("exporter_ni0");
+    let loaded = load_data_mesh(&dir, "ni_zero.obj", None).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        loaded.warnings,
+        vec![format!(
+            "{}:3: `Ni`: an index of refraction of 0 has no meaning: using 1 (no refraction)",
+            data_file("ni_zero.mtl")
+        )]
+    );
+    let m = loaded.scene.world.materials.last().unwrap();
+    assert_eq!((m.ior, m.diffuse), (1.0, illum_math::Rgb::splat(0.5)));
+}
+
+#[test]
+fn usemtl_without_a_name_is_a_warning_and_the_default_material() {
+    let dir = scratch("exporter_usemtl");
+    let loaded = load_data_mesh(&dir, "usemtl_blank.obj", None).unwrap_or_else(|e| panic!("{e}"));
+    let usemtl = format!(
+        "{}:8: `usemtl`: `usemtl` without a name: the faces that follow get the default material",
+        data_file("usemtl_blank.obj")
+    );
+    assert!(loaded.warnings.contains(&usemtl), "{:?}", loaded.warnings);
+    assert_eq!(
+        loaded.material_names[1..],
+        ["usemtl_blank.obj:glass", "usemtl_blank.obj:(default)"]
+    );
+    let grey = loaded.scene.world.materials.last().unwrap();
+    assert_eq!(
+        grey.diffuse,
+        illum_math::Rgb::splat(0.8),
+        "MTL's default Kd"
+    );
+}
+
+#[test]
+fn a_missing_mtl_is_a_warning_when_the_scene_gives_the_material() {
+    let dir = scratch("missing_mtl");
+    let loaded =
+        load_data_mesh(&dir, "missing_mtl.obj", Some("grey")).unwrap_or_else(|e| panic!("{e}"));
+    let looked = data_file("nowhere.mtl");
+    assert_eq!(loaded.warnings.len(), 1, "{:?}", loaded.warnings);
+    let w = &loaded.warnings[0];
+    assert!(
+        w.starts_with(&format!(
+            "{}:1: `mtllib`: cannot read the MTL file `nowhere.mtl` (looked in {looked}): ",
+            data_file("missing_mtl.obj")
+        )) && w.ends_with("(not needed: the object's `material` is used)"),
+        "{w}"
+    );
+    assert_eq!(loaded.scene.world.primitives[0].material, 0, "grey");
+    // Without the scene's material the MTL is needed: an error at the `mtllib` line.
+    let e = load_data_mesh(&dir, "missing_mtl.obj", None)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains(&format!(
+            "{}:1:1: `mtllib`: cannot read the MTL file `nowhere.mtl` (looked in {looked})",
+            data_file("missing_mtl.obj")
+        )) && e.contains("object[0].path"),
+        "{e}"
+    );
+}
+
+#[test]
+fn an_obj_without_mtl_or_scene_material_gets_the_default_grey() {
+    let dir = scratch("no_mtl");
+    let loaded = load_data_mesh(&dir, "no_mtl.obj", None).unwrap_or_else(|e| panic!("{e}"));
+    assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
+    assert_eq!(
+        loaded.material_names.last().unwrap(),
+        "no_mtl.obj:(default)"
+    );
+    let m = &loaded.scene.world.materials[loaded.scene.world.primitives[0].material as usize];
+    assert_eq!(
+        (m.ambient, m.diffuse, m.specular),
+        (
+            illum_math::Rgb::ZERO,
+            illum_math::Rgb::splat(0.8),
+            illum_math::Rgb::ZERO
+        )
+    );
+}
+
+#[test]
+fn an_empty_obj_loads_with_a_warning() {
+    let dir = scratch("empty_obj");
+    let loaded = load_data_mesh(&dir, "empty.obj", Some("grey")).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(loaded.warnings.len(), 1, "{:?}", loaded.warnings);
+    let w = &loaded.warnings[0];
+    let line = 26; // `path = …` in `scene()`
+    assert!(
+        w.starts_with(&format!(
+            "{}:{line}: `object[0].path`: ",
+            dir.join("s.toml").display()
+        )) && w.ends_with("empty.obj has no faces: the object is empty"),
+        "{w}"
+    );
+    assert_eq!(loaded.scene.world.accel.stats().mesh_triangles, 0);
+}
+
+/// No byte below 0x20 but the newline, no DEL, no invalid UTF-8: what a terminal cannot misread.
+fn printable(s: &[u8]) -> bool {
+    std::str::from_utf8(s).is_ok() && !s.iter().any(|&b| (b < 0x20 && b != b'\n') || b == 0x7f)
+}
+
+#[test]
+fn binary_obj_and_scene_files_are_quoted_with_escapes() {
+    let dir = scratch("binary_files");
+    let obj = data_file("binary.obj");
+    let s = write(
+        &dir,
+        "s.toml",
+        &scene(
+            &format!("kind = \"mesh\"\npath = \"{obj}\"\nmaterial = \"grey\""),
+            "",
+        ),
+    );
+    let o = run(&["check", s.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(printable(&o.stderr), "{:?}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains(&format!("{obj}:2:5: `v`:"))
+            && err.contains("2 | v 1 \\x00\\x1b[2J\\xff\\xfe 0"),
+        "{err}"
+    );
+    // A scene that is not UTF-8, and one whose valid UTF-8 holds a terminal escape.
+    let mut bytes = scene("kind = \"sphere\"", "").into_bytes();
+    bytes.extend_from_slice(b"name = \"\xff\x1b]0;pwned\x07\"\n");
+    std::fs::write(dir.join("b.toml"), &bytes).unwrap();
+    let o = run(&["check", dir.join("b.toml").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(printable(&o.stderr), "{:?}", stderr(&o));
+    assert!(
+        stderr(&o).contains("name = \"\\xff\\x1b]0;pwned\\x07\""),
+        "{}",
+        stderr(&o)
+    );
+    let text = scene("kind = \"sphere\"\nnamé\u{1b}[31m = 1", "");
+    let c = write(&dir, "c.toml", &text);
+    let o = run(&["check", c.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(printable(&o.stderr), "{:?}", stderr(&o));
+    assert!(stderr(&o).contains("namé\\x1b[31m"), "{}", stderr(&o));
 }

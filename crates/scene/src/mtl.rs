@@ -64,7 +64,13 @@ pub fn parse_mtl(
             Some("newmtl") => {
                 let name = line.rest();
                 if name.is_empty() {
-                    return Err(located(file, text, line.span(), "newmtl", "a material needs a name"));
+                    return Err(located(
+                        file,
+                        text,
+                        line.span(),
+                        "newmtl",
+                        "a material needs a name",
+                    ));
                 }
                 close(out.last_mut(), transparency.take());
                 out.push(ObjMaterial::named(name.into_owned()));
@@ -73,7 +79,13 @@ pub fn parse_mtl(
             _ => continue,
         };
         let Some(m) = out.last_mut() else {
-            return Err(located(file, text, line.span(), key, format!("`{key}` before any `newmtl`")));
+            return Err(located(
+                file,
+                text,
+                line.span(),
+                key,
+                format!("`{key}` before any `newmtl`"),
+            ));
         };
         let args = &ws[1..];
         if key == "illum" {
@@ -155,7 +167,10 @@ fn illum_model(
                 text,
                 w.span.clone(),
                 "illum",
-                format!("`{}` is not an illumination model (an integer 0–10)", w.shown()),
+                format!(
+                    "`{}` is not an illumination model (an integer 0–10)",
+                    w.shown()
+                ),
             )
         }),
         _ => Err(located(

@@ -98,7 +98,9 @@ impl<'t> Line<'t> {
 pub fn numbers(line: &[u8]) -> ([f32; 4], usize) {
     let mut x = [f32::NAN; 4];
     let mut n = 0;
-    let words = line.split(u8::is_ascii_whitespace).filter(|w| !w.is_empty());
+    let words = line
+        .split(u8::is_ascii_whitespace)
+        .filter(|w| !w.is_empty());
     for w in words.skip(1) {
         if let Some(slot) = x.get_mut(n) {
             *slot = std::str::from_utf8(w)
@@ -122,12 +124,7 @@ pub fn located(
 }
 
 /// A number that parses and is finite, or an error at the word.
-pub fn finite_number(
-    file: &Path,
-    text: &[u8],
-    w: &Word<'_>,
-    key: &str,
-) -> Result<f32, SceneError> {
+pub fn finite_number(file: &Path, text: &[u8], w: &Word<'_>, key: &str) -> Result<f32, SceneError> {
     let err = |m: String| located(file, text, w.span.clone(), key, m);
     let x: f32 = w
         .str()

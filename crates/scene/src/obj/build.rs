@@ -96,9 +96,7 @@ impl<'a> Builder<'a> {
             b"v" => {
                 let (x, n) = numbers(line.bytes);
                 let p = Vec3A::new(x[0], x[1], x[2]);
-                self.mesh
-                    .positions
-                    .push(if n == 4 { p / x[3] } else { p });
+                self.mesh.positions.push(if n == 4 { p / x[3] } else { p });
                 self.counts[0] += 1;
             }
             b"vt" => self.counts[1] += 1,
@@ -165,7 +163,10 @@ impl<'a> Builder<'a> {
         // The prescan checked every reference: each resolves inside `counts`.
         self.refs.clear();
         let counts = self.counts;
-        let words = line.bytes.split(u8::is_ascii_whitespace).filter(|w| !w.is_empty());
+        let words = line
+            .bytes
+            .split(u8::is_ascii_whitespace)
+            .filter(|w| !w.is_empty());
         for w in words.skip(1) {
             let mut parts = w.split(|&b| b == b'/');
             let resolve = |part: Option<&[u8]>, slot: usize| -> Option<u32> {
@@ -267,7 +268,12 @@ impl<'a> Builder<'a> {
             ));
         }
         if mesh.positions.len() > u32::MAX as usize {
-            return Err(SceneError::new(self.file, None, "v", "more than 2^32 vertices"));
+            return Err(SceneError::new(
+                self.file,
+                None,
+                "v",
+                "more than 2^32 vertices",
+            ));
         }
         Ok(self.mesh)
     }

@@ -42,7 +42,9 @@ pub fn prescan_obj(file: &Path, text: &[u8]) -> Result<Prescan, SceneError> {
                 for w in args {
                     finite_number(file, text, w, head)?;
                 }
-                if head == "v" && args.len() == 4 && finite_number(file, text, &args[3], "v")? == 0.0
+                if head == "v"
+                    && args.len() == 4
+                    && finite_number(file, text, &args[3], "v")? == 0.0
                 {
                     return Err(located(
                         file,

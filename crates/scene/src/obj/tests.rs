@@ -1,8 +1,7 @@
 use super::*;
 use illum_math::{Rgb, Vec3A};
 
-const QUAD: &str =
-    "mtllib quad.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nusemtl red\nf 1 2 3 4\n";
+const QUAD: &str = "mtllib quad.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nusemtl red\nf 1 2 3 4\n";
 const MTL: &str = "newmtl red\nKa 0.1 0 0\nKd 0.8 0.1 0.1\nKs 0.5 0.5 0.5\nNs 32\n";
 
 fn parse_bytes(obj: &[u8], mtl: Option<&[u8]>) -> ObjMesh {
@@ -117,9 +116,14 @@ fn the_memory_limit_is_checked_before_building() {
         max_memory: 100,
         ..Limits::default()
     };
-    let e = parse_obj(QUAD.as_bytes(), Path::new("m.obj"), Some(MTL.as_bytes()), &limits)
-        .unwrap_err()
-        .to_string();
+    let e = parse_obj(
+        QUAD.as_bytes(),
+        Path::new("m.obj"),
+        Some(MTL.as_bytes()),
+        &limits,
+    )
+    .unwrap_err()
+    .to_string();
     assert!(
         e.contains("2 triangles") && e.contains("--max-memory"),
         "{e}"

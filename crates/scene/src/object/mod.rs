@@ -41,7 +41,11 @@ pub fn object(
 ) -> Result<&'static str> {
     let names: Vec<&'static str> = KINDS.iter().map(|k| k.0).collect();
     let kind = t.require("kind")?.choice(&names)?;
-    let (_, keys, parametric) = KINDS.iter().find(|k| k.0 == kind).copied().unwrap_or_default();
+    let (_, keys, parametric) = KINDS
+        .iter()
+        .find(|k| k.0 == kind)
+        .copied()
+        .unwrap_or_default();
     let mut allowed: Vec<&str> = COMMON_KEYS.to_vec();
     allowed.extend_from_slice(keys);
     allowed.extend_from_slice(TRANSFORM_KEYS);

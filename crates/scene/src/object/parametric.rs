@@ -87,9 +87,8 @@ pub fn bezier(t: &Table<'_, '_>, scene_file: &Path) -> Result<Vec<Shape>> {
         (None, Some(v)) => {
             let rel = v.str()?;
             let path = scene_file.parent().unwrap_or(Path::new(".")).join(rel);
-            let text = std::fs::read_to_string(&path).map_err(|e| {
-                v.error(format!("cannot read patch file {}: {e}", path.display()))
-            })?;
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| v.error(format!("cannot read patch file {}: {e}", path.display())))?;
             parse_newell(&text).map_err(|e| v.error(format!("{}: {e}", path.display())))?
         }
     };
