@@ -4,10 +4,12 @@
 //! renders a few pixels with no NaN or infinite sample, or fails with an error that names the
 //! file, line and column. Fixed seed and case count: the same documents on every run.
 
-use illum_render::{Hooks, PixelWindow};
-use illum_scene::Limits;
+#[path = "support/scene_check.rs"]
+mod scene_check;
+
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+use scene_check::{Outcome, check_scene};
 use std::path::Path;
 
 const BASES: &[&str] = &[
@@ -153,49 +155,9 @@ fn apply(base: &str, mutations: &[Mutation]) -> String {
 
 /// Loads `text`; `Ok(true)` when it loaded and rendered, `Ok(false)` when it failed properly.
 fn check(text: &str) -> Result<bool, TestCaseError> {
-    let limits = Limits {
-        max_samples: 1 << 24,
-        max_depth: 64,
-        max_memory: 1 << 28,
-    };
-    let file = Path::new("prop.toml");
-    match illum_scene::load_str_with(text, file, &limits) {
-        Err(e) => {
-            let shown = e.to_string();
-            let loc = e.location.as_ref();
-            prop_assert!(loc.is_some(), "error without a location: {shown}");
-            let loc = loc.unwrap();
-            let lines = text.lines().count() + 1;
-            prop_assert!(
-                loc.line >= 1 && loc.line <= lines,
-                "line out of range: {shown}"
-            );
-            let prefix = format!("prop.toml:{}:{}: ", loc.line, loc.column);
-            prop_assert!(shown.starts_with(&prefix), "{shown}");
-            prop_assert!(!e.message.is_empty());
-            Ok(false)
-        }
-        Ok(loaded) => {
-            let mut s = loaded.scene.settings;
-            let (cx, cy) = (s.width / 2, s.height / 2);
-            s.window = Some(PixelWindow {
-                x0: cx.saturating_sub(1),
-                y0: cy.saturating_sub(1),
-                x1: (cx + 1).min(s.width),
-                y1: (cy + 1).min(s.height),
-            });
-            s.spp = s.spp.min(2);
-            s.max_depth = s.max_depth.min(6);
-            let out = illum_render::render(
-                &loaded.scene.world,
-                &loaded.scene.camera,
-                &s,
-                Hooks::default(),
-            );
-            prop_assert!(out.film.pixels.iter().all(|p| p.is_finite()));
-            prop_assert_eq!(out.stats.nonfinite_samples, 0, "a NaN or infinite sample");
-            Ok(true)
-        }
+    match check_scene(text, Path::new("prop.toml")) {
+        Ok(outcome) => Ok(outcome == Outcome::Rendered),
+        Err(why) => Err(TestCaseError::fail(why)),
     }
 }
 

@@ -1,6 +1,6 @@
 //! The OBJ/MTL path on arbitrary bytes: OBJ text, then optionally a NUL byte and MTL text.
-//! It must never panic; errors name the file; every triangle of a mesh that loads has an area
-//! and indices inside the positions.
+//! It must never panic; errors name the file; every triangle of a mesh that loads has indices
+//! inside the positions and finite corners.
 #![no_main]
 
 use illum_scene::Limits;
@@ -8,17 +8,16 @@ use libfuzzer_sys::fuzz_target;
 use std::path::Path;
 
 fuzz_target!(|data: &[u8]| {
-    let text = String::from_utf8_lossy(data);
-    let (obj, mtl) = match text.split_once('\0') {
-        Some((o, m)) => (o, Some(m)),
-        None => (&*text, None),
+    let (obj, mtl) = match data.iter().position(|&b| b == 0) {
+        Some(i) => (&data[..i], Some(&data[i + 1..])),
+        None => (data, None),
     };
     let limits = Limits {
         max_samples: 1 << 24,
         max_depth: 64,
         max_memory: 1 << 28,
     };
-    match illum_scene::parse_obj_str(obj, Path::new("fuzz.obj"), mtl, &limits) {
+    match illum_scene::parse_obj(obj, Path::new("fuzz.obj"), mtl, &limits) {
         Err(e) => {
             let shown = e.to_string();
             assert!(
