@@ -308,14 +308,18 @@ fn load_data_mesh(
     illum_scene::load_file(&s)
 }
 
+/// [`load_data_mesh`] in a scratch directory of its own, which must load.
+fn loads(test: &str, obj: &str, material: Option<&str>) -> illum_scene::LoadedScene {
+    load_data_mesh(&scratch(test), obj, material).unwrap_or_else(|e| panic!("{e}"))
+}
+
 fn data_file(name: &str) -> String {
     concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/").to_string() + name
 }
 
 #[test]
 fn a_fan_that_repeats_vertices_or_corners_that_coincide_are_skipped_and_counted_once() {
-    let dir = scratch("exporter_degenerate");
-    let loaded = load_data_mesh(&dir, "degenerate_fan.obj", None).unwrap_or_else(|e| panic!("{e}"));
+    let loaded = loads("exporter_degenerate", "degenerate_fan.obj", None);
     assert_eq!(
         loaded.warnings,
         vec![format!(
@@ -334,8 +338,7 @@ fn a_fan_that_repeats_vertices_or_corners_that_coincide_are_skipped_and_counted_
 
 #[test]
 fn names_and_comments_that_are_not_utf8_load_lossily() {
-    let dir = scratch("exporter_latin1");
-    let loaded = load_data_mesh(&dir, "latin1.obj", None).unwrap_or_else(|e| panic!("{e}"));
+    let loaded = loads("exporter_latin1", "latin1.obj", None);
     assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
     // `usemtl` found the MTL's material through the same lossy name: its red `Kd`.
     let i = loaded
@@ -351,8 +354,7 @@ fn names_and_comments_that_are_not_utf8_load_lossily() {
 
 #[test]
 fn ni_0_is_a_warning_and_ior_1() {
-    let dir = scratch("exporter_ni0");
-    let loaded = load_data_mesh(&dir, "ni_zero.obj", None).unwrap_or_else(|e| panic!("{e}"));
+    let loaded = loads("exporter_ni0", "ni_zero.obj", None);
     assert_eq!(
         loaded.warnings,
         vec![format!(
@@ -366,8 +368,7 @@ fn ni_0_is_a_warning_and_ior_1() {
 
 #[test]
 fn usemtl_without_a_name_is_a_warning_and_the_default_material() {
-    let dir = scratch("exporter_usemtl");
-    let loaded = load_data_mesh(&dir, "usemtl_blank.obj", None).unwrap_or_else(|e| panic!("{e}"));
+    let loaded = loads("exporter_usemtl", "usemtl_blank.obj", None);
     let usemtl = format!(
         "{}:8: `usemtl`: `usemtl` without a name: the faces that follow get the default material",
         data_file("usemtl_blank.obj")
@@ -416,8 +417,7 @@ fn a_missing_mtl_is_a_warning_when_the_scene_gives_the_material() {
 
 #[test]
 fn an_obj_without_mtl_or_scene_material_gets_the_default_grey() {
-    let dir = scratch("no_mtl");
-    let loaded = load_data_mesh(&dir, "no_mtl.obj", None).unwrap_or_else(|e| panic!("{e}"));
+    let loaded = loads("no_mtl", "no_mtl.obj", None);
     assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
     assert_eq!(
         loaded.material_names.last().unwrap(),
@@ -436,15 +436,16 @@ fn an_obj_without_mtl_or_scene_material_gets_the_default_grey() {
 
 #[test]
 fn an_empty_obj_loads_with_a_warning() {
-    let dir = scratch("empty_obj");
-    let loaded = load_data_mesh(&dir, "empty.obj", Some("grey")).unwrap_or_else(|e| panic!("{e}"));
+    let loaded = loads("empty_obj", "empty.obj", Some("grey"));
     assert_eq!(loaded.warnings.len(), 1, "{:?}", loaded.warnings);
     let w = &loaded.warnings[0];
     let line = 26; // `path = …` in `scene()`
     assert!(
         w.starts_with(&format!(
             "{}:{line}: `object[0].path`: ",
-            dir.join("s.toml").display()
+            Path::new(env!("CARGO_TARGET_TMPDIR"))
+                .join("empty_obj/s.toml")
+                .display()
         )) && w.ends_with("empty.obj has no faces: the object is empty"),
         "{w}"
     );

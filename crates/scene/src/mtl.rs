@@ -239,6 +239,59 @@ pub fn material(m: &ObjMaterial) -> Material {
 mod tests {
     use super::*;
 
+    fn parse(text: &[u8]) -> Result<Vec<ObjMaterial>, String> {
+        parse_mtl(Path::new("m.mtl"), text, &mut Vec::new()).map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn the_parser_reads_what_tobj_reads() {
+        let text = "# two materials\nnewmtl a b\nKa 0.1 0.2 0.3\nKd 0.5 0.5 0.5\nKs 1 1 1\n\
+                    Ns 96.5\nNi 1.45\nd 0.25\nillum 7\nmap_Kd a.png\n\nnewmtl c\nTr 0.75\n\
+                    Tf 0.9 1 0.9\n";
+        let ours = parse(text.as_bytes()).unwrap();
+        let (theirs, _) = tobj::load_mtl_buf(&mut text.as_bytes()).unwrap();
+        assert_eq!(ours.len(), theirs.len());
+        for (o, t) in ours.iter().zip(&theirs) {
+            assert_eq!(o.name, t.name);
+            assert_eq!(o.ambient, t.ambient.map(Rgb::from));
+            assert_eq!(o.diffuse, t.diffuse.map(Rgb::from));
+            assert_eq!(o.specular, t.specular.map(Rgb::from));
+            assert_eq!(o.shininess, t.shininess);
+            assert_eq!(o.ior, t.optical_density);
+            assert_eq!(o.illum, t.illumination_model);
+        }
+        assert_eq!(ours[0].name, "a b", "names may hold spaces");
+        assert_eq!(ours[0].dissolve, Some(0.25));
+        assert_eq!(ours[1].dissolve, Some(0.25), "Tr = 1 − d");
+        assert_eq!(ours[1].transmission, Some(Rgb::new(0.9, 1.0, 0.9)));
+    }
+
+    #[test]
+    fn d_wins_over_tr_in_either_order() {
+        let m = parse(b"newmtl a\nTr 0.5\nd 0.9\nnewmtl b\nd 0.9\nTr 0.5\n").unwrap();
+        assert_eq!((m[0].dissolve, m[1].dissolve), (Some(0.9), Some(0.9)));
+    }
+
+    #[test]
+    fn bad_values_are_located_and_names_may_be_any_bytes() {
+        let e = parse(b"newmtl a\nillum x\n").unwrap_err();
+        assert!(e.starts_with("m.mtl:2:7: `illum`:"), "{e}");
+        let e = parse(b"newmtl a\nKd 1 \xff 1\n").unwrap_err();
+        assert!(
+            e.starts_with("m.mtl:2:6: `Kd`: `\\xff` is not a number"),
+            "{e}"
+        );
+        let e = parse(b"newmtl a\nd 1.5\n").unwrap_err();
+        assert!(e.contains("`d` must be in [0, 1]"), "{e}");
+        let m = parse(b"# \xe9\nnewmtl caf\xe9\nKd 1 0 0\n").unwrap();
+        assert_eq!(m[0].name, "caf\u{fffd}");
+        let mut warnings = Vec::new();
+        let m = parse_mtl(Path::new("m.mtl"), b"newmtl g\nNi 0\n", &mut warnings).unwrap();
+        assert_eq!(m[0].ior, Some(1.0));
+        assert_eq!(warnings.len(), 1);
+        assert!(warnings[0].starts_with("m.mtl:2: `Ni`: "), "{warnings:?}");
+    }
+
     fn mtl(illum: Option<u8>) -> ObjMaterial {
         ObjMaterial {
             name: "m".into(),

@@ -48,17 +48,15 @@ impl Default for RenderTable {
 pub fn render(t: &Table<'_, '_>, limits: &Limits) -> Result<RenderTable> {
     t.check_keys(RENDER_KEYS)?;
     let d = RenderSettings::default();
-    let dimension = |v: &Value<'_, '_>| {
-        let x = v.u32()?;
-        if x == 0 {
-            Err(v.error("must be at least 1 pixel"))
-        } else {
-            Ok(x)
+    let at_least_1 = |what: &'static str| {
+        move |v: &Value<'_, '_>| match v.u32()? {
+            0 => Err(v.error(format!("must be at least 1 {what}"))),
+            x => Ok(x),
         }
     };
     let settings = RenderSettings {
-        width: t.or("width", d.width, dimension)?,
-        height: t.or("height", d.height, dimension)?,
+        width: t.or("width", d.width, at_least_1("pixel"))?,
+        height: t.or("height", d.height, at_least_1("pixel"))?,
         integrator: t.or("integrator", d.integrator, |v| {
             Ok(match v.choice(&["local", "whitted"])? {
                 "whitted" => IntegratorKind::Whitted,
@@ -72,14 +70,7 @@ pub fn render(t: &Table<'_, '_>, limits: &Limits) -> Result<RenderTable> {
             })
         })?,
         max_depth: t.or("max_depth", d.max_depth, |v| v.u32())?,
-        spp: t.or("spp", d.spp, |v| {
-            let x = v.u32()?;
-            if x == 0 {
-                Err(v.error("must be at least 1 sample per pixel"))
-            } else {
-                Ok(x)
-            }
-        })?,
+        spp: t.or("spp", d.spp, at_least_1("sample per pixel"))?,
         aa: t.or("aa", d.aa, |v| {
             Ok(match v.choice(&["fixed", "adaptive"])? {
                 "adaptive" => AaMode::Adaptive,

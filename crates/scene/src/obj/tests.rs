@@ -40,8 +40,8 @@ fn a_quad_fans_into_two_triangles_with_its_material() {
 
 #[test]
 fn polylines_are_not_faces() {
-    // The first crash of the `obj` fuzz target (fuzz/artifacts/obj/crash-b89038b7…), byte
-    // for byte: tobj turned `l 1 2 3` into a triangle with no `f` line behind it.
+    // A polyline (`l`) or points (`p`) with three vertices carry no surface: tobj reads
+    // `l 1 2 3` as a triangle, which would give a triangle no `f` line stands behind.
     let input: &[u8] = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1 1.0\n0.5 0.5 \xd0\xf5\x99\xdf\
         \xce\xdf\xcd\xdf2 3\nf 1 3 4\nl 1 2 3\n";
     let m = parse_bytes(input, None);
@@ -141,7 +141,7 @@ fn files_must_be_regular() {
     assert!(e.contains("cannot read"), "{e}");
 }
 
-/// What tobj (the parser this one replaced) makes of `obj`: per triangle, its three
+/// What tobj (a common Rust OBJ reader, the reference here) makes of `obj`: per triangle, its three
 /// positions, its corner normals (`None`: the mesh has none) and its material name.
 type Reference = Vec<([Vec3A; 3], Option<[Vec3A; 3]>, Option<String>)>;
 
@@ -152,7 +152,7 @@ fn tobj_reference(obj: &str, mtl: &str) -> Reference {
         ignore_points: true,
         ignore_lines: true,
     };
-    // tobj turns `l` polylines of 3+ vertices into faces: the old loader blanked them.
+    // tobj turns `l` polylines of 3+ vertices into faces; illum does not, so blank them.
     let surfaces: String = obj
         .lines()
         .map(|l| match l.split_whitespace().next() {
@@ -215,7 +215,7 @@ fn ours(m: &ObjMesh) -> Reference {
 }
 
 #[test]
-fn the_parser_builds_what_tobj_built() {
+fn the_parser_builds_what_tobj_builds() {
     // Several objects and groups, material switches (an unknown name: none), negative
     // indices, `v x y z w`, texture coordinates, a quad, a pentagon,
     // comments, CRLF line ends, polylines and points: the same triangles, corner normals
@@ -246,13 +246,13 @@ fn the_parser_builds_what_tobj_built() {
     let m = parse_ok(flat, None);
     assert!(m.normals.is_empty() && m.triangle_normals.is_empty());
     assert_eq!(ours(&m)[0].0, tobj_reference(flat, "")[0].0);
-    // A face without normals among faces with them is flat, face by face (tobj decided
+    // A face without normals among faces with them is flat, face by face (tobj decides
     // per object).
     let mixed = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvn 0 0 1\nf 1//1 2//1 3//1\nf 1 2 4\n";
     let m = parse_ok(mixed, None);
     assert_eq!(ours(&m)[0].1, Some([Vec3A::Z; 3]));
     assert_eq!(ours(&m)[1].1, Some([Vec3A::new(0.0, -1.0, 0.0); 3]));
-    // Vertex colours are ignored (tobj refused a file where only some vertices had them).
+    // Vertex colours are ignored (tobj refuses a file where only some vertices have them).
     let m = parse_ok("v 0 0 0 1 0 0\nv 1 0 0\nv 0 1 0 0 0 1\nf 1 2 3\n", None);
     assert_eq!(m.triangle(0), [Vec3A::ZERO, Vec3A::X, Vec3A::Y]);
 }
