@@ -450,6 +450,11 @@ fn an_empty_obj_loads_with_a_warning() {
         "{w}"
     );
     assert_eq!(loaded.scene.world.accel.stats().mesh_triangles, 0);
+    // Without a scene material too, and it renders (its primitive names a real material).
+    let loaded = loads("empty_obj_mtl", "empty.obj", None);
+    assert_eq!(loaded.warnings.len(), 1, "{:?}", loaded.warnings);
+    let s = Path::new(env!("CARGO_TARGET_TMPDIR")).join("empty_obj_mtl/s.toml");
+    render(&s, &s.with_extension("png"), &[]);
 }
 
 /// No byte below 0x20 but the newline, no DEL, no invalid UTF-8: what a terminal cannot misread.

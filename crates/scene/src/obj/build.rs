@@ -8,7 +8,8 @@
 //! surface. Polygons are fanned from their first vertex. Beyond tobj, what exporters write and
 //! assimp, Blender, pbrt and Mitsuba accept is stepped over with one warning each: fan
 //! triangles without area (a polygon that repeats a vertex, corners that coincide), `usemtl`
-//! without a name, and an unreadable MTL file when the scene gives the object its material.
+//! or `mtllib` without a name, and an unreadable MTL file when the scene gives the object its
+//! material.
 
 use super::mesh::ObjMesh;
 use super::prescan::Prescan;
@@ -115,6 +116,13 @@ impl<'a> Builder<'a> {
     /// `mtllib NAME`: the MTL file beside the OBJ.
     fn mtllib(&mut self, line: &Line<'_>) -> Result<(), SceneError> {
         let name = line.rest();
+        if name.is_empty() {
+            let m = "`mtllib` without a file name: ignored";
+            self.mesh
+                .warnings
+                .push(warning(self.file, line.number, "mtllib", m));
+            return Ok(());
+        }
         let here = |m: String| located(self.file, self.text, line.span(), "mtllib", m);
         let read = (self.read_mtl)(Path::new(&*name));
         let parsed = match read {

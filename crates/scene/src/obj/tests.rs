@@ -256,3 +256,40 @@ fn the_parser_builds_what_tobj_builds() {
     let m = parse_ok("v 0 0 0 1 0 0\nv 1 0 0\nv 0 1 0 0 0 1\nf 1 2 3\n", None);
     assert_eq!(m.triangle(0), [Vec3A::ZERO, Vec3A::X, Vec3A::Y]);
 }
+
+#[test]
+fn zero_area_fan_triangles_are_kept_for_the_accelerator_and_named_once() {
+    // `f 1 2 2 3`: the fan's first triangle repeats vertex 2; `f 1 4 2`: v4 coincides with v1.
+    let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 0\nf 1 2 2 3\nf 1 4 2\nf 1 2 3\n";
+    let m = parse_ok(obj, None);
+    assert_eq!(
+        m.triangles,
+        vec![[0, 1, 1], [0, 1, 2], [0, 3, 1], [0, 1, 2]]
+    );
+    assert_eq!(
+        m.warnings,
+        vec![
+            "m.obj:5: `f`: 2 triangle(s) without area skipped (a polygon repeating a vertex, or \
+             corners that coincide or are collinear); the first comes from this face"
+        ]
+    );
+}
+
+#[test]
+fn nameless_usemtl_and_mtllib_are_warnings() {
+    let obj = "mtllib\nmtllib quad.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n\
+               usemtl   \nf 1 2 3\n";
+    let m = parse_ok(obj, Some(MTL));
+    assert_eq!(m.triangle_materials, vec![Some(0), None]);
+    assert_eq!(m.warnings.len(), 2, "{:?}", m.warnings);
+    assert!(
+        m.warnings[0].starts_with("m.obj:1: `mtllib`: "),
+        "{:?}",
+        m.warnings
+    );
+    assert!(
+        m.warnings[1].starts_with("m.obj:8: `usemtl`: "),
+        "{:?}",
+        m.warnings
+    );
+}

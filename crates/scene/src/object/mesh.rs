@@ -57,12 +57,14 @@ pub fn mesh(
             for m in &obj.materials {
                 materials.add(format!("{stem}:{}", m.name), mtl::material(m));
             }
-            // Faces before any `usemtl` (or naming no MTL material): MTL's default grey.
-            let default = if obj.triangle_materials.iter().any(Option::is_none) {
-                materials.add(format!("{stem}:(default)"), mtl::default_material())
-            } else {
-                first
-            };
+            // Faces before any `usemtl` (or naming no MTL material): MTL's default grey. A
+            // mesh without faces gets it too, so its primitive names a material that exists.
+            let default =
+                if obj.triangle_materials.iter().any(Option::is_none) || obj.triangles.is_empty() {
+                    materials.add(format!("{stem}:(default)"), mtl::default_material())
+                } else {
+                    first
+                };
             let per_face: Vec<MaterialId> = obj
                 .triangle_materials
                 .iter()
