@@ -18,8 +18,8 @@ pub mod mtl;
 pub mod obj;
 pub mod object;
 pub mod settings;
-pub mod text;
 pub mod toml_reader;
+mod wavefront_text;
 
 pub use error::SceneError;
 pub use limits::Limits;

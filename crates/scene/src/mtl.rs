@@ -3,7 +3,7 @@
 //! models 0–10; every mapping is documented in README "Meshes").
 
 use crate::error::SceneError;
-use crate::text::{Line, finite_number, lines, located, warning};
+use crate::wavefront_text::{Line, finite_number, lines, located, warning};
 use illum_math::Rgb;
 use illum_shading::Material;
 use std::path::Path;
@@ -158,7 +158,7 @@ fn illum_model(
     file: &Path,
     text: &[u8],
     line: &Line<'_>,
-    args: &[crate::text::Word<'_>],
+    args: &[crate::wavefront_text::Word<'_>],
 ) -> Result<u8, SceneError> {
     match args {
         [w] => w.str().and_then(|s| s.parse().ok()).ok_or_else(|| {

@@ -15,7 +15,7 @@ use super::mesh::ObjMesh;
 use super::prescan::Prescan;
 use crate::error::SceneError;
 use crate::mtl::parse_mtl;
-use crate::text::{Line, located, numbers, warning};
+use crate::wavefront_text::{Line, located, numbers, warning};
 use illum_math::Vec3A;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};

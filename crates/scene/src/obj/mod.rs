@@ -1,22 +1,22 @@
-//! OBJ meshes into triangles, in two passes over the file's bytes: [`prescan`] checks every
+//! OBJ meshes into triangles, in two passes over the file's bytes: `prescan` checks every
 //! line the renderer relies on and counts what to allocate, the estimated memory of the mesh
-//! ([`crate::limits::mesh_bytes`]) is checked against the limits, then [`build`] parses
+//! ([`crate::limits::mesh_bytes`]) is checked against the limits, then `build` parses
 //! straight into the mesh's arrays and reads the MTL files ([`crate::mtl`]) as `mtllib` names
 //! them. A separate pass keeps the building one free of checks and of parser-side buffers.
 //!
 //! API for the scene loader (`[[object]] kind = "mesh"`): [`load_obj_with`] (or [`load_obj`]
 //! with the default limits) returns an [`ObjMesh`].
 
-pub mod build;
-pub mod mesh;
-pub mod prescan;
+mod build;
+mod mesh;
+mod prescan;
 
 pub use build::MtlUse;
 pub use mesh::ObjMesh;
 
 use crate::error::SceneError;
 use crate::limits::Limits;
-use crate::text::lines;
+use crate::wavefront_text::lines;
 use build::{Builder, MtlReader};
 use std::path::Path;
 

@@ -5,7 +5,7 @@
 //! appendix B1) — and counts what the building pass will allocate.
 
 use crate::error::SceneError;
-use crate::text::{Word, finite_number, lines, located};
+use crate::wavefront_text::{Word, finite_number, lines, located};
 use std::path::Path;
 
 /// How many positions and normals the file defines and how many triangles its faces fan into
