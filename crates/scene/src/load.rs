@@ -32,15 +32,12 @@ pub struct LoadedScene {
 pub const MAX_SCENE_BYTES: u64 = 64 << 20;
 
 /// Reads and parses a scene file within the default [`Limits`].
-pub fn load_file(path: &Path) -> std::result::Result<LoadedScene, SceneError> {
+pub fn load_file(path: &Path) -> Result<LoadedScene, SceneError> {
     load_file_with(path, &Limits::default())
 }
 
 /// Reads and parses a scene file; settings beyond `limits` are errors located at their key.
-pub fn load_file_with(
-    path: &Path,
-    limits: &Limits,
-) -> std::result::Result<LoadedScene, SceneError> {
+pub fn load_file_with(path: &Path, limits: &Limits) -> Result<LoadedScene, SceneError> {
     let meta = std::fs::metadata(path)
         .map_err(|e| SceneError::new(path, None, "", format!("cannot read the scene file: {e}")))?;
     if !meta.is_file() {
@@ -70,16 +67,12 @@ pub fn load_file_with(
 
 /// Parses scene text within the default [`Limits`]; `path` names the file in errors and anchors
 /// relative paths.
-pub fn load_str(text: &str, path: &Path) -> std::result::Result<LoadedScene, SceneError> {
+pub fn load_str(text: &str, path: &Path) -> Result<LoadedScene, SceneError> {
     load_str_with(text, path, &Limits::default())
 }
 
 /// Parses scene text; settings beyond `limits` are errors located at their key.
-pub fn load_str_with(
-    text: &str,
-    path: &Path,
-    limits: &Limits,
-) -> std::result::Result<LoadedScene, SceneError> {
+pub fn load_str_with(text: &str, path: &Path, limits: &Limits) -> Result<LoadedScene, SceneError> {
     let src = Source { file: path, text };
     let doc = DeTable::parse(text).map_err(|e| {
         let span = e.span().unwrap_or(0..0);
@@ -114,7 +107,7 @@ pub fn load_str_with(
 const TOP_KEYS: &[&str] = &["render", "camera", "light", "materials", "object"];
 
 /// The document as a scene: each table read by its module, then the accelerator built.
-fn scene(root: &Table<'_, '_>, limits: &Limits) -> std::result::Result<LoadedScene, SceneError> {
+fn scene(root: &Table<'_, '_>, limits: &Limits) -> Result<LoadedScene, SceneError> {
     root.check_keys(TOP_KEYS)?;
     let render = match root.get("render") {
         Some(v) => crate::settings::render(&v.table()?, limits)?,
@@ -126,7 +119,7 @@ fn scene(root: &Table<'_, '_>, limits: &Limits) -> std::result::Result<LoadedSce
         .tables("light")?
         .iter()
         .map(crate::light::light)
-        .collect::<std::result::Result<Vec<_>, _>>()?;
+        .collect::<Result<Vec<_>, _>>()?;
     let mut prims = Vec::new();
     let mut objects_by_kind = BTreeMap::new();
     let mut warnings = Vec::new();
