@@ -392,13 +392,13 @@ fn a_missing_mtl_is_a_warning_when_the_scene_gives_the_material() {
     let loaded =
         load_data_mesh(&dir, "missing_mtl.obj", Some("grey")).unwrap_or_else(|e| panic!("{e}"));
     let looked = data_file("nowhere.mtl");
+    let says = format!("`mtllib`: cannot read the MTL file `nowhere.mtl` (looked in {looked})",);
+    let obj = data_file("missing_mtl.obj");
     assert_eq!(loaded.warnings.len(), 1, "{:?}", loaded.warnings);
     let w = &loaded.warnings[0];
     assert!(
-        w.starts_with(&format!(
-            "{}:1: `mtllib`: cannot read the MTL file `nowhere.mtl` (looked in {looked}): ",
-            data_file("missing_mtl.obj")
-        )) && w.ends_with("(not needed: the object's `material` is used)"),
+        w.starts_with(&format!("{obj}:1: {says}: "))
+            && w.ends_with("(not needed: the object's `material` is used)"),
         "{w}"
     );
     assert_eq!(loaded.scene.world.primitives[0].material, 0, "grey");
@@ -407,10 +407,7 @@ fn a_missing_mtl_is_a_warning_when_the_scene_gives_the_material() {
         .unwrap_err()
         .to_string();
     assert!(
-        e.contains(&format!(
-            "{}:1:1: `mtllib`: cannot read the MTL file `nowhere.mtl` (looked in {looked})",
-            data_file("missing_mtl.obj")
-        )) && e.contains("object[0].path"),
+        e.contains(&format!("{obj}:1:1: {says}")) && e.contains("object[0].path"),
         "{e}"
     );
 }

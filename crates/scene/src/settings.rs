@@ -1,6 +1,7 @@
 //! The `[render]` table: image size, integrator, reflection model, depth, anti-aliasing and the
 //! accelerator's build quality. A new setting is one key in [`RENDER_KEYS`] and one line in
-//! [`render`]; its default lives in `RenderSettings::default()` (the one definition of them).
+//! [`render`]; its default lives in `RenderSettings::default()` (the one definition of them); a
+//! new integrator is one row of `INTEGRATORS`.
 
 use crate::limits::Limits;
 use crate::toml_reader::{Result, Table, Value};
@@ -25,6 +26,22 @@ pub const RENDER_KEYS: &[&str] = &[
     "aa_threshold",
     "aa_max_level",
     "aa_max_depth",
+];
+
+/// The words of the keys that choose among a few values.
+const INTEGRATORS: &[(&str, IntegratorKind)] = &[
+    ("local", IntegratorKind::Local),
+    ("whitted", IntegratorKind::Whitted),
+];
+const MODELS: &[(&str, ReflectionModel)] = &[
+    ("phong", ReflectionModel::Phong),
+    ("blinn", ReflectionModel::Blinn),
+];
+const AA_MODES: &[(&str, AaMode)] = &[("fixed", AaMode::Fixed), ("adaptive", AaMode::Adaptive)];
+const BVH_QUALITIES: &[(&str, BvhQuality)] = &[
+    ("fast", BvhQuality::Fast),
+    ("medium", BvhQuality::Medium),
+    ("slow", BvhQuality::Slow),
 ];
 
 /// What the `[render]` table sets.
@@ -57,26 +74,11 @@ pub fn render(t: &Table<'_, '_>, limits: &Limits) -> Result<RenderTable> {
     let settings = RenderSettings {
         width: t.or("width", d.width, at_least_1("pixel"))?,
         height: t.or("height", d.height, at_least_1("pixel"))?,
-        integrator: t.or("integrator", d.integrator, |v| {
-            Ok(match v.choice(&["local", "whitted"])? {
-                "whitted" => IntegratorKind::Whitted,
-                _ => IntegratorKind::Local,
-            })
-        })?,
-        model: t.or("model", d.model, |v| {
-            Ok(match v.choice(&["phong", "blinn"])? {
-                "blinn" => ReflectionModel::Blinn,
-                _ => ReflectionModel::Phong,
-            })
-        })?,
+        integrator: t.or("integrator", d.integrator, |v| v.one_of(INTEGRATORS))?,
+        model: t.or("model", d.model, |v| v.one_of(MODELS))?,
         max_depth: t.or("max_depth", d.max_depth, |v| v.u32())?,
         spp: t.or("spp", d.spp, at_least_1("sample per pixel"))?,
-        aa: t.or("aa", d.aa, |v| {
-            Ok(match v.choice(&["fixed", "adaptive"])? {
-                "adaptive" => AaMode::Adaptive,
-                _ => AaMode::Fixed,
-            })
-        })?,
+        aa: t.or("aa", d.aa, |v| v.one_of(AA_MODES))?,
         aa_threshold: t.or("aa_threshold", d.aa_threshold, |v| v.non_negative())?,
         aa_max_level: aa_max_level(t, d.aa_max_level)?,
         min_weight: t.or("min_weight", d.min_weight, |v| v.non_negative())?,
@@ -87,13 +89,7 @@ pub fn render(t: &Table<'_, '_>, limits: &Limits) -> Result<RenderTable> {
     Ok(RenderTable {
         settings,
         background: t.or("background", Rgb::ZERO, |v| v.rgb())?,
-        bvh: t.or("bvh", BvhQuality::default(), |v| {
-            Ok(match v.choice(&["fast", "medium", "slow"])? {
-                "fast" => BvhQuality::Fast,
-                "slow" => BvhQuality::Slow,
-                _ => BvhQuality::Medium,
-            })
-        })?,
+        bvh: t.or("bvh", BvhQuality::default(), |v| v.one_of(BVH_QUALITIES))?,
     })
 }
 

@@ -231,6 +231,14 @@ impl<'a, 'i> Value<'a, 'i> {
         }
     }
 
+    /// One of a fixed set of words, each standing for a value (a table of `(word, value)`).
+    pub fn one_of<T: Copy>(&self, options: &[(&str, T)]) -> Result<T> {
+        let words: Vec<&str> = options.iter().map(|o| o.0).collect();
+        let word = self.choice(&words)?;
+        let i = words.iter().position(|w| *w == word).unwrap_or(0);
+        Ok(options[i].1)
+    }
+
     /// An RGB triple with no negative channel.
     pub fn rgb(&self) -> Result<Vec3A> {
         let v = self.vec3()?;

@@ -117,10 +117,7 @@ impl<'a> Builder<'a> {
     fn mtllib(&mut self, line: &Line<'_>) -> Result<(), SceneError> {
         let name = line.rest();
         if name.is_empty() {
-            let m = "`mtllib` without a file name: ignored";
-            self.mesh
-                .warnings
-                .push(warning(self.file, line.number, "mtllib", m));
+            self.warn(line, "mtllib", "`mtllib` without a file name: ignored");
             return Ok(());
         }
         let here = |m: String| located(self.file, self.text, line.span(), "mtllib", m);
@@ -152,14 +149,17 @@ impl<'a> Builder<'a> {
         }
     }
 
+    fn warn(&mut self, line: &Line<'_>, key: &str, message: &str) {
+        let w = warning(self.file, line.number, key, message);
+        self.mesh.warnings.push(w);
+    }
+
     /// `usemtl NAME`: the material of the faces that follow (an unknown name: none).
     fn usemtl(&mut self, line: &Line<'_>) {
         let name = line.rest();
         if name.is_empty() {
             let m = "`usemtl` without a name: the faces that follow get the default material";
-            self.mesh
-                .warnings
-                .push(warning(self.file, line.number, "usemtl", m));
+            self.warn(line, "usemtl", m);
             self.current = None;
             return;
         }

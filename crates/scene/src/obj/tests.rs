@@ -60,32 +60,32 @@ fn negative_indices_count_back() {
 
 #[test]
 fn errors_name_the_line_and_column() {
-    let e = parse_err("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", None);
-    assert!(
-        e.starts_with("m.obj:4:7: `f`:") && e.contains("only 3 vertices"),
-        "{e}"
-    );
-    let e = parse_err("v 0 0 0\nv 1 nan 0\n", None);
-    assert!(
-        e.starts_with("m.obj:2:5: `v`:") && e.contains("finite"),
-        "{e}"
-    );
-    let e = parse_err("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", None);
-    assert!(
-        e.starts_with("m.obj:4:3:") && e.contains("start at 1"),
-        "{e}"
-    );
-    let e = parse_err("v 0 0 0\nv 1 0 0\nf 1 2\n", None);
-    assert!(
-        e.starts_with("m.obj:3:1:") && e.contains("at least 3"),
-        "{e}"
-    );
-    let e = parse_err("v 0 0\n", None);
-    assert!(e.starts_with("m.obj:1:1:") && e.contains("found 2"), "{e}");
-    let e = parse_err("v 0 0 0 0\n", None);
-    assert!(e.contains("weight w"), "{e}");
-    let e = parse_err("v 1 2 3\nf 1/x/1 1 1\n", None);
-    assert!(e.starts_with("m.obj:2:3:"), "{e}");
+    // (OBJ text, how the error starts, what it says)
+    let cases = [
+        (
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n",
+            "m.obj:4:7: `f`:",
+            "only 3 vertices",
+        ),
+        ("v 0 0 0\nv 1 nan 0\n", "m.obj:2:5: `v`:", "finite"),
+        (
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n",
+            "m.obj:4:3:",
+            "start at 1",
+        ),
+        ("v 0 0 0\nv 1 0 0\nf 1 2\n", "m.obj:3:1:", "at least 3"),
+        ("v 0 0\n", "m.obj:1:1:", "found 2"),
+        ("v 0 0 0 0\n", "m.obj:1:9:", "weight w"),
+        (
+            "v 1 2 3\nf 1/x/1 1 1\n",
+            "m.obj:2:3:",
+            "`x` in `1/x/1` is not an index",
+        ),
+    ];
+    for (obj, at, says) in cases {
+        let e = parse_err(obj, None);
+        assert!(e.starts_with(at) && e.contains(says), "{obj:?}: {e}");
+    }
 }
 
 #[test]
