@@ -1,39 +1,12 @@
-//! Command-line arguments. Every flag overrides the scene file's value.
+//! Flags shared by several commands, flattened into each command's own argument struct.
+//! Every setting flag overrides the scene file's value; its help names the scene format's
+//! default, taken from [`RenderSettings::default`] (the one definition of the defaults).
 
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use crate::tile::{TileSpec, parse_crop, parse_tile};
+use clap::{Args, ValueEnum};
+use illum_render::{PixelWindow, RenderSettings};
+use std::fmt::Display;
 use std::path::PathBuf;
-
-#[derive(Parser)]
-#[command(
-    name = "illum",
-    version,
-    about = "Local (Phong / Blinn-Phong) against global (Whitted) illumination: rendered, timed and measured"
-)]
-pub struct Cli {
-    #[command(subcommand)]
-    pub command: Command,
-}
-
-#[derive(Subcommand)]
-pub enum Command {
-    /// Render a scene to a PNG (8-bit sRGB) or EXR (linear float) image.
-    Render(RenderArgs),
-    /// Validate a scene and print what it contains and which effects it calls for.
-    Check(CheckArgs),
-    /// Render local Phong, local Blinn and Whitted; write images, a labelled side-by-side
-    /// figure, errors against Whitted and what the global render adds (compare.json, compare.md).
-    Compare(crate::compare::CompareArgs),
-    /// Sweep a ladder of accuracy settings; time each and measure its error against a
-    /// reference (study.csv, study.svg, study.png, report.html).
-    Study(crate::study::StudyArgs),
-    /// Assemble tile EXRs (from `render --tile` or `--crop`) into one image.
-    Merge(crate::merge::MergeArgs),
-    /// Print a shell completion script.
-    Completions {
-        #[arg(value_enum)]
-        shell: clap_complete::Shell,
-    },
-}
 
 #[derive(Clone, Copy, ValueEnum)]
 pub enum IntegratorArg {
@@ -55,81 +28,107 @@ pub enum ModelArg {
     Blinn,
 }
 
+/// The scene format's defaults.
+fn d() -> RenderSettings {
+    RenderSettings::default()
+}
+
+/// A flag's help with the scene format's default for it.
+pub fn scene_default(what: &str, value: impl Display) -> String {
+    format!("{what} [scene default: {value}]")
+}
+
+/// `min_weight`'s default as a fraction (1/255) when it is one.
+fn min_weight_default() -> String {
+    illum_study::ladder::min_weight_label(d().min_weight)
+}
+
+/// Parses an integer flag value of at least `min`, saying so for a smaller one (clap's own
+/// parser would read `-5` as a flag and suggest `-- -5`).
+fn integer_at_least<T: TryFrom<i128>>(s: &str, min: i128) -> Result<T, String> {
+    let v: i128 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("{s:?} is not a whole number"))?;
+    if v < min {
+        return Err(format!("must be ≥ {min}, found {v}"));
+    }
+    T::try_from(v).map_err(|_| format!("{v} is too large"))
+}
+
+pub fn positive_u32(s: &str) -> Result<u32, String> {
+    integer_at_least(s, 1)
+}
+
+pub fn non_negative_u32(s: &str) -> Result<u32, String> {
+    integer_at_least(s, 0)
+}
+
+fn non_negative_u64(s: &str) -> Result<u64, String> {
+    integer_at_least(s, 0)
+}
+
+/// The deepest adaptive subdivision the renderer accepts (the scene loader's bound for
+/// `aa_max_level`).
+const MAX_AA_LEVEL: u32 = 8;
+
+fn aa_level(s: &str) -> Result<u32, String> {
+    let l: u32 = integer_at_least(s, 0)?;
+    if l > MAX_AA_LEVEL {
+        return Err(format!("must be ≤ {MAX_AA_LEVEL}, found {l}"));
+    }
+    Ok(l)
+}
+
 /// Settings shared by every command that renders.
-#[derive(Args, Clone)]
+#[derive(Args, Clone, Default)]
 pub struct SettingsArgs {
-    /// Integrator [scene default: local]
-    #[arg(long, value_enum)]
+    #[arg(long, value_enum, help = scene_default("Integrator", d().integrator.name()))]
     pub integrator: Option<IntegratorArg>,
-    /// Local reflection model [scene default: phong]
-    #[arg(long, value_enum)]
+    #[arg(long, value_enum, help = scene_default("Local reflection model", d().model.name()))]
     pub model: Option<ModelArg>,
-    /// Image width in pixels [scene default: 800]
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, value_parser = positive_u32, allow_negative_numbers = true,
+          help = scene_default("Image width in pixels", d().width))]
     pub width: Option<u32>,
-    /// Image height in pixels [scene default: 600]
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, value_parser = positive_u32, allow_negative_numbers = true,
+          help = scene_default("Image height in pixels", d().height))]
     pub height: Option<u32>,
-    /// Samples per pixel, stratified and jittered [scene default: 1]
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, value_parser = positive_u32, allow_negative_numbers = true,
+          help = scene_default("Samples per pixel, stratified and jittered", d().spp))]
     pub spp: Option<u32>,
-    /// Anti-aliasing: fixed (--spp samples per pixel) or adaptive [scene default: fixed]
-    #[arg(long, value_enum)]
+    #[arg(long, value_enum, help = scene_default(
+        "Anti-aliasing: fixed (--spp samples per pixel) or adaptive", d().aa.name()))]
     pub aa: Option<AaArg>,
-    /// Adaptive AA: subdivide where corner samples differ by more than this (largest channel,
-    /// sRGB-encoded, 0..1) [scene default: 0.05]
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, help = scene_default(
+        "Adaptive AA: subdivide where corner samples differ by more than this (largest \
+         channel, sRGB-encoded, 0..1)", d().aa_threshold))]
     pub aa_threshold: Option<f32>,
-    /// Adaptive AA: deepest subdivision level, 0..=8 (level L splits a pixel into up to
-    /// 2^L × 2^L squares) [scene default: 3]
-    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=8))]
+    #[arg(long, value_parser = aa_level, allow_negative_numbers = true, help = scene_default(
+        "Adaptive AA: deepest subdivision level, 0..=8 (level L splits a pixel into up to \
+         2^L × 2^L squares)", d().aa_max_level))]
     pub aa_max_level: Option<u32>,
-    /// Ray-tree depth cap: 0 = camera rays only [scene default: 5]
-    #[arg(long)]
+    #[arg(long, value_parser = non_negative_u32, allow_negative_numbers = true,
+          help = scene_default("Ray-tree depth cap: 0 = camera rays only", d().max_depth))]
     pub max_depth: Option<u32>,
-    /// Adaptive depth control threshold; 0 disables it [scene default: 1/255]
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, help = scene_default(
+        "Adaptive depth control threshold; 0 disables it", min_weight_default()))]
     pub min_weight: Option<f32>,
-    /// Sampling seed: the same seed gives the same image bits [scene default: 0]
-    #[arg(long)]
+    #[arg(long, value_parser = non_negative_u64, allow_negative_numbers = true,
+          help = scene_default("Sampling seed: the same seed gives the same image bits", d().seed))]
     pub seed: Option<u64>,
     /// Render threads [default: all cores]
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, value_parser = positive_u32, allow_negative_numbers = true)]
     pub threads: Option<u32>,
 }
 
-#[derive(Args)]
-pub struct RenderArgs {
-    /// Scene file (TOML)
-    pub scene: PathBuf,
-    /// Output image: .png (8-bit sRGB) or .exr (linear 32-bit float)
-    #[arg(short, long)]
-    pub output: PathBuf,
-    #[command(flatten)]
-    pub settings: SettingsArgs,
-    /// Write render statistics as JSON to this file [default: none]
-    #[arg(long)]
-    pub stats: Option<PathBuf>,
-    /// No progress bar (it only shows when stderr is a terminal anyway) [default: off]
-    #[arg(short, long)]
-    pub quiet: bool,
-    /// Log the phases (load, BVH build, render, write) with their times [default: off]
-    #[arg(short, long)]
-    pub verbose: bool,
-    #[command(flatten)]
-    pub limits: LimitArgs,
-    #[command(flatten)]
-    pub job: JobArgs,
-}
-
 /// Resource limits, checked before any work starts (see docs/reliability.md).
-#[derive(Args, Clone)]
+#[derive(Args, Clone, Default)]
 pub struct LimitArgs {
     /// Largest width × height × spp (camera samples) [default: 10000000000]
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = non_negative_u64, allow_negative_numbers = true)]
     pub max_samples: Option<u64>,
     /// Largest max_depth accepted [default: 256]
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = non_negative_u32, allow_negative_numbers = true)]
     pub max_depth_limit: Option<u32>,
     /// Memory the frame and meshes may take, e.g. 512M, 16G [default: MemAvailable of /proc/meminfo]
     #[arg(long, value_name = "SIZE", value_parser = parse_memory)]
@@ -140,33 +139,59 @@ fn parse_memory(s: &str) -> Result<u64, String> {
     illum_scene::limits::parse_memory(s)
 }
 
-/// Rendering part of a frame, and what happens when a render is interrupted.
-#[derive(Args, Clone)]
-pub struct JobArgs {
+/// Which part of the frame to render.
+#[derive(Args, Clone, Default)]
+pub struct WindowArgs {
     /// Render only pixels x0 ≤ x < x1, y0 ≤ y < y1 of the frame (a tile EXR: data window = the
     /// crop, display window = the frame) [default: the whole frame]
-    #[arg(long, value_name = "x0,y0,x1,y1", value_parser = crate::tile::parse_crop, conflicts_with = "tile")]
-    pub crop: Option<crate::tile::Crop>,
+    #[arg(long, value_name = "x0,y0,x1,y1", value_parser = parse_crop, conflicts_with = "tile")]
+    pub crop: Option<PixelWindow>,
     /// Render tile I of N (0 ≤ I < N): the frame cut into N horizontal bands of whole rows
     /// [default: the whole frame]
-    #[arg(long, value_name = "I/N", value_parser = crate::tile::parse_tile)]
-    pub tile: Option<crate::tile::TileSpec>,
-    /// When interrupted (Ctrl-C, SIGTERM), write what was rendered to OUT.partial.png|exr
-    /// (unrendered tiles black); OUT itself is never touched [default: off]
-    #[arg(long)]
-    pub partial: bool,
-    /// Also store the wall-clock render time and thread count in the EXR header
-    /// (illum:seconds, illum:threads); the file then differs from run to run [default: off]
-    #[arg(long)]
-    pub header_timings: bool,
+    #[arg(long, value_name = "I/N", value_parser = parse_tile)]
+    pub tile: Option<TileSpec>,
 }
 
-#[derive(Args)]
-pub struct CheckArgs {
+/// What `compare` and `study` share: the scene, the output directory and the settings both
+/// let a flag override.
+#[derive(Args, Clone)]
+pub struct MeasureArgs {
     /// Scene file (TOML)
     pub scene: PathBuf,
-    #[command(flatten)]
-    pub settings: SettingsArgs,
+    /// Output directory (created if missing)
+    #[arg(short, long)]
+    pub output: PathBuf,
+    #[arg(long, value_enum, help = scene_default("Reflection model", d().model.name()))]
+    pub model: Option<ModelArg>,
+    #[arg(long, value_parser = positive_u32, allow_negative_numbers = true,
+          help = scene_default("Image width in pixels", d().width))]
+    pub width: Option<u32>,
+    #[arg(long, value_parser = positive_u32, allow_negative_numbers = true,
+          help = scene_default("Image height in pixels", d().height))]
+    pub height: Option<u32>,
+    #[arg(long, value_parser = non_negative_u64, allow_negative_numbers = true,
+          help = scene_default("Sampling seed", d().seed))]
+    pub seed: Option<u64>,
+    /// Render threads [default: all cores]
+    #[arg(long, value_parser = positive_u32, allow_negative_numbers = true)]
+    pub threads: Option<u32>,
+    /// No progress bar and no summary [default: off]
+    #[arg(short, long)]
+    pub quiet: bool,
     #[command(flatten)]
     pub limits: LimitArgs,
+}
+
+impl MeasureArgs {
+    /// The settings these flags override; the command adds its own.
+    pub fn overrides(&self) -> SettingsArgs {
+        SettingsArgs {
+            model: self.model,
+            width: self.width,
+            height: self.height,
+            seed: self.seed,
+            threads: self.threads,
+            ..SettingsArgs::default()
+        }
+    }
 }

@@ -1,16 +1,34 @@
-//! `illum check`: validate a scene, print its contents and its effect plan.
+//! `illum check`: validate a scene, print its contents, its warnings and its effect plan.
 
-use crate::Failure;
-use crate::args::CheckArgs;
-use illum_render::EffectPlan;
+use crate::args::{LimitArgs, SettingsArgs};
+use crate::failure::Failure;
+use crate::job::{Job, Request, Target, plural};
+use clap::Args;
+use illum_render::{AaMode, Hooks, RenderSettings, render_with_plan};
+use std::path::PathBuf;
+
+#[derive(Args)]
+pub struct CheckArgs {
+    /// Scene file (TOML)
+    pub scene: PathBuf,
+    #[command(flatten)]
+    pub settings: SettingsArgs,
+    #[command(flatten)]
+    pub limits: LimitArgs,
+}
+
+/// Long side of the probe render that estimates the depth cap's losses.
+const PROBE_SIZE: u32 = 64;
 
 pub fn run(a: &CheckArgs) -> Result<(), Failure> {
-    let limits = crate::limits::from_args(&a.limits);
-    let load_limits = crate::limits::for_loading(&limits, &a.settings, false);
-    let mut loaded = illum_scene::load_file_with(&a.scene, &load_limits)?;
-    crate::render::apply_overrides(&mut loaded.scene, &a.settings)?;
-    crate::limits::check_final(&limits, &loaded.scene.settings, &a.settings)?;
-    let scene = &loaded.scene;
+    let job = Job::build(Request {
+        scene: &a.scene,
+        settings: a.settings.clone(),
+        limits: &a.limits,
+        window: Default::default(),
+        target: Target::Nothing,
+    })?;
+    let scene = job.scene();
     let s = &scene.settings;
     println!("{}: ok", a.scene.display());
     println!(
@@ -26,33 +44,41 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
         s.max_depth,
         s.min_weight
     );
-    let objects: Vec<String> = loaded
+    let objects: Vec<String> = job
+        .loaded
         .objects_by_kind
         .iter()
-        .map(|(k, n)| format!("{n} {k}"))
+        .map(|(k, n)| plural(*n, k))
         .collect();
     println!(
-        "  objects: {} ({} primitives)",
+        "  objects: {} ({})",
         if objects.is_empty() {
             "none".into()
         } else {
             objects.join(", ")
         },
-        scene.world.accel.len()
+        plural(scene.world.accel.len(), "primitive")
     );
+    let names = &job.loaded.material_names;
     println!(
         "  materials: {}",
-        if loaded.material_names.is_empty() {
+        if names.is_empty() {
             "none".into()
         } else {
-            loaded.material_names.join(", ")
+            names.join(", ")
         }
     );
     println!("  lights: {}", scene.world.lights.len());
+    if job.warnings.is_empty() {
+        println!("  warnings: none");
+    } else {
+        println!("  warnings: {}", job.warnings.len());
+        for w in &job.warnings {
+            println!("    {w}");
+        }
+    }
     println!("effect plan:");
-    for d in
-        EffectPlan::with_names(&scene.world, &scene.camera, s, &loaded.material_names).decisions
-    {
+    for d in &job.plan.decisions {
         println!(
             "  [{}] {}: {}",
             if d.enabled { "on " } else { "off" },
@@ -60,5 +86,48 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
             d.reason
         );
     }
+    if job.plan.reflection || job.plan.refraction {
+        println!("  depth cap: {}", depth_cap_probe(&job)?);
+    }
     Ok(())
+}
+
+/// The depth cap's losses, measured on a small render of the same view: the plan knows which
+/// rays a scene spawns, not how deep its chains of mirrors and glass run.
+fn depth_cap_probe(job: &Job) -> Result<String, Failure> {
+    let scene = job.scene();
+    let s = &scene.settings;
+    let scale = f64::from(PROBE_SIZE) / f64::from(s.width.max(s.height));
+    let size = |n: u32| ((f64::from(n) * scale).round() as u32).max(1);
+    let probe = RenderSettings {
+        width: size(s.width),
+        height: size(s.height),
+        spp: 1,
+        aa: AaMode::Fixed,
+        window: None,
+        ..*s
+    };
+    let pool = job.pool()?;
+    let out = pool.install(|| {
+        render_with_plan(
+            &scene.world,
+            &scene.camera,
+            &probe,
+            job.plan.clone(),
+            Hooks::default(),
+        )
+    });
+    let line = crate::job::depth_cap_warning(&out.stats, s.max_depth, "--max-depth");
+    Ok(match line {
+        Some(w) => format!("{w} (on a {}×{} probe render)", probe.width, probe.height),
+        None => format!(
+            "max_depth {} cuts rays in {} of {} camera samples of a {}×{} probe render (warned \
+             above 1 %)",
+            s.max_depth,
+            out.stats.samples_cut_by_max_depth,
+            out.stats.samples,
+            probe.width,
+            probe.height
+        ),
+    })
 }

@@ -1,132 +1,79 @@
 //! `illum compare`: local Phong and Blinn against Whitted, written into a directory.
 
-use crate::Failure;
-use crate::args::{ModelArg, SettingsArgs};
-use crate::render::{apply_overrides, thread_pool};
+use crate::args::{MeasureArgs, non_negative_u32, positive_u32, scene_default};
+use crate::failure::Failure;
+use crate::job::{Job, Request, Target, depth_cap_warning, progress_bar};
 use clap::Args;
-use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use illum_render::RenderSettings;
+use illum_study::compare::short;
 
 #[derive(Args)]
 pub struct CompareArgs {
-    /// Scene file (TOML)
-    pub scene: PathBuf,
-    /// Output directory (created if missing)
-    #[arg(short, long)]
-    pub output: PathBuf,
-    /// Reflection model of the Whitted render (both local models are always rendered)
-    /// [scene default: phong]
-    #[arg(long, value_enum)]
-    pub model: Option<ModelArg>,
-    /// Image width in pixels [scene default: 800]
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
-    pub width: Option<u32>,
-    /// Image height in pixels [scene default: 600]
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
-    pub height: Option<u32>,
-    /// Samples per pixel [scene default: 1]
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    #[command(flatten)]
+    pub common: MeasureArgs,
+    #[arg(long, value_parser = positive_u32, allow_negative_numbers = true,
+          help = scene_default("Samples per pixel", RenderSettings::default().spp))]
     pub spp: Option<u32>,
-    /// Ray-tree depth cap of the Whitted render [scene default: 5]
-    #[arg(long)]
+    #[arg(long, value_parser = non_negative_u32, allow_negative_numbers = true,
+          help = scene_default("Ray-tree depth cap of the Whitted render",
+                               RenderSettings::default().max_depth))]
     pub max_depth: Option<u32>,
-    /// Adaptive depth control threshold; 0 disables it [scene default: 1/255]
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, help = scene_default(
+        "Adaptive depth control threshold; 0 disables it",
+        illum_study::ladder::min_weight_label(RenderSettings::default().min_weight)))]
     pub min_weight: Option<f32>,
-    /// Sampling seed [scene default: 0]
-    #[arg(long)]
-    pub seed: Option<u64>,
-    /// Render threads [default: all cores]
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
-    pub threads: Option<u32>,
-    /// No progress bar and no summary
-    #[arg(short, long)]
-    pub quiet: bool,
-}
-
-/// Creates the output directory (before any rendering, so a bad path fails fast with exit 2).
-pub fn prepare_output_dir(dir: &Path) -> Result<(), Failure> {
-    if dir.exists() && !dir.is_dir() {
-        return Err(Failure::input(format!(
-            "{}: exists and is not a directory",
-            dir.display()
-        )));
-    }
-    std::fs::create_dir_all(dir).map_err(|e| {
-        Failure::input(format!(
-            "{}: cannot create the directory: {e}",
-            dir.display()
-        ))
-    })
-}
-
-/// A progress bar on an interactive stderr, hidden otherwise.
-pub fn progress_bar(quiet: bool, template: &str) -> indicatif::ProgressBar {
-    let show = !quiet && std::io::stderr().is_terminal();
-    let bar = indicatif::ProgressBar::with_draw_target(
-        Some(1),
-        if show {
-            indicatif::ProgressDrawTarget::stderr()
-        } else {
-            indicatif::ProgressDrawTarget::hidden()
-        },
-    );
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(template)
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    bar
 }
 
 pub fn run(a: &CompareArgs) -> Result<(), Failure> {
-    prepare_output_dir(&a.output)?;
-    let mut loaded = illum_scene::load_file(&a.scene)?;
-    let overrides = SettingsArgs {
-        integrator: None,
-        model: a.model,
-        width: a.width,
-        height: a.height,
-        spp: a.spp,
-        max_depth: a.max_depth,
-        min_weight: a.min_weight,
-        seed: a.seed,
-        threads: a.threads,
-        // Anti-aliasing stays as the scene sets it (the study ladder sweeps it explicitly).
-        aa: None,
-        aa_threshold: None,
-        aa_max_level: None,
-    };
-    apply_overrides(&mut loaded.scene, &overrides)?;
-    let pool = thread_pool(a.threads)?;
-    let bar = progress_bar(a.quiet, "{spinner} compare [{bar:30}] {pos}/{len} {msg}");
+    let c = &a.common;
+    let mut settings = c.overrides();
+    settings.spp = a.spp;
+    settings.max_depth = a.max_depth;
+    settings.min_weight = a.min_weight;
+    // Anti-aliasing stays as the scene sets it (the study ladder sweeps it explicitly).
+    let job = Job::build(Request {
+        scene: &c.scene,
+        settings,
+        limits: &c.limits,
+        window: Default::default(),
+        target: Target::Dir(&c.output),
+    })?;
+    job.print_warnings();
+    let pool = job.pool()?;
+    let (bar, _) = progress_bar(c.quiet, "{spinner} compare [{bar:30}] {pos}/{len} {msg}");
     let progress = |done: usize, total: usize, what: &str| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
         bar.set_message(what.to_string());
     };
-    let c = illum_study::compare(&loaded.scene, &pool, &progress);
+    let cmp = illum_study::compare(job.scene(), &pool, &progress);
     bar.finish_and_clear();
-    illum_study::compare::write_comparison(&a.output, &a.scene, &c).map_err(|e| {
+    illum_study::compare::write_comparison(&c.output, &c.scene, &cmp).map_err(|e| {
         Failure::render(format!(
             "{}: cannot write the comparison: {e}",
-            a.output.display()
+            c.output.display()
         ))
     })?;
-    if !a.quiet {
-        for r in &c.renders {
+    if let Some(w) = cmp.renders.iter().find(|r| r.name == "whitted")
+        && let Some(line) = depth_cap_warning(&w.output.stats, w.settings.max_depth, "--max-depth")
+    {
+        eprintln!("warning: the Whitted render: {line}");
+    }
+    if !c.quiet {
+        for r in &cmp.renders {
             eprintln!(
-                "{:<12} {:>8.3} s {:>10} rays  RMSE {}  FLIP {:.4}",
+                "{:<12} {:>8.3} s {:>10} rays  RMSE {}  FLIP {}",
                 r.name,
                 r.output.seconds,
                 r.output.stats.rays.total(),
-                illum_study::metrics::format_value(r.error.rmse),
-                r.error.flip
+                short(r.error.rmse),
+                short(r.error.flip)
             );
         }
         eprintln!(
             "whitted changes {:.2}% of the pixels of the local render; wrote {}",
-            100.0 * c.split.changed_vs_local,
-            a.output.join("compare.md").display()
+            100.0 * cmp.split.changed_vs_local,
+            c.output.join("compare.md").display()
         );
     }
     Ok(())

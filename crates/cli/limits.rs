@@ -3,8 +3,8 @@
 //! The scene loader checks the file's own settings (errors point at the key); after flag
 //! overrides and the crop, [`check_final`] checks what will actually run, naming the flags.
 
-use crate::Failure;
 use crate::args::{LimitArgs, SettingsArgs};
+use crate::failure::Failure;
 use illum_render::RenderSettings;
 use illum_scene::Limits;
 

@@ -2,13 +2,13 @@
 //!
 //! Before a pixel is copied, the tiles must prove they belong together: the same display window
 //! (frame size), the same `illum:*` settings (scene name and hash, integrator, model, spp, depth,
-//! seed, …; see `crate::header`), and data windows that cover the frame exactly once — no gap,
+//! seed, …; see `illum_render::exr_header`), and data windows that cover the frame exactly once — no gap,
 //! no overlap. The merged header carries the shared settings and the tiles' statistics combined,
 //! which are exactly the statistics of a full render: every count is per pixel.
 
-use crate::Failure;
-use crate::header::{PER_FILE, combine, combine_rule};
+use crate::failure::Failure;
 use clap::Args;
+use illum_render::exr_header::{PER_FILE, combine, combine_rule};
 use illum_render::output::{ExrImage, ImageFormat, read_exr, write_exr, write_png};
 use illum_render::{Film, PixelWindow};
 use std::path::{Path, PathBuf};
@@ -172,7 +172,7 @@ fn check_cover(tiles: &[(PathBuf, ExrImage)], width: u32, height: u32) -> Result
 }
 
 pub fn run(a: &MergeArgs) -> Result<(), Failure> {
-    let format = crate::render::check_output(&a.output)?;
+    let format = crate::output::check_image(&a.output)?;
     let mut tiles = Vec::with_capacity(a.tiles.len());
     for path in &a.tiles {
         if a.tiles.iter().filter(|p| *p == path).count() > 1 {

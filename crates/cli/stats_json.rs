@@ -71,6 +71,7 @@ pub fn stats_json(
         },
         "rays_saved_by_adc": st.rays_saved_by_adc,
         "rays_cut_by_max_depth": st.rays_cut_by_max_depth,
+        "samples_cut_by_max_depth": st.samples_cut_by_max_depth,
         "total_internal_reflections": st.total_internal_reflections,
         "deepest_level": st.deepest_level,
         "depth_histogram": st.depth_histogram,

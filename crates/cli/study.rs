@@ -1,10 +1,11 @@
 //! `illum study`: sweep the ladder of accuracy settings, time and measure each one.
 
-use crate::Failure;
-use crate::args::{ModelArg, SettingsArgs};
-use crate::compare::{prepare_output_dir, progress_bar};
-use crate::render::{apply_overrides, thread_pool};
+use crate::args::{MeasureArgs, non_negative_u32, positive_u32};
+use crate::failure::Failure;
+use crate::job::{Job, Request, Target, depth_cap_warning, progress_bar};
 use clap::{Args, ValueEnum};
+use illum_study::compare::short;
+use illum_study::ladder::DEFAULT_TOP_DEPTH;
 use illum_study::{Ladder, Metric, StudyOptions};
 use std::path::PathBuf;
 
@@ -15,46 +16,30 @@ pub enum MetricArg {
     Flip,
 }
 
+/// The depth of the `--quick` ladder (its top).
+const QUICK_TOP_DEPTH: u32 = 2;
+
 #[derive(Args)]
 pub struct StudyArgs {
-    /// Scene file (TOML)
-    pub scene: PathBuf,
-    /// Output directory (created if missing)
-    #[arg(short, long)]
-    pub output: PathBuf,
+    #[command(flatten)]
+    pub common: MeasureArgs,
     /// Runs per setting; its time is their median
-    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, default_value_t = 3, value_parser = positive_u32, allow_negative_numbers = true)]
     pub repeat: u32,
-    /// A small ladder (depth 0-2, one min_weight, spp 1 and 4) for smoke tests
+    /// A small ladder (depth 0-2, one min_weight, spp 1 and 4) for smoke tests [default: off]
     #[arg(long)]
     pub quick: bool,
-    /// Reference image (linear EXR of the same size) instead of the ladder's most accurate setting
+    /// Reference image (linear EXR of the same size) [default: the ladder's most accurate
+    /// setting]
     #[arg(long)]
     pub reference: Option<PathBuf>,
-    /// Top of the max_depth sweep (full ladder) [default: 8]
-    #[arg(long, conflicts_with = "quick")]
-    pub max_depth: Option<u32>,
+    /// Top of the max_depth sweep (full ladder)
+    #[arg(long, conflicts_with = "quick", default_value_t = DEFAULT_TOP_DEPTH,
+          value_parser = non_negative_u32, allow_negative_numbers = true)]
+    pub max_depth: u32,
     /// Error metric of the plot and the Pareto front
     #[arg(long, value_enum, default_value = "relmse")]
     pub metric: MetricArg,
-    /// Reflection model [scene default: phong]
-    #[arg(long, value_enum)]
-    pub model: Option<ModelArg>,
-    /// Image width in pixels [scene default: 800]
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
-    pub width: Option<u32>,
-    /// Image height in pixels [scene default: 600]
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
-    pub height: Option<u32>,
-    /// Sampling seed [scene default: 0]
-    #[arg(long)]
-    pub seed: Option<u64>,
-    /// Render threads [default: all cores]
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
-    pub threads: Option<u32>,
-    /// No progress bar and no summary
-    #[arg(short, long)]
-    pub quiet: bool,
 }
 
 /// "CPU model, N cores" from /proc/cpuinfo where it exists.
@@ -73,25 +58,25 @@ pub fn machine_description(threads: usize) -> String {
 }
 
 pub fn run(a: &StudyArgs) -> Result<(), Failure> {
-    prepare_output_dir(&a.output)?;
-    let mut loaded = illum_scene::load_file(&a.scene)?;
-    let overrides = SettingsArgs {
-        integrator: None,
-        model: a.model,
-        width: a.width,
-        height: a.height,
-        spp: None,
-        max_depth: None,
-        min_weight: None,
-        seed: a.seed,
-        threads: a.threads,
-        // Anti-aliasing stays as the scene sets it (the study ladder sweeps it explicitly).
-        aa: None,
-        aa_threshold: None,
-        aa_max_level: None,
+    let c = &a.common;
+    let top = if a.quick {
+        QUICK_TOP_DEPTH
+    } else {
+        a.max_depth
     };
-    apply_overrides(&mut loaded.scene, &overrides)?;
-    let scene = &loaded.scene;
+    let mut settings = c.overrides();
+    // The ladder replaces max_depth in every row: the job checks (and sizes the render
+    // threads' stacks for) the deepest it will render, the sweep's top.
+    settings.max_depth = Some(top);
+    let job = Job::build(Request {
+        scene: &c.scene,
+        settings,
+        limits: &c.limits,
+        window: Default::default(),
+        target: Target::Dir(&c.output),
+    })?;
+    job.print_warnings();
+    let scene = job.scene();
     let reference = match &a.reference {
         None => None,
         Some(path) => {
@@ -111,17 +96,12 @@ pub fn run(a: &StudyArgs) -> Result<(), Failure> {
     let ladder = if a.quick {
         Ladder::quick()
     } else {
-        let parametric = loaded
-            .scene
+        let parametric = scene
             .world
             .primitives
             .iter()
             .any(|p| matches!(p.shape, illum_geometry::Shape::Parametric(_)));
-        Ladder::for_scene(
-            a.max_depth
-                .unwrap_or(illum_study::ladder::DEFAULT_TOP_DEPTH),
-            parametric,
-        )
+        Ladder::for_scene(top, parametric)
     };
     let options = StudyOptions {
         repeat: a.repeat as usize,
@@ -132,9 +112,9 @@ pub fn run(a: &StudyArgs) -> Result<(), Failure> {
         },
         reference,
     };
-    let pool = thread_pool(a.threads)?;
-    let bar = progress_bar(
-        a.quiet,
+    let pool = job.pool()?;
+    let (bar, _) = progress_bar(
+        c.quiet,
         "{spinner} study [{bar:30}] {pos}/{len} runs, eta {eta} {msg}",
     );
     let progress = |done: usize, total: usize, what: &str| {
@@ -142,16 +122,21 @@ pub fn run(a: &StudyArgs) -> Result<(), Failure> {
         bar.set_position(done as u64);
         bar.set_message(what.to_string());
     };
-    let study = illum_study::study::run(&a.scene, scene, &ladder, &options, &pool, &progress);
+    let study = illum_study::study::run(&c.scene, scene, &ladder, &options, &pool, &progress);
     bar.finish_and_clear();
     let machine = machine_description(study.threads);
-    illum_study::study::write_study(&a.output, &study, &machine).map_err(|e| {
+    illum_study::study::write_study(&c.output, &study, &machine).map_err(|e| {
         Failure::render(format!(
             "{}: cannot write the study: {e}",
-            a.output.display()
+            c.output.display()
         ))
     })?;
-    if !a.quiet {
+    if let Some(p) = study.reference_index().map(|i| &study.points[i])
+        && let Some(line) = depth_cap_warning(&p.output.stats, p.settings.max_depth, "--max-depth")
+    {
+        eprintln!("warning: the reference setting: {line}");
+    }
+    if !c.quiet {
         for p in &study.points {
             eprintln!(
                 "{}{:<26} {:>9.4} s  {} {}",
@@ -159,14 +144,14 @@ pub fn run(a: &StudyArgs) -> Result<(), Failure> {
                 p.step.setting.label(),
                 p.seconds,
                 study.metric.name(),
-                illum_study::metrics::format_value(study.metric.of(&p.error))
+                short(study.metric.of(&p.error))
             );
         }
         eprintln!(
             "{} settings in {:.1} s (* = Pareto front); wrote {}",
             study.points.len(),
             study.total_seconds,
-            a.output.join("report.html").display()
+            c.output.join("report.html").display()
         );
     }
     Ok(())

@@ -4,17 +4,8 @@
 //! tile rendered alone holds exactly the bits the same pixels have in a full render, and
 //! `illum merge` can reassemble the frame byte for byte.
 
-use crate::Failure;
+use crate::failure::Failure;
 use illum_render::PixelWindow;
-
-/// A crop in pixels: `x0 ≤ x < x1`, `y0 ≤ y < y1` (pbrt-v4's `--pixelbounds`, in this order).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Crop {
-    pub x0: u32,
-    pub y0: u32,
-    pub x1: u32,
-    pub y1: u32,
-}
 
 /// Tile `index` of `count`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -23,7 +14,9 @@ pub struct TileSpec {
     pub count: u32,
 }
 
-pub fn parse_crop(s: &str) -> Result<Crop, String> {
+/// A crop in pixels, `x0,y0,x1,y1`: `x0 ≤ x < x1`, `y0 ≤ y < y1` (pbrt-v4's `--pixelbounds`, in
+/// this order).
+pub fn parse_crop(s: &str) -> Result<PixelWindow, String> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
     let [x0, y0, x1, y1] = parts[..] else {
         return Err(format!(
@@ -34,7 +27,7 @@ pub fn parse_crop(s: &str) -> Result<Crop, String> {
         t.parse::<u32>()
             .map_err(|_| format!("{s:?}: {t:?} is not a non-negative integer"))
     };
-    let c = Crop {
+    let c = PixelWindow {
         x0: n(x0)?,
         y0: n(y0)?,
         x1: n(x1)?,
@@ -80,7 +73,7 @@ pub fn band(index: u32, count: u32, height: u32) -> (u32, u32) {
 
 /// The window a crop or tile selects in a `width × height` frame.
 pub fn window(
-    crop: Option<Crop>,
+    crop: Option<PixelWindow>,
     tile: Option<TileSpec>,
     width: u32,
     height: u32,
@@ -93,12 +86,7 @@ pub fn window(
                 c.x0, c.y0, c.x1, c.y1
             )));
         }
-        return Ok(Some(PixelWindow {
-            x0: c.x0,
-            y0: c.y0,
-            x1: c.x1,
-            y1: c.y1,
-        }));
+        return Ok(Some(c));
     }
     if let Some(t) = tile {
         if t.count > height {
@@ -144,7 +132,7 @@ mod tests {
     fn parsing() {
         assert_eq!(
             parse_crop("1, 2,30,40"),
-            Ok(Crop {
+            Ok(PixelWindow {
                 x0: 1,
                 y0: 2,
                 x1: 30,
@@ -179,7 +167,7 @@ mod tests {
             )
             .is_err()
         );
-        let c = Crop {
+        let c = PixelWindow {
             x0: 0,
             y0: 0,
             x1: 11,

@@ -9,6 +9,7 @@
 
 pub mod adaptive;
 pub mod camera;
+pub mod exr_header;
 pub mod film;
 pub mod integrator;
 pub mod output;

@@ -26,6 +26,13 @@ pub struct RenderStats {
     pub rays_saved_by_adc: u64,
     /// Secondary rays not traced because the depth cap forbade them.
     pub rays_cut_by_max_depth: u64,
+    /// Camera samples that lost at least one ray to the depth cap: their pixel is darker than
+    /// a deeper render's (a cut ray is black), so `illum render` warns when this is over 1 %.
+    pub samples_cut_by_max_depth: u64,
+    /// `rays_cut_by_max_depth` as the previous camera sample ended: the cuts since belong to the
+    /// sample [`RenderStats::record_tree_depth`] closes.
+    #[serde(skip)]
+    cuts_counted: u64,
     /// Total internal reflections (the transmitted share went into reflection).
     pub total_internal_reflections: u64,
     /// Deepest ray-tree level reached (0 = camera rays only).
@@ -64,6 +71,8 @@ impl RenderStats {
         self.rays.refraction += o.rays.refraction;
         self.rays_saved_by_adc += o.rays_saved_by_adc;
         self.rays_cut_by_max_depth += o.rays_cut_by_max_depth;
+        self.samples_cut_by_max_depth += o.samples_cut_by_max_depth;
+        self.cuts_counted += o.cuts_counted;
         self.total_internal_reflections += o.total_internal_reflections;
         self.deepest_level = self.deepest_level.max(o.deepest_level);
         if self.depth_histogram.len() < o.depth_histogram.len() {
@@ -80,12 +89,44 @@ impl RenderStats {
         self.aa_subdivided_pixels += o.aa_subdivided_pixels;
     }
 
-    /// Record one camera sample whose ray tree reached `depth`.
+    /// Record one camera sample whose ray tree reached `depth` (called once per camera sample,
+    /// after its tree is traced).
     #[inline]
     pub fn record_tree_depth(&mut self, depth: u32) {
+        if self.rays_cut_by_max_depth != self.cuts_counted {
+            self.samples_cut_by_max_depth += 1;
+            self.cuts_counted = self.rays_cut_by_max_depth;
+        }
         self.deepest_level = self.deepest_level.max(depth);
         if let Some(slot) = self.depth_histogram.get_mut(depth as usize) {
             *slot += 1;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_sample_counts_as_cut_once_however_many_of_its_rays_were_cut() {
+        let mut s = RenderStats::with_depth(2);
+        s.rays_cut_by_max_depth += 3;
+        s.record_tree_depth(2);
+        s.record_tree_depth(1);
+        s.rays_cut_by_max_depth += 1;
+        s.record_tree_depth(2);
+        assert_eq!(
+            (s.samples_cut_by_max_depth, s.rays_cut_by_max_depth),
+            (2, 4)
+        );
+        let mut total = RenderStats::with_depth(2);
+        total.merge(&s);
+        total.merge(&s);
+        total.record_tree_depth(0);
+        assert_eq!(
+            total.samples_cut_by_max_depth, 4,
+            "merged counts stay in step"
+        );
     }
 }

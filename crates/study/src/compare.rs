@@ -242,28 +242,6 @@ pub fn rays_short(n: u64) -> String {
     }
 }
 
-/// The settings and statistics of a render as EXR header attributes (as `illum render` writes).
-pub fn exr_attributes(settings: &RenderSettings, out: &RenderOutput) -> Vec<(String, String)> {
-    let r = &out.stats.rays;
-    vec![
-        ("illum:integrator".into(), settings.integrator.name().into()),
-        ("illum:model".into(), settings.model.name().into()),
-        ("illum:spp".into(), settings.spp.to_string()),
-        ("illum:max_depth".into(), settings.max_depth.to_string()),
-        ("illum:min_weight".into(), settings.min_weight.to_string()),
-        ("illum:seed".into(), settings.seed.to_string()),
-        ("illum:seconds".into(), format!("{:.6}", out.seconds)),
-        ("illum:threads".into(), out.threads.to_string()),
-        (
-            "illum:rays".into(),
-            format!(
-                "camera={} shadow={} reflection={} refraction={}",
-                r.camera, r.shadow, r.reflection, r.refraction
-            ),
-        ),
-    ]
-}
-
 fn model_label(s: &RenderSettings) -> String {
     match s.integrator {
         IntegratorKind::Local => format!("local {}", s.model.name()),
@@ -502,7 +480,7 @@ pub fn write_comparison(dir: &Path, scene_path: &Path, c: &Comparison) -> io::Re
         write_exr(
             &exr,
             &r.output.film,
-            &exr_attributes(&r.settings, &r.output),
+            &illum_render::exr_header::timed_attributes(&r.settings, &r.output, scene_path),
         )?;
         written.push(exr);
         let png = dir.join(format!("{}.png", r.name));

@@ -358,7 +358,7 @@ pub fn write_study(dir: &Path, study: &Study, machine: &str) -> io::Result<Vec<P
         illum_render::output::write_exr(
             &path,
             &p.output.film,
-            &crate::compare::exr_attributes(&p.settings, &p.output),
+            &illum_render::exr_header::timed_attributes(&p.settings, &p.output, &study.scene_path),
         )?;
         written.push(path);
     }

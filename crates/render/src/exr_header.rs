@@ -1,11 +1,14 @@
-//! What an EXR header records about its render, and how `illum merge` combines tile headers.
+//! What an EXR header records about its render (`illum:*` text attributes), and how the
+//! headers of a frame's tiles combine into the frame's.
 //!
-//! Every `illum:*` attribute is either a *setting* (the same for every tile of a frame: merge
-//! refuses tiles that differ in one) or a *statistic* listed in [`STATISTICS`] (merge sums or
-//! takes the maximum). Time-varying values (seconds, threads) are not written unless
-//! `--header-timings` asks, so the same scene and flags give the same bytes; merge drops them.
+//! Every attribute is either a *setting* (the same for every tile of a frame: `illum merge`
+//! refuses tiles that differ in one), a *statistic* listed in [`STATISTICS`] (merge sums or
+//! takes the maximum), or a per-file value listed in [`PER_FILE`] (merge drops it). Times vary
+//! from run to run, so [`attributes`] leaves them out and the same scene and flags give the
+//! same bytes; [`timings`] adds them where a caller wants them.
 
-use illum_render::{RenderOutput, Scene};
+// Root paths: the modules behind them may move.
+use crate::{RenderOutput, RenderSettings};
 use std::path::Path;
 
 /// How a statistic of a frame is made from its tiles' values.
@@ -41,9 +44,12 @@ pub fn fnv1a64(bytes: &[u8]) -> u64 {
     h
 }
 
-/// Settings and statistics of a render, deterministic (no times), for the EXR header.
-pub fn attributes(scene: &Scene, out: &RenderOutput, scene_file: &Path) -> Vec<(String, String)> {
-    let s = &scene.settings;
+/// Settings and statistics of a render of `scene_file` with `s`, deterministic (no times).
+pub fn attributes(
+    s: &RenderSettings,
+    out: &RenderOutput,
+    scene_file: &Path,
+) -> Vec<(String, String)> {
     let r = &out.stats.rays;
     let name = scene_file
         .file_name()
@@ -85,7 +91,7 @@ pub fn attributes(scene: &Scene, out: &RenderOutput, scene_file: &Path) -> Vec<(
     ]
 }
 
-/// The optional timing attributes (`--header-timings`).
+/// The timing attributes: the render's wall-clock seconds and its thread count.
 pub fn timings(out: &RenderOutput) -> Vec<(String, String)> {
     vec![
         ("illum:seconds".into(), format!("{:.6}", out.seconds)),
@@ -93,6 +99,19 @@ pub fn timings(out: &RenderOutput) -> Vec<(String, String)> {
     ]
 }
 
+/// [`attributes`] followed by [`timings`]: the header of a render that is a measurement
+/// (`illum compare` and `illum study` time every render they write).
+pub fn timed_attributes(
+    s: &RenderSettings,
+    out: &RenderOutput,
+    scene_file: &Path,
+) -> Vec<(String, String)> {
+    let mut a = attributes(s, out, scene_file);
+    a.extend(timings(out));
+    a
+}
+
+/// How a statistic combines across tiles; `None` for a setting.
 pub fn combine_rule(key: &str) -> Option<Combine> {
     STATISTICS.iter().find(|(k, _)| *k == key).map(|(_, c)| *c)
 }
