@@ -612,3 +612,51 @@ fn bad_job_flags_and_outputs() {
         assert_eq!(r.status.code(), Some(2), "a FIFO is not a scene");
     }
 }
+
+#[test]
+fn flag_values_below_their_minimum_say_so() {
+    let dir = scratch("bad_flag_values");
+    let scene = write(&dir, "ok.toml", BASE);
+    let s = scene.to_str().unwrap();
+    let out = dir.join("x.png");
+    let o = out.to_str().unwrap();
+    for (flags, says) in [
+        (&["--width", "-5"][..], "must be ≥ 1, found -5"),
+        (&["--height", "0"][..], "must be ≥ 1, found 0"),
+        (&["--spp", "-1"][..], "must be ≥ 1, found -1"),
+        (&["--threads", "0"][..], "must be ≥ 1, found 0"),
+        (&["--max-depth", "-2"][..], "must be ≥ 0, found -2"),
+        (&["--aa-max-level", "9"][..], "must be ≤ 8, found 9"),
+        (&["--seed", "-1"][..], "must be ≥ 0, found -1"),
+        (
+            &["--min-weight", "-0.5"][..],
+            "--min-weight must be a finite number ≥ 0",
+        ),
+        (&["--width", "abc"][..], "is not a whole number"),
+    ] {
+        let mut args = vec!["render", s, "-o", o];
+        args.extend_from_slice(flags);
+        let r = run(&args);
+        let err = stderr(&r);
+        assert_eq!(r.status.code(), Some(2), "{flags:?}: {err}");
+        assert!(err.contains(says), "{flags:?}: {err}");
+        assert!(!err.contains("-- -"), "{flags:?}: no `-- -5` tip: {err}");
+        assert!(!out.exists());
+    }
+    for cmd in ["compare", "study"] {
+        let r = run(&[
+            cmd,
+            s,
+            "-o",
+            dir.join(cmd).to_str().unwrap(),
+            "--width",
+            "-5",
+        ]);
+        assert_eq!(r.status.code(), Some(2));
+        assert!(
+            stderr(&r).contains("must be ≥ 1, found -5"),
+            "{cmd}: {}",
+            stderr(&r)
+        );
+    }
+}

@@ -508,7 +508,8 @@ fn verbose_logs_phases_and_quiet_pipes_stay_silent() {
     for phase in ["load: ", "BVH build", "render: ", "write: "] {
         assert!(err.contains(phase), "-v must log {phase:?}: {err}");
     }
-    // stderr is a pipe here, not a terminal: no progress bar even without --quiet.
+    // stderr is a pipe here, not a terminal: no progress bar even without --quiet, only the
+    // one closing line (output path, time, rays).
     let o = run(&[
         "render",
         scene.to_str().unwrap(),
@@ -516,7 +517,14 @@ fn verbose_logs_phases_and_quiet_pipes_stay_silent() {
         out.to_str().unwrap(),
     ]);
     assert!(o.status.success());
-    assert_eq!(stderr(&o), "", "no progress bar on a pipe");
+    let err = stderr(&o);
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 1, "one closing line: {err}");
+    assert!(
+        lines[0].starts_with(&format!("wrote {} (37×23 pixels) in ", out.display()))
+            && lines[0].ends_with(" rays"),
+        "{err}"
+    );
     let o = run(&[
         "render",
         scene.to_str().unwrap(),
@@ -527,14 +535,39 @@ fn verbose_logs_phases_and_quiet_pipes_stay_silent() {
     assert_eq!(stderr(&o), "");
 }
 
+/// The subcommands `illum --help` lists.
+fn subcommands() -> Vec<String> {
+    let o = run(&["--help"]);
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    text.lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| l.split_whitespace().next())
+        .filter(|c| *c != "help")
+        .map(String::from)
+        .collect()
+}
+
 #[test]
 fn every_help_lists_defaults() {
-    for cmd in [
-        &["render", "--help"][..],
-        &["check", "--help"],
-        &["merge", "--help"],
+    let commands = subcommands();
+    for c in [
+        "render",
+        "check",
+        "compare",
+        "study",
+        "merge",
+        "completions",
     ] {
-        let o = run(cmd);
+        assert!(
+            commands.iter().any(|x| x == c),
+            "{c} missing from {commands:?}"
+        );
+    }
+    for c in &commands {
+        let cmd = [c.as_str(), "--help"];
+        let o = run(&cmd);
         assert!(o.status.success());
         let text = String::from_utf8_lossy(&o.stdout).into_owned();
         // Every option that takes a value or is a switch says its default, except --help and
