@@ -327,6 +327,13 @@ fn unwritable_outputs_are_refused_before_rendering() {
         println!("runuser is not installed: skipping the unprivileged half of this test");
         return;
     };
+    if stderr(&o).starts_with("runuser:") {
+        println!(
+            "runuser cannot switch users here ({}): skipping the unprivileged half",
+            stderr(&o).trim()
+        );
+        return;
+    }
     assert!(
         o.status.success(),
         "nobody can read the scene: {}",

@@ -25,9 +25,9 @@ pub const FALLBACK_MEMORY: u64 = 4 << 30;
 /// material ids) and the build's temporary arrays (bounding boxes and centroids, 32).
 pub const BYTES_PER_TRIANGLE: u64 = 64 + 48 + 32 + 32;
 
-/// Bytes a pixel costs: the film (16-byte `Vec3A`), the tile buffers (16 more) and the encoded
+/// Bytes a pixel costs: the film (16-byte `Vec3A`, which tiles write in place) and the encoded
 /// output (up to 12 for 32-bit float RGB).
-pub const BYTES_PER_PIXEL: u64 = 16 + 16 + 12;
+pub const BYTES_PER_PIXEL: u64 = 16 + 12;
 
 /// Stack a render thread needs per ray-tree level of the Whitted recursion, with margin
 /// (`Tracer::radiance` keeps a few hundred bytes per frame; measured far below this).
