@@ -85,14 +85,8 @@ fn aa_level(s: &str) -> Result<u32, String> {
 pub struct SettingsArgs {
     #[arg(long, value_enum, help = scene_default("Integrator", d().integrator.name()))]
     pub integrator: Option<IntegratorArg>,
-    #[arg(long, value_enum, help = scene_default("Local reflection model", d().model.name()))]
-    pub model: Option<ModelArg>,
-    #[arg(long, value_parser = positive_u32, allow_negative_numbers = true,
-          help = scene_default("Image width in pixels", d().width))]
-    pub width: Option<u32>,
-    #[arg(long, value_parser = positive_u32, allow_negative_numbers = true,
-          help = scene_default("Image height in pixels", d().height))]
-    pub height: Option<u32>,
+    #[command(flatten)]
+    pub frame: FrameArgs,
     #[arg(long, value_parser = positive_u32, allow_negative_numbers = true,
           help = scene_default("Samples per pixel, stratified and jittered", d().spp))]
     pub spp: Option<u32>,
@@ -113,6 +107,19 @@ pub struct SettingsArgs {
     #[arg(long, allow_negative_numbers = true, help = scene_default(
         "Adaptive depth control threshold; 0 disables it", min_weight_default()))]
     pub min_weight: Option<f32>,
+}
+
+/// The settings every rendering command lets a flag override: model, size, seed, threads.
+#[derive(Args, Clone, Default)]
+pub struct FrameArgs {
+    #[arg(long, value_enum, help = scene_default("Reflection model of the local terms (also at every Whitted hit)", d().model.name()))]
+    pub model: Option<ModelArg>,
+    #[arg(long, value_parser = positive_u32, allow_negative_numbers = true,
+          help = scene_default("Image width in pixels", d().width))]
+    pub width: Option<u32>,
+    #[arg(long, value_parser = positive_u32, allow_negative_numbers = true,
+          help = scene_default("Image height in pixels", d().height))]
+    pub height: Option<u32>,
     #[arg(long, value_parser = non_negative_u64, allow_negative_numbers = true,
           help = scene_default("Sampling seed: the same seed gives the same image bits", d().seed))]
     pub seed: Option<u64>,
@@ -161,20 +168,8 @@ pub struct MeasureArgs {
     /// Output directory (created if missing)
     #[arg(short, long)]
     pub output: PathBuf,
-    #[arg(long, value_enum, help = scene_default("Reflection model", d().model.name()))]
-    pub model: Option<ModelArg>,
-    #[arg(long, value_parser = positive_u32, allow_negative_numbers = true,
-          help = scene_default("Image width in pixels", d().width))]
-    pub width: Option<u32>,
-    #[arg(long, value_parser = positive_u32, allow_negative_numbers = true,
-          help = scene_default("Image height in pixels", d().height))]
-    pub height: Option<u32>,
-    #[arg(long, value_parser = non_negative_u64, allow_negative_numbers = true,
-          help = scene_default("Sampling seed", d().seed))]
-    pub seed: Option<u64>,
-    /// Render threads [default: all cores]
-    #[arg(long, value_parser = positive_u32, allow_negative_numbers = true)]
-    pub threads: Option<u32>,
+    #[command(flatten)]
+    pub frame: FrameArgs,
     /// No progress bar and no summary [default: off]
     #[arg(short, long)]
     pub quiet: bool,
@@ -186,11 +181,7 @@ impl MeasureArgs {
     /// The settings these flags override; the command adds its own.
     pub fn overrides(&self) -> SettingsArgs {
         SettingsArgs {
-            model: self.model,
-            width: self.width,
-            height: self.height,
-            seed: self.seed,
-            threads: self.threads,
+            frame: self.frame.clone(),
             ..SettingsArgs::default()
         }
     }

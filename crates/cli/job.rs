@@ -86,7 +86,7 @@ impl Job {
             plan,
             format,
             warnings,
-            threads: req.settings.threads,
+            threads: req.settings.frame.threads,
             loaded,
         })
     }
@@ -201,16 +201,16 @@ pub fn apply_overrides(scene: &mut Scene, a: &SettingsArgs) -> Result<(), Failur
             IntegratorArg::Whitted => IntegratorKind::Whitted,
         };
     }
-    if let Some(m) = a.model {
+    if let Some(m) = a.frame.model {
         s.model = match m {
             ModelArg::Phong => ReflectionModel::Phong,
             ModelArg::Blinn => ReflectionModel::Blinn,
         };
     }
-    if let Some(w) = a.width {
+    if let Some(w) = a.frame.width {
         s.width = w;
     }
-    if let Some(h) = a.height {
+    if let Some(h) = a.frame.height {
         s.height = h;
     }
     if let Some(n) = a.spp {
@@ -227,7 +227,7 @@ pub fn apply_overrides(scene: &mut Scene, a: &SettingsArgs) -> Result<(), Failur
         }
         s.min_weight = w;
     }
-    if let Some(seed) = a.seed {
+    if let Some(seed) = a.frame.seed {
         s.seed = seed;
     }
     if let Some(aa) = a.aa {

@@ -22,7 +22,7 @@ pub fn from_args(a: &LimitArgs) -> Limits {
 /// (or a frame only part of which is rendered) is checked after the override instead.
 pub fn for_loading(limits: &Limits, s: &SettingsArgs, cropped: bool) -> Limits {
     let mut l = *limits;
-    if s.width.is_some() || s.height.is_some() || s.spp.is_some() || cropped {
+    if s.frame.width.is_some() || s.frame.height.is_some() || s.spp.is_some() || cropped {
         l.max_samples = u64::MAX;
         l.max_memory = u64::MAX;
     }
@@ -51,8 +51,8 @@ pub fn check_final(limits: &Limits, s: &RenderSettings, a: &SettingsArgs) -> Res
     })?;
     let w = s.window();
     let dims = [
-        ("--width", a.width.is_some()),
-        ("--height", a.height.is_some()),
+        ("--width", a.frame.width.is_some()),
+        ("--height", a.frame.height.is_some()),
     ];
     limits
         .check_samples(w.width(), w.height(), s.spp)
