@@ -13,6 +13,7 @@
 
 pub mod adaptive;
 pub mod camera;
+pub mod exr_header;
 pub mod film;
 pub mod frame;
 pub mod integrator;
