@@ -1866,7 +1866,7 @@ fn torus_distance(t: &illum_geometry::Torus, p: DVec3) -> f64 {
 #[test]
 fn case_24_newton_on_torus_and_patch_silhouettes() {
     use illum_geometry::shape::parametric::MAX_NEWTON_STEPS;
-    use illum_geometry::{Parametric, Surface, Torus};
+    use illum_geometry::{Parametric, ParametricSurface, Torus};
     let torus = Torus::new(
         Vec3A::new(0.5, -0.25, 1.0),
         Vec3A::new(0.3, 1.0, 0.2),
@@ -1877,11 +1877,11 @@ fn case_24_newton_on_torus_and_patch_silhouettes() {
     let patch = illum_geometry::shape::parametric::teapot()[6];
     let surfaces = [
         (
-            Parametric::new(Surface::Torus(torus), TESS, true).unwrap(),
+            Parametric::new(ParametricSurface::Torus(torus), TESS, true).unwrap(),
             true,
         ),
         (
-            Parametric::new(Surface::Bezier(Arc::new(patch)), 8, true).unwrap(),
+            Parametric::new(ParametricSurface::Bezier(Arc::new(patch)), 8, true).unwrap(),
             false,
         ),
     ];
@@ -2003,10 +2003,10 @@ fn case_24_newton_on_torus_and_patch_silhouettes() {
 
 #[test]
 fn case_25_poles_and_collapsed_edges() {
-    use illum_geometry::{Parametric, ParametricSphere, Surface};
+    use illum_geometry::{Parametric, ParametricSphere, ParametricSurface};
     let (c, r) = (Vec3A::new(-1.0, 0.5, 2.0), 1.5f32);
     let sphere = Parametric::new(
-        Surface::Sphere(ParametricSphere::new(c, r).unwrap()),
+        ParametricSurface::Sphere(ParametricSphere::new(c, r).unwrap()),
         16,
         true,
     )
@@ -2045,7 +2045,7 @@ fn case_25_poles_and_collapsed_edges() {
         .into_iter()
         .map(|b| Primitive {
             shape: Shape::Parametric(
-                Parametric::new(Surface::Bezier(Arc::new(b)), 8, true).unwrap(),
+                Parametric::new(ParametricSurface::Bezier(Arc::new(b)), 8, true).unwrap(),
             ),
             material: 0,
         })

@@ -31,7 +31,7 @@ pub fn sphere_hit(o: Vec3A, d: Vec3A, c: Vec3A, r: f32, t_min: f32) -> Option<f3
 }
 
 /// Möller–Trumbore as obvhs 0.4.0 writes it: the sign-bit test treats −0.0 barycentrics as
-/// outside (obvhs.md pitfall 3).
+/// outside (docs/obvhs.md pitfall 3).
 pub fn moller_trumbore(
     o: Vec3A,
     d: Vec3A,

@@ -1,7 +1,9 @@
 //! The record of a ray–surface hit.
 
-use crate::MaterialId;
 use illum_math::{Vec2, Vec3A};
+
+/// Index of a material in the scene's material table (owned by the shading crate's users).
+pub type MaterialId = u32;
 
 /// Everything shading needs about a hit, in world space.
 #[derive(Clone, Copy, Debug, PartialEq)]

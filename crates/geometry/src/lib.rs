@@ -8,9 +8,9 @@
 //! with a brute-force reference ([`accel::BruteForce`]) it is tested against. Shapes know their
 //! material only as an opaque [`MaterialId`]: materials live one crate up.
 #![forbid(unsafe_code)]
-// `!(x > 0.0)` is how this crate rejects NaN together with the failing range (robustness.md
-// hard case 11: "write `t > tmin && t < tmax`, never `!(t <= tmin)`" — the negation of a
-// strict test is the NaN-safe one); clippy's suggested `partial_cmp` hides that intent.
+// `!(x > 0.0)` is how this crate rejects NaN together with the failing range (docs/robustness.md
+// case 11: the negation of a strict test is the NaN-safe one); clippy's suggested `partial_cmp`
+// hides that intent.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod accel;
@@ -19,12 +19,9 @@ pub mod shape;
 pub mod transform;
 
 pub use accel::{Accel, BruteForce, BuildSettings, BuildStats, BvhQuality, MemoryStats, Primitive};
-pub use hit::SurfaceHit;
+pub use hit::{MaterialId, SurfaceHit};
 pub use shape::{
-    BezierPatch, MeshError, NewellError, Parametric, ParametricSphere, Plane, PlaneError, Shape,
-    Sphere, Surface, Torus, Triangle, TriangleMesh,
+    BezierPatch, MeshError, NewellError, Parametric, ParametricSphere, ParametricSurface, Plane,
+    PlaneError, Shape, Sphere, Torus, Triangle, TriangleMesh,
 };
 pub use transform::{Transform, TransformError};
-
-/// Index of a material in the scene's material table (owned by the shading crate's users).
-pub type MaterialId = u32;

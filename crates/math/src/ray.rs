@@ -5,7 +5,7 @@ use glam::Vec3A;
 /// A ray `origin + t·dir`, `t` in world units.
 ///
 /// Invariant (checked by [`Ray::new`]): the origin is finite and `dir` is a finite unit vector.
-/// obvhs's `Ray::new` lets a zero direction through (robustness.md §1.7, hard case 22); every ray
+/// obvhs's `Ray::new` lets a zero direction through (docs/obvhs.md pitfall 7); every ray
 /// illum traces is built here, so no traversal ever sees one.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Ray {
@@ -34,7 +34,7 @@ impl Ray {
             (dir / m).try_normalize()?
         };
         // `+ Vec3A::ZERO` turns −0.0 components into +0.0: obvhs's CWBVH misses with −0.0
-        // (obvhs.md pitfall 1). IEEE: −0 + +0 = +0 in round-to-nearest.
+        // (docs/obvhs.md pitfall 1). IEEE: −0 + +0 = +0 in round-to-nearest.
         Some(Ray {
             origin,
             dir: dir + Vec3A::ZERO,

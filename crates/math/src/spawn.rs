@@ -4,7 +4,8 @@
 //! Method: pbrt-v4 `OffsetRayOrigin` (ray.h): offset the origin along the geometric normal by
 //! `|n|·p_error` (the error box projected on the normal), on the side the ray travels, then round
 //! each component away from `p` so that the offset survives the addition. A fixed `1e-4` offset
-//! re-hits the surface in 33–50 % of rays at |p| = 1e4 (robustness.md §2-B); this does not.
+//! re-hits the surface in 33–50 % of rays at |p| = 1e4 (docs/robustness.md, calibration B); this
+//! does not.
 
 use crate::float::{next_float_down, next_float_up};
 use crate::ray::Ray;
@@ -15,7 +16,7 @@ use glam::Vec3A;
 pub const SHADOW_EPSILON: f32 = 1e-4;
 
 /// The smallest offset ever applied, in world units. Near the origin the error bound goes to
-/// zero and an ulp step would create subnormal offsets (robustness.md hard case 18, Psychopath's
+/// zero and an ulp step would create subnormal offsets (docs/robustness.md case 18, Psychopath's
 /// note); Wächter & Binder (Ray Tracing Gems ch. 6) use `n/65536` there. We use the same
 /// absolute floor everywhere: it is far below any feature size illum is meant for.
 pub const MIN_SPAWN_OFFSET: f32 = 1.0 / 65536.0;

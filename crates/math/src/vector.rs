@@ -4,7 +4,7 @@ use glam::Vec3A;
 
 /// `v / |v|`, or `fallback` when `v` is zero, not finite, or so large or small that the
 /// normalisation underflows (glam's `normalize` gives NaN for zero and silently (0,0,0) for
-/// (1e20,1e20,0): robustness.md §1.8). The fallback is the caller's statement of intent.
+/// (1e20,1e20,0): docs/robustness.md case 15). The fallback is the caller's statement of intent.
 #[inline]
 pub fn normalize_or(v: Vec3A, fallback: Vec3A) -> Vec3A {
     match v.try_normalize() {
@@ -30,8 +30,8 @@ pub fn reflect(d: Vec3A, n: Vec3A) -> Vec3A {
 
 /// Mirror reflection about the shading normal `n_s` that never points below the geometric
 /// surface `n_g` (both facing the incoming `d`). An interpolated mesh normal can tilt the
-/// mirror direction under the true surface at silhouettes (robustness.md case 13, "back-facing
-/// shading normals"); such a ray would leave from below the surface and hit the mesh's inside.
+/// mirror direction under the true surface at silhouettes (docs/robustness.md case 13,
+/// "back-facing interpolated normals"); such a ray would leave from below the surface and hit the mesh's inside.
 /// Policy: then reflect about the geometric normal instead, which always leaves the surface
 /// (`r·n_g = −d·n_g ≥ 0`). pbrt-v4 zeroes the BSDF in this configuration; a mirror keeps its
 /// energy here, which matters for a Whitted tracer with no other paths. Identical to
@@ -45,7 +45,7 @@ pub fn reflect_above(d: Vec3A, n_s: Vec3A, n_g: Vec3A) -> Vec3A {
 /// Refraction of unit direction `d` through unit normal `n` that faces against `d`
 /// (`d·n < 0`), with relative index `eta = η_incident / η_transmitted`. Snell's law in vector
 /// form (Heckbert 1989; pbrt-v4 `Refract`). `None` under total internal reflection — never a
-/// zero vector (glam's `refract` returns `Vec3A::ZERO` there, robustness.md §1.8).
+/// zero vector (glam's `refract` returns `Vec3A::ZERO` there, docs/robustness.md case 16).
 #[inline]
 pub fn refract(d: Vec3A, n: Vec3A, eta: f32) -> Option<Vec3A> {
     let cos_i = (-d.dot(n)).clamp(-1.0, 1.0);

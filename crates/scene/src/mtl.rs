@@ -1,5 +1,5 @@
-//! MTL materials onto illum's model (Wavefront's MTL `illum` models 0–10, as listed in the
-//! project notes, anchors.md): every mapping is documented in README "Meshes".
+//! MTL materials onto illum's model (Wavefront's MTL `illum` models 0–10): every mapping is
+//! documented in README "Meshes".
 
 use crate::obj::ObjMaterial;
 use illum_math::Rgb;

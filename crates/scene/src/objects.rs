@@ -5,7 +5,8 @@
 use crate::doc::{Result, Table, Value};
 use illum_geometry::shape::parametric::{parse_newell, teapot};
 use illum_geometry::{
-    BezierPatch, Parametric, ParametricSphere, Shape, Surface, Torus, Transform, TransformError,
+    BezierPatch, Parametric, ParametricSphere, ParametricSurface, Shape, Torus, Transform,
+    TransformError,
 };
 use illum_math::{Mat3A, Vec3A};
 use std::path::Path;
@@ -103,7 +104,7 @@ pub fn place(
     })
 }
 
-fn parametric(t: &Table<'_, '_>, surface: Surface) -> Result<Shape> {
+fn parametric(t: &Table<'_, '_>, surface: ParametricSurface) -> Result<Shape> {
     let tessellation = t.or("tessellation", DEFAULT_TESSELLATION, |v| {
         let n = v.u32()?;
         if (2..=4096).contains(&n) {
@@ -126,7 +127,7 @@ pub fn parametric_shapes(kind: &str, t: &Table<'_, '_>, scene_file: &Path) -> Re
             let radius = t.req("radius", positive)?;
             let s =
                 ParametricSphere::new(center, radius).ok_or_else(|| t.error("invalid sphere"))?;
-            Ok(vec![parametric(t, Surface::Sphere(s))?])
+            Ok(vec![parametric(t, ParametricSurface::Sphere(s))?])
         }
         "torus" => {
             let center = t.req("center", |v| v.vec3())?;
@@ -139,7 +140,7 @@ pub fn parametric_shapes(kind: &str, t: &Table<'_, '_>, scene_file: &Path) -> Re
             }
             let torus =
                 Torus::new(center, axis, major, minor).ok_or_else(|| t.error("invalid torus"))?;
-            Ok(vec![parametric(t, Surface::Torus(torus))?])
+            Ok(vec![parametric(t, ParametricSurface::Torus(torus))?])
         }
         "bezier_patch" => {
             let patches = match (t.get("control_points"), t.get("path")) {
@@ -165,12 +166,12 @@ pub fn parametric_shapes(kind: &str, t: &Table<'_, '_>, scene_file: &Path) -> Re
             };
             patches
                 .into_iter()
-                .map(|p| parametric(t, Surface::Bezier(Arc::new(p))))
+                .map(|p| parametric(t, ParametricSurface::Bezier(Arc::new(p))))
                 .collect()
         }
         _ => teapot()
             .into_iter()
-            .map(|p| parametric(t, Surface::Bezier(Arc::new(p))))
+            .map(|p| parametric(t, ParametricSurface::Bezier(Arc::new(p))))
             .collect(),
     }
 }

@@ -37,7 +37,7 @@ mod tests {
 
     #[test]
     fn reference_values() {
-        // robustness.md hard case 16 (Mitsuba test_fresnel.py; hyperphysics).
+        // docs/robustness.md case 16 (Mitsuba test_fresnel.py; hyperphysics).
         close(dielectric(1.0, 1.5), 0.04, "F(0°, 1.5)");
         close(dielectric(0.0, 1.5), 1.0, "F(90°, 1.5)");
         close(

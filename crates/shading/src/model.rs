@@ -39,7 +39,7 @@ impl ReflectionModel {
             }
             ReflectionModel::Blinn => {
                 // l + v → 0 (light exactly opposite the viewer) has no halfway vector: glam's
-                // normalize would give NaN there (robustness.md hard case 14). The lobe is 0.
+                // normalize would give NaN there (docs/robustness.md case 14). The lobe is 0.
                 match (l + v).try_normalize() {
                     Some(h) => n.dot(h).max(0.0).powf(m.blinn_exponent),
                     None => 0.0,

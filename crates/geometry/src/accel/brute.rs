@@ -1,9 +1,10 @@
 //! The reference the BVH is tested against: every primitive, in input order, against the same
 //! prepared ray. No deduplication, no tree; the same tie order `(t, input, slot)`.
 
+use super::expand;
 use super::frame::RayFrame;
-use super::prim::{self, Prim, Tables};
-use super::{Best, Primitive, finish_closest};
+use super::prim::{PackedPrim, Primitive, Tables};
+use super::query::{Best, closest_hit_with};
 use crate::shape::Plane;
 use crate::{MaterialId, SurfaceHit};
 use illum_math::Ray;
@@ -11,7 +12,7 @@ use std::ops::ControlFlow;
 
 #[derive(Clone, Debug)]
 pub struct BruteForce {
-    prims: Vec<Prim>,
+    prims: Vec<PackedPrim>,
     tables: Tables,
     planes: Vec<(Plane, MaterialId, u32)>,
     frame: RayFrame,
@@ -19,7 +20,7 @@ pub struct BruteForce {
 
 impl BruteForce {
     pub fn build(input: &[Primitive]) -> BruteForce {
-        let ex = prim::expand(input, false);
+        let ex = expand::expand(input, false);
         let raw: Vec<_> = ex.prims.iter().map(|p| p.bounds(&ex.tables)).collect();
         let frame = RayFrame::new(raw.iter().copied());
         BruteForce {
@@ -35,21 +36,27 @@ impl BruteForce {
         self.prims.len()
     }
 
+    /// The closest hit by testing every primitive in turn: an independent search (no tree, no
+    /// deduplication) around the same preparation and record as [`super::Accel::closest_hit`].
     pub fn closest_hit(&self, ray: &Ray, t_max: f32) -> Option<SurfaceHit> {
-        let bounded = self.frame.prepare(ray, t_max).and_then(|prep| {
-            let mut best = Best::new(prep.t_max);
-            for (slot, p) in self.prims.iter().enumerate() {
-                if let Some(h) = p.intersect(&self.tables, &prep.ray, best.limit()) {
-                    best.offer(h, p.input, slot);
+        let (prims, tables) = (&self.prims, &self.tables);
+        closest_hit_with(
+            &self.frame,
+            ray,
+            t_max,
+            &self.planes,
+            prims,
+            tables,
+            |prep| {
+                let mut best = Best::new(prep.t_max);
+                for (slot, p) in prims.iter().enumerate() {
+                    if let Some(h) = p.intersect(tables, &prep.ray, best.limit()) {
+                        best.offer(h, p.input, slot);
+                    }
                 }
-            }
-            let (h, _, slot) = best.hit?;
-            let t = prep.shift + h.t;
-            (t < t_max).then_some((prep, h, slot, t))
-        });
-        finish_closest(ray, t_max, bounded, &self.planes, |slot| {
-            (&self.prims[slot], &self.tables)
-        })
+                best.hit.map(|(h, _, slot)| (h, slot))
+            },
+        )
     }
 
     pub fn occluded(&self, ray: &Ray, t_max: f32) -> bool {

@@ -1,5 +1,5 @@
 //! The ray as the BVH sees it: built so that obvhs's traversal never culls a box the ray's
-//! primitive test would hit (obvhs.md §4, pitfalls 1, 2 and 4; robustness.md hard case 6).
+//! primitive test would hit (docs/obvhs.md pitfalls 1, 2 and 4; docs/robustness.md case 6).
 //!
 //! obvhs's node tests work in f32 on `(box − origin)·inv_direction`, with three traps:
 //! - `Ray::new` clamps `1/d` to ±8.4e6 for `|d| ≤ 1.19e-7`, so grazing rays get slab times

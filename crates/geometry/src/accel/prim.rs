@@ -1,20 +1,22 @@
-//! The accelerator's internal primitives: what the input [`Primitive`]s expand to.
-//!
-//! Spheres and triangles stay one primitive each; a parametric surface becomes one primitive per
-//! non-degenerate grid triangle, each knowing its surface and grid slot; planes go to a side
-//! list. The same expansion feeds the BVH and the brute-force reference.
+//! The accelerator's primitives: the input [`Primitive`] (a shape with its material) and the
+//! 64-byte [`PackedPrim`] it expands to (`expand.rs`), which the BVH's leaves and the
+//! brute-force reference test.
 
-use super::Primitive;
 use crate::MaterialId;
 use crate::shape::{
-    Parametric, Plane, Shape, ShapeHit, Sphere, SurfaceGeometry, Triangle, TriangleMesh,
-    WatertightRay,
+    HitGeometry, Parametric, Shape, ShapeHit, Sphere, Triangle, TriangleMesh, WatertightRay,
 };
 use illum_math::{Ray, Vec3A};
-use std::collections::HashMap;
 use std::sync::Arc;
 
-/// What a primitive is: the view [`Prim::shape`] unpacks (by value; after inlining, a branch
+/// A shape with its material.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Primitive {
+    pub shape: Shape,
+    pub material: MaterialId,
+}
+
+/// What a primitive is: the view [`PackedPrim::shape`] unpacks (by value; after inlining, a branch
 /// on the kind and direct reads of the stored vertices).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum PrimShape {
@@ -41,16 +43,12 @@ pub(crate) struct Tables {
     pub meshes: Vec<Arc<TriangleMesh>>,
 }
 
-/// One cache line: 64 bytes, 64-byte aligned (was 80, unaligned, with the duplicate range
-/// inline — now in [`Dups`] — and the enum's tag and padding). The vertices stay 16-byte
-/// `Vec3A`s, so the traversal closure tests them as stored. Measured in one process against the
-/// old 80-byte layout on the same tree (CPU time, 6 runs, docs/performance.md "Memory"):
-/// closest hit on incoherent rays 0.89–1.09× (median 1.01×), occlusion 0.99–1.05× (median
-/// 1.02×). Packed as 3 × `[f32; 3]` (56 bytes, cache lines straddled) it measured 1.02–1.06×
-/// the time of a plain 64-byte `Vec3A` layout, so the 8 bytes stay.
+/// A bounded primitive packed into one 64-byte, 64-byte-aligned cache line, so a leaf test
+/// touches one line; the vertices stay 16-byte `Vec3A`s that the traversal tests as stored
+/// (the layouts measured against it are in docs/performance.md, "Memory").
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(align(64))]
-pub(crate) struct Prim {
+pub(crate) struct PackedPrim {
     /// The triangle (plain, grid or mesh), or a sphere's centre in `p0` and radius in `p1.x`.
     geom: Triangle,
     /// The kind in the top two bits ([`KIND_SHIFT`]), the surface or mesh table index below.
@@ -62,7 +60,7 @@ pub(crate) struct Prim {
     pub input: u32,
 }
 
-const _: () = assert!(std::mem::size_of::<Prim>() == 64);
+const _: () = assert!(std::mem::size_of::<PackedPrim>() == 64);
 
 const KIND_SHIFT: u32 = 30;
 const TABLE_MASK: u32 = (1 << KIND_SHIFT) - 1;
@@ -71,10 +69,10 @@ const TRIANGLE: u32 = 1;
 const CELL: u32 = 2;
 const MESH_TRI: u32 = 3;
 
-impl Prim {
+impl PackedPrim {
     /// Packs `shape`. Table indices must be below 2^30 (each stands for an input primitive,
     /// far more than memory allows).
-    pub fn new(shape: PrimShape, material: MaterialId, input: u32) -> Prim {
+    pub fn new(shape: PrimShape, material: MaterialId, input: u32) -> PackedPrim {
         let (geom, kind, table, sub) = match shape {
             PrimShape::Sphere(s) => {
                 let geom = Triangle {
@@ -89,7 +87,7 @@ impl Prim {
             PrimShape::MeshTri { tri, mesh, face } => (tri, MESH_TRI, mesh, face),
         };
         assert!(table <= TABLE_MASK, "table index {table} out of range");
-        Prim {
+        PackedPrim {
             geom,
             kind_table: kind << KIND_SHIFT | table,
             sub,
@@ -174,10 +172,9 @@ impl Dups {
     }
 }
 
-impl Prim {
-    /// The hot path: branches on the kind bits and tests the stored vertices in place (going
-    /// through the [`Prim::shape`] view copied the 48-byte triangle per test: occlusion queries
-    /// measured 5–8 % slower).
+impl PackedPrim {
+    /// The hot path: branches on the kind bits and tests the stored vertices in place, without
+    /// the [`PackedPrim::shape`] view's copy of the 48-byte triangle per test.
     #[inline(always)]
     pub fn intersect(&self, tables: &Tables, ray: &Ray, t_max: f32) -> Option<ShapeHit> {
         match self.kind_table >> KIND_SHIFT {
@@ -192,7 +189,7 @@ impl Prim {
         }
     }
 
-    /// [`Prim::intersect`] for a tree traversal, with the ray's part of the triangle test done
+    /// [`PackedPrim::intersect`] for a tree traversal, with the ray's part of the triangle test done
     /// once per ray (`wray` is `ray`'s): the same hits, bit for bit.
     #[inline(always)]
     pub fn intersect_in_tree(
@@ -241,7 +238,7 @@ impl Prim {
         }
     }
 
-    pub fn surface(&self, tables: &Tables, ray: &Ray, hit: ShapeHit) -> SurfaceGeometry {
+    pub fn surface(&self, tables: &Tables, ray: &Ray, hit: ShapeHit) -> HitGeometry {
         match self.shape() {
             PrimShape::Sphere(s) => s.surface(ray, hit),
             PrimShape::Triangle(t) => t.surface(hit),
@@ -282,259 +279,6 @@ impl Prim {
             | PrimShape::MeshTri { tri: t, .. } => Some(t),
         }
     }
-}
-
-/// The expanded scene. `prims` are in input order (cells of one surface in slot order).
-#[derive(Clone, Debug, Default)]
-pub(crate) struct Expanded {
-    pub prims: Vec<Prim>,
-    pub dups: Vec<(usize, Dup)>,
-    pub tables: Tables,
-    pub planes: Vec<(Plane, MaterialId, u32)>,
-    pub grid_triangles: usize,
-    /// Mesh triangles expanded, and zero-area mesh triangles skipped.
-    pub mesh_triangles: usize,
-    pub mesh_degenerate: usize,
-}
-
-/// Exact-duplicate key: the primitive's defining f32 bits (so only bit-identical copies match;
-/// a triangle with rotated vertices is a different primitive to the watertight test).
-#[derive(Clone, PartialEq, Eq, Hash)]
-enum Key {
-    Sphere([u32; 4]),
-    Surface(Vec<u32>),
-}
-
-fn bits(v: Vec3A) -> [u32; 3] {
-    [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()]
-}
-
-fn surface_key(p: &Parametric) -> Key {
-    use crate::shape::Surface;
-    let mut k = vec![p.tessellation(), u32::from(p.exact())];
-    match p.surface() {
-        Surface::Sphere(s) => {
-            k.push(0);
-            k.extend(bits(s.center));
-            k.push(s.radius.to_bits());
-        }
-        Surface::Torus(t) => {
-            k.push(1);
-            k.extend(bits(t.center));
-            k.extend(bits(t.axis));
-            k.push(t.major_radius.to_bits());
-            k.push(t.minor_radius.to_bits());
-        }
-        Surface::Bezier(b) => {
-            k.push(2);
-            for p in &b.points {
-                k.extend(bits(*p));
-            }
-        }
-    }
-    Key::Surface(k)
-}
-
-/// Expands `input`; with `dedupe`, bit-identical bounded primitives after the first are dropped
-/// (recorded in `dups`). Identical primitives make obvhs's PLOC build a chain tree: depth ≈ N,
-/// quadratic build time and a CWBVH deeper than its 32-entry traversal stack (obvhs.md §4.5).
-pub(crate) fn expand(input: &[Primitive], dedupe: bool) -> Expanded {
-    let mut ex = Expanded::default();
-    // First prim index of a kept key (and for surfaces: its prim range).
-    let mut seen: HashMap<Key, (usize, usize)> = HashMap::new();
-    for (i, p) in input.iter().enumerate() {
-        let input_id = i as u32;
-        let prim = |shape| Prim::new(shape, p.material, input_id);
-        let single = |shape: PrimShape,
-                      key: Key,
-                      ex: &mut Expanded,
-                      seen: &mut HashMap<Key, (usize, usize)>| {
-            if dedupe && let Some(&(first, _)) = seen.get(&key) {
-                ex.dups.push((
-                    first,
-                    Dup {
-                        material: p.material,
-                        input: input_id,
-                    },
-                ));
-                return;
-            }
-            if dedupe {
-                seen.insert(key, (ex.prims.len(), ex.prims.len() + 1));
-            }
-            ex.prims.push(prim(shape));
-        };
-        match &p.shape {
-            Shape::Plane(pl) => ex.planes.push((*pl, p.material, input_id)),
-            Shape::Sphere(s) => {
-                let key = Key::Sphere([
-                    s.center.x.to_bits(),
-                    s.center.y.to_bits(),
-                    s.center.z.to_bits(),
-                    s.radius.to_bits(),
-                ]);
-                single(PrimShape::Sphere(*s), key, &mut ex, &mut seen);
-            }
-            // Triangles are deduplicated after the loop, by sorting (see `dedupe_triangles`).
-            Shape::Triangle(t) => ex.prims.push(prim(PrimShape::Triangle(*t))),
-            Shape::Parametric(param) => {
-                let key = surface_key(param);
-                if dedupe && let Some(&(first, end)) = seen.get(&key) {
-                    for k in first..end {
-                        ex.dups.push((
-                            k,
-                            Dup {
-                                material: p.material,
-                                input: input_id,
-                            },
-                        ));
-                    }
-                    continue;
-                }
-                let surface = ex.tables.surfaces.len() as u32;
-                ex.tables.surfaces.push(param.clone());
-                let start = ex.prims.len();
-                for sub in 0..param.triangle_slots() {
-                    if let Some(tri) = param.cell_triangle(sub) {
-                        ex.prims.push(prim(PrimShape::Cell { tri, surface, sub }));
-                    }
-                }
-                ex.grid_triangles += ex.prims.len() - start;
-                if dedupe {
-                    seen.insert(key, (start, ex.prims.len()));
-                }
-            }
-            Shape::Mesh(m) => {
-                let mesh = ex.tables.meshes.len() as u32;
-                ex.tables.meshes.push(m.clone());
-                ex.prims.reserve(m.len());
-                for face in 0..m.len() {
-                    let Some(tri) = m.triangle(face) else {
-                        ex.mesh_degenerate += 1;
-                        continue;
-                    };
-                    let material = m.material(face, p.material);
-                    ex.prims.push(Prim::new(
-                        PrimShape::MeshTri {
-                            tri,
-                            mesh,
-                            face: face as u32,
-                        },
-                        material,
-                        input_id,
-                    ));
-                    ex.mesh_triangles += 1;
-                }
-            }
-        }
-    }
-    if dedupe {
-        dedupe_triangles(&mut ex);
-    }
-    ex
-}
-
-/// The triangle's vertex bits, or `None` for a primitive that is not a plain or mesh triangle.
-fn triangle_bits(p: &Prim) -> Option<[u32; 9]> {
-    match p.shape() {
-        PrimShape::Triangle(t) | PrimShape::MeshTri { tri: t, .. } => {
-            let [a, b, c] = [bits(t.p0), bits(t.p1), bits(t.p2)];
-            Some([a[0], a[1], a[2], b[0], b[1], b[2], c[0], c[1], c[2]])
-        }
-        _ => None,
-    }
-}
-
-/// FNV-1a over the nine words: only a sort key (equal bits ⇒ equal hash; collisions are
-/// resolved by comparing the bits).
-fn hash9(k: &[u32; 9]) -> u64 {
-    let mut h = 0xcbf2_9ce4_8422_2325u64;
-    for &w in k {
-        h = (h ^ u64::from(w)).wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
-}
-
-/// Drops bit-identical plain and mesh triangles after the first (in input order), recording
-/// them in `ex.dups` as a `HashMap` keyed by the bits did before — but by sorting 16-byte
-/// (hash, index) pairs instead: for a 1M-triangle mesh that is 16 MB of transient memory
-/// instead of ~120 MB of hash table (56-byte entries at a load factor ≤ 7/8, doubled), and
-/// faster (measured in docs/performance.md).
-fn dedupe_triangles(ex: &mut Expanded) {
-    let mut order: Vec<(u64, u32)> = ex
-        .prims
-        .iter()
-        .enumerate()
-        .filter_map(|(i, p)| triangle_bits(p).map(|k| (hash9(&k), i as u32)))
-        .collect();
-    if order.len() < 2 {
-        return;
-    }
-    order.sort_unstable();
-    // dup_of[i] = the kept primitive that primitive i duplicates (u32::MAX: kept).
-    let mut dup_of: Vec<u32> = Vec::new();
-    let mut run = 0;
-    while run < order.len() {
-        let mut end = run + 1;
-        while end < order.len() && order[end].0 == order[run].0 {
-            end += 1;
-        }
-        // Within one hash, the lowest index of each distinct bit pattern is kept.
-        for j in run + 1..end {
-            let kj = triangle_bits(&ex.prims[order[j].1 as usize]);
-            if let Some(first) = (run..j)
-                .map(|k| order[k].1)
-                .find(|&k| triangle_bits(&ex.prims[k as usize]) == kj)
-            {
-                if dup_of.is_empty() {
-                    dup_of = vec![u32::MAX; ex.prims.len()];
-                }
-                // The first of its pattern is itself kept (indices ascend within the run).
-                let first = if dup_of[first as usize] == u32::MAX {
-                    first
-                } else {
-                    dup_of[first as usize]
-                };
-                dup_of[order[j].1 as usize] = first;
-            }
-        }
-        run = end;
-    }
-    drop(order);
-    if dup_of.is_empty() {
-        return;
-    }
-    // Compact in place, remapping every recorded duplicate to the kept primitive's new index.
-    let mut new_index = vec![u32::MAX; ex.prims.len()];
-    let mut kept = 0u32;
-    for (i, n) in new_index.iter_mut().enumerate() {
-        if dup_of[i] == u32::MAX {
-            *n = kept;
-            kept += 1;
-        }
-    }
-    for d in &mut ex.dups {
-        d.0 = new_index[d.0] as usize;
-    }
-    for (i, p) in ex.prims.iter().enumerate() {
-        if dup_of[i] != u32::MAX {
-            ex.dups.push((
-                new_index[dup_of[i] as usize] as usize,
-                Dup {
-                    material: p.material,
-                    input: p.input,
-                },
-            ));
-            if matches!(p.shape(), PrimShape::MeshTri { .. }) {
-                ex.mesh_triangles -= 1;
-            }
-        }
-    }
-    let mut i = 0;
-    ex.prims.retain(|_| {
-        i += 1;
-        dup_of[i - 1] == u32::MAX
-    });
 }
 
 #[cfg(test)]
@@ -588,7 +332,7 @@ mod tests {
                 face: 0,
             },
         ] {
-            let p = Prim::new(shape, 41, u32::MAX - 1);
+            let p = PackedPrim::new(shape, 41, u32::MAX - 1);
             assert_eq!((p.material, p.input), (41, u32::MAX - 1));
             let back = p.shape();
             assert_eq!(back, shape);
@@ -601,35 +345,6 @@ mod tests {
             for (a, b) in vertices(back).into_iter().zip(vertices(shape)) {
                 assert!(same_bits(a, b), "{a} vs {b}");
             }
-        }
-    }
-
-    #[test]
-    fn expanded_mesh_triangles_are_the_mesh_s_own_vertices() {
-        // A fan with a zero-area face (skipped) and odd coordinates.
-        let positions = vec![
-            Vec3A::new(0.1, -0.0, 3.0e-39),
-            Vec3A::new(1.0 / 3.0, 2.0, -7.5),
-            Vec3A::new(-1e7, 0.25, 1e-3),
-            Vec3A::new(5.0, 5.0, 5.0),
-        ];
-        let faces = vec![[0, 1, 2], [0, 0, 3], [2, 1, 3]];
-        let m = Arc::new(TriangleMesh::new(positions, faces, vec![], vec![], vec![]).unwrap());
-        let ex = expand(
-            &[Primitive {
-                shape: Shape::Mesh(m.clone()),
-                material: 4,
-            }],
-            true,
-        );
-        assert_eq!((ex.mesh_triangles, ex.mesh_degenerate), (2, 1));
-        for (p, face) in ex.prims.iter().zip([0usize, 2]) {
-            let (got, want) = (p.triangle().unwrap(), m.triangle(face).unwrap());
-            assert!(same_bits(got.p0, want.p0));
-            assert!(same_bits(got.p1, want.p1));
-            assert!(same_bits(got.p2, want.p2));
-            assert!(matches!(p.shape(), PrimShape::MeshTri { face: f, .. } if f as usize == face));
-            assert_eq!((p.material, p.input), (4, 0));
         }
     }
 

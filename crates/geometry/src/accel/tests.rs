@@ -1,12 +1,21 @@
 //! BVH ≡ brute force (robustness.md hard case 6), watertightness through the BVH (cases 4–5),
 //! and each obvhs pitfall of obvhs.md §4 as its own test.
 
-use super::*;
-use crate::shape::{Parametric, ParametricSphere, Plane, Sphere, Surface, Torus, Triangle};
-use illum_math::Vec3A;
+use super::types::CWBVH_STACK;
+use super::{
+    Accel, BruteForce, BuildSettings, BvhQuality, LINEAR_MAX_PRIMS, Primitive, TreeLayout,
+};
+use crate::MaterialId;
+use crate::shape::{
+    Parametric, ParametricSphere, ParametricSurface, Plane, Shape, Sphere, Torus, Triangle,
+};
+use illum_math::{Ray, Vec3A};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+use std::collections::HashMap;
+use std::ops::ControlFlow;
 use std::sync::Arc;
+use std::time::Instant;
 
 /// Deterministic xorshift64* (Vigna 2016): cheap enough for a million rays.
 pub(crate) struct Rng(u64);
@@ -132,7 +141,6 @@ pub(crate) fn icosphere(level: u32, center: Vec3A, radius: f32) -> (Vec<Vec3A>, 
     let verts = verts.into_iter().map(|v| v * radius + center).collect();
     (verts, faces)
 }
-use std::collections::HashMap;
 
 fn mesh(verts: &[Vec3A], faces: &[[u32; 3]], material: MaterialId) -> Vec<Primitive> {
     faces
@@ -189,12 +197,14 @@ pub(crate) fn mixed_scene(offset: Vec3A) -> Vec<Primitive> {
     )
     .unwrap();
     prims.push(Primitive {
-        shape: Shape::Parametric(Parametric::new(Surface::Torus(torus), 8, true).unwrap()),
+        shape: Shape::Parametric(
+            Parametric::new(ParametricSurface::Torus(torus), 8, true).unwrap(),
+        ),
         material: 6,
     });
     let ps = ParametricSphere::new(offset + Vec3A::new(4.0, 2.0, 4.0), 1.0).unwrap();
     prims.push(Primitive {
-        shape: Shape::Parametric(Parametric::new(Surface::Sphere(ps), 8, true).unwrap()),
+        shape: Shape::Parametric(Parametric::new(ParametricSurface::Sphere(ps), 8, true).unwrap()),
         material: 7,
     });
     // A tilted plane below everything (n·p = offset·n − 3).
@@ -708,24 +718,30 @@ fn parametric_surfaces_agree_with_brute_force_through_the_bvh() {
         .into_iter()
         .map(|p| Primitive {
             shape: Shape::Parametric(
-                Parametric::new(Surface::Bezier(Arc::new(p)), 6, true).unwrap(),
+                Parametric::new(ParametricSurface::Bezier(Arc::new(p)), 6, true).unwrap(),
             ),
             material: 0,
         })
         .collect();
     let torus = Torus::new(Vec3A::new(5.0, 0.0, 1.0), Vec3A::Z, 1.2, 0.4).unwrap();
     prims.push(Primitive {
-        shape: Shape::Parametric(Parametric::new(Surface::Torus(torus), 10, true).unwrap()),
+        shape: Shape::Parametric(
+            Parametric::new(ParametricSurface::Torus(torus), 10, true).unwrap(),
+        ),
         material: 1,
     });
     let sphere = ParametricSphere::new(Vec3A::new(-5.0, 0.0, 1.0), 1.3).unwrap();
     prims.push(Primitive {
-        shape: Shape::Parametric(Parametric::new(Surface::Sphere(sphere), 10, true).unwrap()),
+        shape: Shape::Parametric(
+            Parametric::new(ParametricSurface::Sphere(sphere), 10, true).unwrap(),
+        ),
         material: 2,
     });
     let grid = Torus::new(Vec3A::new(0.0, 5.0, 1.0), Vec3A::Y, 1.2, 0.4).unwrap();
     prims.push(Primitive {
-        shape: Shape::Parametric(Parametric::new(Surface::Torus(grid), 10, false).unwrap()),
+        shape: Shape::Parametric(
+            Parametric::new(ParametricSurface::Torus(grid), 10, false).unwrap(),
+        ),
         material: 3,
     });
     let accel = Accel::build(&prims);

@@ -6,7 +6,7 @@
 //! million. Each triangle keeps its own f32 vertices, read from the *shared* positions, so the
 //! watertight test sees identical values on both sides of every shared edge.
 
-use super::{ShapeHit, SurfaceGeometry, Triangle};
+use super::{HitGeometry, ShapeHit, Triangle};
 use crate::MaterialId;
 use illum_math::Vec3A;
 use illum_math::float::gamma;
@@ -192,7 +192,7 @@ impl TriangleMesh {
         tri: &Triangle,
         hit: ShapeHit,
         ray_dir: Vec3A,
-    ) -> SurfaceGeometry {
+    ) -> HitGeometry {
         let mut g = tri.surface(hit);
         let front_face = g.geom_normal.dot(ray_dir) < 0.0;
         let Some(corners) = self.normal_indices.get(face) else {

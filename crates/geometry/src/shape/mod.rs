@@ -7,7 +7,9 @@ mod sphere;
 mod triangle;
 
 pub use mesh::{MeshError, TriangleMesh};
-pub use parametric::{BezierPatch, NewellError, Parametric, ParametricSphere, Surface, Torus};
+pub use parametric::{
+    BezierPatch, NewellError, Parametric, ParametricSphere, ParametricSurface, Torus,
+};
 pub use plane::{Plane, PlaneError, orthonormal_basis};
 pub use sphere::Sphere;
 pub use triangle::{Triangle, WatertightRay};
@@ -45,7 +47,7 @@ impl ShapeHit {
 
 /// Geometry of a hit, before the accelerator adds its ids.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SurfaceGeometry {
+pub struct HitGeometry {
     pub point: Vec3A,
     pub point_error: Vec3A,
     pub geom_normal: Vec3A,
@@ -114,7 +116,7 @@ impl Shape {
 
     /// Full geometry at a hit found by [`Shape::intersect`] on the same ray.
     #[inline]
-    pub fn surface(&self, ray: &Ray, hit: ShapeHit) -> SurfaceGeometry {
+    pub fn surface(&self, ray: &Ray, hit: ShapeHit) -> HitGeometry {
         match self {
             Shape::Sphere(s) => s.surface(ray, hit),
             Shape::Plane(p) => p.surface(ray, hit),

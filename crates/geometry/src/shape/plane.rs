@@ -1,6 +1,6 @@
 //! The infinite plane `n·p = offset`, from any of the lecture's three descriptions.
 
-use super::{ShapeHit, SurfaceGeometry};
+use super::{HitGeometry, ShapeHit};
 use illum_math::float::gamma;
 use illum_math::{Ray, Vec2, Vec3A};
 use std::fmt;
@@ -96,7 +96,7 @@ impl Plane {
 
     /// Hit with `0 < t < t_max`. Written as a conjunction of strict comparisons so that the NaN
     /// of a ray lying in the plane (0/0) and the ±∞ of a parallel ray are rejected by
-    /// construction (robustness.md hard case 11).
+    /// construction (docs/robustness.md case 11).
     #[inline]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<ShapeHit> {
         let denom = self.normal.dot(ray.dir);
@@ -104,7 +104,7 @@ impl Plane {
         (t > 0.0 && t < t_max).then_some(ShapeHit::new(t, Vec2::ZERO))
     }
 
-    pub fn surface(&self, ray: &Ray, hit: ShapeHit) -> SurfaceGeometry {
+    pub fn surface(&self, ray: &Ray, hit: ShapeHit) -> HitGeometry {
         let n = self.normal;
         let raw = ray.at(hit.t);
         // Project back onto the plane: removes the error of t along the ray; for an axis-aligned
@@ -115,7 +115,7 @@ impl Plane {
         // (u, v): coordinates in an orthonormal basis of the plane (Duff et al. 2017).
         let (s, t) = orthonormal_basis(n);
         let uv = Vec2::new(s.dot(point), t.dot(point));
-        SurfaceGeometry {
+        HitGeometry {
             point,
             point_error,
             geom_normal: n,

@@ -1,6 +1,6 @@
 //! The sphere as the implicit surface `f(p) = |p − c|² − r² = 0`.
 
-use super::{ShapeHit, SurfaceGeometry};
+use super::{HitGeometry, ShapeHit};
 use illum_math::float::gamma;
 use illum_math::{Ray, Vec2, Vec3A};
 
@@ -22,7 +22,7 @@ impl Sphere {
     /// Stable forms (Haines, Günther, Akenine-Möller, Ray Tracing Gems ch. 7; pbrt-v4 `Sphere`):
     /// the discriminant from the perpendicular distance, `Δ = (r + |v|)(r − |v|)` with
     /// `v = f − (f·d)d`, avoids the cancellation of `b² − 4ac` for small or far spheres (the
-    /// textbook form gives 24.5 % false hits at D/r = 1e3, robustness.md §2-A1); the roots as
+    /// textbook form gives 24.5 % false hits at D/r = 1e3, docs/robustness.md calibration A); the roots as
     /// `q = −b − sign(b)√Δ`, `t = c/q` and `t = q` avoid cancelling `−b` against `√Δ`.
     #[inline]
     pub fn roots(&self, ray: &Ray) -> Option<(f32, f32)> {
@@ -45,7 +45,8 @@ impl Sphere {
             return None;
         }
         let sqrt_disc = disc.sqrt();
-        // sign(0) = +1 (Rust's `signum(±0)` is ±1; q must never be 0 for c/q, hard case 9).
+        // sign(0) = +1 (Rust's `signum(±0)` is ±1; q must never be 0 for c/q: docs/robustness.md
+        // case 9).
         let q = if b < 0.0 {
             -b + sqrt_disc
         } else {
@@ -66,7 +67,7 @@ impl Sphere {
         let (t0, t1) = self.roots(ray)?;
         // The near root is positive only when the origin is outside: that hit enters the
         // sphere. `sub` records which root was taken (0 near, 1 far), which decides the side
-        // hit more reliably than the sign of an f32 `n·d` (robustness.md hard case 10).
+        // hit more reliably than the sign of an f32 `n·d` (docs/robustness.md case 10).
         let (t, sub) = if t0 > 0.0 {
             (t0, 0)
         } else if t1 > 0.0 {
@@ -88,7 +89,7 @@ impl Sphere {
         }
     }
 
-    pub fn surface(&self, ray: &Ray, hit: ShapeHit) -> SurfaceGeometry {
+    pub fn surface(&self, ray: &Ray, hit: ShapeHit) -> HitGeometry {
         let raw = ray.at(hit.t) - self.center;
         // The normal is the normalised gradient ∇f = 2(p − c). Re-project the point onto the
         // sphere (pbrt-v4: p *= r/|p|), which bounds its error by γ5·|p − c|.
@@ -100,7 +101,7 @@ impl Sphere {
         let local = n * self.radius;
         let point = self.center + local;
         let point_error = gamma(5) * local.abs() + gamma(1) * point.abs();
-        SurfaceGeometry {
+        HitGeometry {
             point,
             point_error,
             geom_normal: n,
@@ -241,7 +242,7 @@ mod tests {
 
     #[test]
     fn far_small_sphere_matches_f64_reference() {
-        // Unit sphere 1e4 away: the textbook discriminant loses 30 % of hits (robustness.md A1).
+        // Unit sphere 1e4 away: the textbook discriminant loses 30 % of hits (docs/robustness.md, calibration A).
         let s = Sphere::new(Vec3A::new(0.0, 0.0, 1e4), 1.0).unwrap();
         let mut worst = 0.0f64;
         for i in 0..200 {

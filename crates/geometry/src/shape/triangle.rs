@@ -2,10 +2,10 @@
 //! Intersection", JCGT 2(1), 2013), with pbrt-v4's conservative `t > 0` bound (shapes.cpp).
 //!
 //! obvhs's Möller–Trumbore misses 46,920 of 949k rays at a shared edge and every back-side ray at
-//! a shared vertex (robustness.md §2-C); this test misses none because neighbouring triangles
+//! a shared vertex (docs/robustness.md, calibration C); this test misses none because neighbouring triangles
 //! evaluate the *same* 2D edge functions on the *same* vertex values, with ties resolved in f64.
 
-use super::{ShapeHit, SurfaceGeometry};
+use super::{HitGeometry, ShapeHit};
 use illum_math::float::gamma;
 use illum_math::{Ray, Vec2, Vec3A};
 
@@ -153,14 +153,14 @@ impl Triangle {
     }
 
     /// Barycentric hit point `b0·p0 + b1·p1 + b2·p2` with its bound `γ7·Σ|b_i·p_i|` (pbrt-v4).
-    pub fn surface(&self, hit: ShapeHit) -> SurfaceGeometry {
+    pub fn surface(&self, hit: ShapeHit) -> HitGeometry {
         let (b1, b2) = (hit.uv.x, hit.uv.y);
         let b0 = 1.0 - b1 - b2;
         let (a, b, c) = (b0 * self.p0, b1 * self.p1, b2 * self.p2);
         let point = a + b + c;
         let point_error = gamma(7) * (a.abs() + b.abs() + c.abs());
         let n = self.geometric_normal();
-        SurfaceGeometry {
+        HitGeometry {
             point,
             point_error,
             geom_normal: n,
@@ -205,7 +205,7 @@ mod tests {
 
     #[test]
     fn back_side_vertex_and_edge_rays_hit() {
-        // obvhs's Möller–Trumbore misses these (robustness.md hard case 5).
+        // obvhs's Möller–Trumbore misses these (docs/obvhs.md pitfall 3; docs/robustness.md case 5).
         let tri = unit();
         for o in [[0.0, 0.0, -1.0], [0.5, 0.0, -1.0], [0.0, 0.0, 1.0]] {
             let dir = if o[2] < 0.0 { Vec3A::Z } else { -Vec3A::Z };
@@ -221,7 +221,7 @@ mod tests {
 
     #[test]
     fn hit_accuracy_within_16_ulp() {
-        // Embree's TriangleHitTest criterion (robustness.md hard case 26).
+        // Embree's TriangleHitTest criterion (docs/robustness.md case 26).
         let tri = unit();
         let tol = 16.0 * f32::EPSILON;
         for i in 0..16 {

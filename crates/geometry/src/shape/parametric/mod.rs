@@ -36,7 +36,7 @@ pub use bezier::{BezierPatch, NewellError, parse_newell, teapot, teapot_newell_t
 pub use sphere::ParametricSphere;
 pub use torus::Torus;
 
-use super::{ShapeHit, SurfaceGeometry, Triangle};
+use super::{HitGeometry, ShapeHit, Triangle};
 use crate::transform::{Transform, TransformError};
 use glam::DVec3;
 use illum_math::float::gamma;
@@ -68,20 +68,20 @@ pub(crate) struct Eval {
 /// The surface families. Every one is evaluated on the normalised domain `[0, 1]²`; the
 /// `uv` a hit reports is that normalised pair.
 #[derive(Clone, Debug, PartialEq)]
-pub enum Surface {
+pub enum ParametricSurface {
     Sphere(ParametricSphere),
     Torus(Torus),
     /// Shared so that a `Shape` stays small and cheap to clone.
     Bezier(Arc<BezierPatch>),
 }
 
-impl Surface {
+impl ParametricSurface {
     #[inline]
     pub(crate) fn eval(&self, s: f64, t: f64) -> Eval {
         match self {
-            Surface::Sphere(x) => x.eval(s, t),
-            Surface::Torus(x) => x.eval(s, t),
-            Surface::Bezier(x) => x.eval(s, t),
+            ParametricSurface::Sphere(x) => x.eval(s, t),
+            ParametricSurface::Torus(x) => x.eval(s, t),
+            ParametricSurface::Bezier(x) => x.eval(s, t),
         }
     }
 
@@ -89,9 +89,9 @@ impl Surface {
     #[inline]
     fn periodic(&self) -> [bool; 2] {
         match self {
-            Surface::Sphere(_) => [false, true],
-            Surface::Torus(_) => [true, true],
-            Surface::Bezier(_) => [false, false],
+            ParametricSurface::Sphere(_) => [false, true],
+            ParametricSurface::Torus(_) => [true, true],
+            ParametricSurface::Bezier(_) => [false, false],
         }
     }
 
@@ -99,17 +99,17 @@ impl Surface {
     /// latitude's angle and the torus's major circle is the long way round, so they get `2n`.
     fn grid_dims(&self, n: u32) -> (u32, u32) {
         match self {
-            Surface::Sphere(_) => (n, 2 * n),
-            Surface::Torus(_) => (2 * n, n),
-            Surface::Bezier(_) => (n, n),
+            ParametricSurface::Sphere(_) => (n, 2 * n),
+            ParametricSurface::Torus(_) => (2 * n, n),
+            ParametricSurface::Bezier(_) => (n, n),
         }
     }
 
     fn grid_point(&self, i: u32, j: u32, nu: u32, nv: u32) -> DVec3 {
         match self {
-            Surface::Sphere(x) => x.grid_point(i, j, nu, nv),
-            Surface::Torus(x) => x.grid_point(i, j, nu, nv),
-            Surface::Bezier(x) => {
+            ParametricSurface::Sphere(x) => x.grid_point(i, j, nu, nv),
+            ParametricSurface::Torus(x) => x.grid_point(i, j, nu, nv),
+            ParametricSurface::Bezier(x) => {
                 x.eval(f64::from(i) / f64::from(nu), f64::from(j) / f64::from(nv))
                     .p
             }
@@ -118,18 +118,18 @@ impl Surface {
 
     fn bounds_over(&self, s: (f64, f64), t: (f64, f64)) -> (DVec3, DVec3) {
         match self {
-            Surface::Sphere(x) => x.bounds_over(s, t),
-            Surface::Torus(x) => x.bounds_over(s, t),
-            Surface::Bezier(x) => x.bounds_over(s, t),
+            ParametricSurface::Sphere(x) => x.bounds_over(s, t),
+            ParametricSurface::Torus(x) => x.bounds_over(s, t),
+            ParametricSurface::Bezier(x) => x.bounds_over(s, t),
         }
     }
 
     /// The implicit form's unit gradient, for the surfaces that have one.
     fn implicit_normal(&self, p: DVec3) -> Option<DVec3> {
         match self {
-            Surface::Sphere(x) => x.implicit_normal(p),
-            Surface::Torus(x) => x.implicit_normal(p),
-            Surface::Bezier(_) => None,
+            ParametricSurface::Sphere(x) => x.implicit_normal(p),
+            ParametricSurface::Torus(x) => x.implicit_normal(p),
+            ParametricSurface::Bezier(_) => None,
         }
     }
 
@@ -137,15 +137,15 @@ impl Surface {
     /// affine map (Bézier patches are affinely invariant: transforming the control points
     /// transforms the surface); a mirroring map transposes the control grid so that
     /// `∂p/∂u × ∂p/∂v` keeps pointing to the same side of the surface (u and v swap roles).
-    pub fn transformed(&self, tr: &Transform) -> Result<Surface, TransformError> {
+    pub fn transformed(&self, tr: &Transform) -> Result<ParametricSurface, TransformError> {
         match self {
-            Surface::Sphere(x) => {
+            ParametricSurface::Sphere(x) => {
                 let scale = tr.similarity_scale().ok_or(TransformError::NotSimilarity)?;
                 ParametricSphere::new(tr.point(x.center), x.radius * scale)
-                    .map(Surface::Sphere)
+                    .map(ParametricSurface::Sphere)
                     .ok_or(TransformError::Degenerate)
             }
-            Surface::Torus(x) => {
+            ParametricSurface::Torus(x) => {
                 let scale = tr.similarity_scale().ok_or(TransformError::NotSimilarity)?;
                 // A similarity maps the axis like any direction (for it, M⁻ᵀ ∝ M).
                 Torus::new(
@@ -154,10 +154,10 @@ impl Surface {
                     x.major_radius * scale,
                     x.minor_radius * scale,
                 )
-                .map(Surface::Torus)
+                .map(ParametricSurface::Torus)
                 .ok_or(TransformError::Degenerate)
             }
-            Surface::Bezier(x) => {
+            ParametricSurface::Bezier(x) => {
                 let mut points = x.points;
                 for p in &mut points {
                     *p = tr.point(*p);
@@ -168,7 +168,7 @@ impl Surface {
                 } else {
                     patch
                 };
-                Ok(Surface::Bezier(Arc::new(patch)))
+                Ok(ParametricSurface::Bezier(Arc::new(patch)))
             }
         }
     }
@@ -188,7 +188,7 @@ pub struct NewtonResult {
 /// A parametric surface with its tessellation settings and the derived tolerances.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Parametric {
-    surface: Surface,
+    surface: ParametricSurface,
     tessellation: u32,
     exact: bool,
     nu: u32,
@@ -225,7 +225,7 @@ fn round_out(lo: DVec3, hi: DVec3) -> (Vec3A, Vec3A) {
 
 impl Parametric {
     /// `None` when `tessellation` is outside `2..=MAX_TESSELLATION`.
-    pub fn new(surface: Surface, tessellation: u32, exact: bool) -> Option<Parametric> {
+    pub fn new(surface: ParametricSurface, tessellation: u32, exact: bool) -> Option<Parametric> {
         if !(2..=MAX_TESSELLATION).contains(&tessellation) {
             return None;
         }
@@ -291,11 +291,11 @@ impl Parametric {
     }
 
     /// [`DEFAULT_TESSELLATION`], exact refinement on: the scene loader's defaults.
-    pub fn with_defaults(surface: Surface) -> Option<Parametric> {
+    pub fn with_defaults(surface: ParametricSurface) -> Option<Parametric> {
         Parametric::new(surface, DEFAULT_TESSELLATION, true)
     }
 
-    pub fn surface(&self) -> &Surface {
+    pub fn surface(&self) -> &ParametricSurface {
         &self.surface
     }
 
@@ -323,7 +323,7 @@ impl Parametric {
         self.bounds
     }
 
-    /// The same surface under an affine map (see [`Surface::transformed`] for what is allowed).
+    /// The same surface under an affine map (see [`ParametricSurface::transformed`] for what is allowed).
     pub fn transformed(&self, tr: &Transform) -> Result<Parametric, TransformError> {
         let surface = self.surface.transformed(tr)?;
         Parametric::new(surface, self.tessellation, self.exact).ok_or(TransformError::Degenerate)
@@ -598,7 +598,7 @@ impl Parametric {
         t_max: f32,
     ) -> Option<ShapeHit> {
         match &self.surface {
-            Surface::Sphere(x) => {
+            ParametricSurface::Sphere(x) => {
                 let sphere = super::Sphere {
                     center: x.center,
                     radius: x.radius,
@@ -624,7 +624,7 @@ impl Parametric {
                     fallback: true,
                 })
             }
-            Surface::Torus(_) | Surface::Bezier(_) => {
+            ParametricSurface::Torus(_) | ParametricSurface::Bezier(_) => {
                 // The grid hit, unless the ray starts within the grid–surface band of this
                 // triangle (then the grid would be hit by a ray leaving the true surface).
                 let clear = h.t * ray.dir.dot(tri.geometric_normal()).abs() > self.band as f32;
@@ -638,13 +638,13 @@ impl Parametric {
     }
 
     /// Full geometry for a hit returned by [`Parametric::intersect_cell`] on the same ray.
-    pub fn cell_surface(&self, ray: &Ray, hit: ShapeHit) -> SurfaceGeometry {
+    pub fn cell_surface(&self, ray: &Ray, hit: ShapeHit) -> HitGeometry {
         let sub = hit.sub;
-        if !self.exact || (hit.fallback && !matches!(self.surface, Surface::Sphere(_))) {
+        if !self.exact || (hit.fallback && !matches!(self.surface, ParametricSurface::Sphere(_))) {
             return self.grid_surface(hit);
         }
         if hit.fallback {
-            let Surface::Sphere(x) = &self.surface else {
+            let ParametricSurface::Sphere(x) = &self.surface else {
                 unreachable!("only the sphere falls back analytically")
             };
             let sphere = super::Sphere {
@@ -678,12 +678,13 @@ impl Parametric {
         let p64 = self.surface.eval(s, t).p;
         let point = p64.as_vec3a();
         // Rounding of the point to f32, Newton's residual, and γ₂|p| for the spawn offset's own
-        // arithmetic, doubled: spawned rays must start beyond the true surface (robustness.md 1).
+        // arithmetic, doubled: spawned rays must start beyond the true surface
+        // (docs/robustness.md case 1).
         let rounding = (point.as_dvec3() - p64).abs() + DVec3::splat(self.tol + self.scale * 1e-15);
         let point_error = 2.0 * (rounding.as_vec3a() + gamma(2) * point.abs());
         let (nrm, degenerate) = self.normal_at(s, t);
         let nrm = illum_math::vector::normalize_or(nrm.as_vec3a(), Vec3A::Z);
-        SurfaceGeometry {
+        HitGeometry {
             point,
             point_error,
             geom_normal: nrm,
@@ -695,7 +696,7 @@ impl Parametric {
 
     /// The grid triangle as the surface: barycentric point, triangle normal as the geometric
     /// normal, interpolated grid normals (or the torus's implicit gradient) for shading.
-    fn grid_surface(&self, hit: ShapeHit) -> SurfaceGeometry {
+    fn grid_surface(&self, hit: ShapeHit) -> HitGeometry {
         let tri = self
             .cell_triangle(hit.sub)
             .expect("a hit grid triangle is non-degenerate");
@@ -704,7 +705,7 @@ impl Parametric {
         let (s, t) = self.params_at(hit.sub, f64::from(b1), f64::from(b2));
         g.uv = Vec2::new(s as f32, t as f32);
         g.shading_normal = match (&self.surface, hit.fallback) {
-            (Surface::Torus(_), true) => {
+            (ParametricSurface::Torus(_), true) => {
                 let n = self
                     .surface
                     .implicit_normal(g.point.as_dvec3())

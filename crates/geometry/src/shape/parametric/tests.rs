@@ -1,14 +1,14 @@
 //! Criteria of the parametric surfaces: hits on the true surface (torus quartic, patch
 //! `S(u, v)`), analytic normals (sphere gradient, finite at the poles), Newton's cap, no NaN on
-//! tangent, hole and axis rays (robustness.md hard cases 24–25), and no self-hits of rays
-//! spawned from refined points (hard case 1).
+//! tangent, hole and axis rays (docs/robustness.md cases 24–25), and no self-hits of rays
+//! spawned from refined points (case 1).
 
 use super::*;
 use crate::accel::tests::Rng;
 use crate::{Accel, Primitive, Shape, SurfaceHit};
 use illum_math::spawn::spawn_ray;
 
-fn prim(surface: Surface, n: u32, exact: bool) -> Primitive {
+fn prim(surface: ParametricSurface, n: u32, exact: bool) -> Primitive {
     Primitive {
         shape: Shape::Parametric(Parametric::new(surface, n, exact).unwrap()),
         material: 0,
@@ -18,7 +18,7 @@ fn prim(surface: Surface, n: u32, exact: bool) -> Primitive {
 fn teapot_prims(n: u32, exact: bool) -> Vec<Primitive> {
     teapot()
         .into_iter()
-        .map(|p| prim(Surface::Bezier(Arc::new(p)), n, exact))
+        .map(|p| prim(ParametricSurface::Bezier(Arc::new(p)), n, exact))
         .collect()
 }
 
@@ -58,8 +58,10 @@ fn torus() -> Torus {
 #[test]
 fn torus_hits_satisfy_the_implicit_quartic() {
     let t = torus();
-    let accel = Accel::build(&[prim(Surface::Torus(t), 12, true)]);
-    let scale = Parametric::new(Surface::Torus(t), 12, true).unwrap().scale;
+    let accel = Accel::build(&[prim(ParametricSurface::Torus(t), 12, true)]);
+    let scale = Parametric::new(ParametricSurface::Torus(t), 12, true)
+        .unwrap()
+        .scale;
     let (mut hits, mut fallbacks, mut worst) = (0, 0, 0.0f64);
     for ray in rays_at(t.center, 2.5, 4.0, 10.0, 4000, 1) {
         let Some(h) = accel.closest_hit(&ray, f32::INFINITY) else {
@@ -141,7 +143,7 @@ fn teapot_hits_lie_on_their_patch() {
 fn parametric_sphere_normals_are_the_gradient_and_finite_at_the_poles() {
     let (c, r) = (Vec3A::new(-1.0, 0.5, 2.0), 1.5);
     let s = ParametricSphere::new(c, r).unwrap();
-    let accel = Accel::build(&[prim(Surface::Sphere(s), 16, true)]);
+    let accel = Accel::build(&[prim(ParametricSurface::Sphere(s), 16, true)]);
     let mut checked = 0;
     for ray in rays_at(c, r, 4.0, 9.0, 3000, 3) {
         let Some(h) = accel.closest_hit(&ray, f32::INFINITY) else {
@@ -178,7 +180,7 @@ fn parametric_sphere_normals_are_the_gradient_and_finite_at_the_poles() {
         assert!((h.t - 3.5).abs() < 1e-5, "pole at t = 3.5, got {}", h.t);
     }
     // The analytic form itself: n(u, v) ∝ r·cos u·(p − c), zero at the poles.
-    let p = Parametric::new(Surface::Sphere(s), 16, true).unwrap();
+    let p = Parametric::new(ParametricSurface::Sphere(s), 16, true).unwrap();
     for (sp, tp) in [(0.3, 0.1), (0.7, 0.8), (0.5, 0.25)] {
         let e = p.surface.eval(sp, tp);
         let (u, _) = ParametricSphere::angles(sp, tp);
@@ -200,10 +202,10 @@ fn parametric_sphere_normals_are_the_gradient_and_finite_at_the_poles() {
 fn newton_never_exceeds_its_cap_and_converges_on_regular_hits() {
     let t = torus();
     let surfaces = [
-        Parametric::new(Surface::Torus(t), 8, true).unwrap(),
-        Parametric::new(Surface::Bezier(Arc::new(teapot()[6])), 6, true).unwrap(),
+        Parametric::new(ParametricSurface::Torus(t), 8, true).unwrap(),
+        Parametric::new(ParametricSurface::Bezier(Arc::new(teapot()[6])), 6, true).unwrap(),
         Parametric::new(
-            Surface::Sphere(ParametricSphere::new(Vec3A::ZERO, 1.0).unwrap()),
+            ParametricSurface::Sphere(ParametricSphere::new(Vec3A::ZERO, 1.0).unwrap()),
             8,
             true,
         )
@@ -264,8 +266,8 @@ fn tangent_hole_and_axis_rays_give_no_nan() {
     let t = torus();
     let sphere = ParametricSphere::new(Vec3A::new(10.0, 0.0, 0.0), 1.0).unwrap();
     let mut prims = vec![
-        prim(Surface::Torus(t), 12, true),
-        prim(Surface::Sphere(sphere), 12, true),
+        prim(ParametricSurface::Torus(t), 12, true),
+        prim(ParametricSurface::Sphere(sphere), 12, true),
     ];
     prims.extend(teapot_prims(6, true).into_iter().map(|mut p| {
         if let Shape::Parametric(q) = &p.shape {
@@ -339,8 +341,8 @@ fn tangent_hole_and_axis_rays_give_no_nan() {
 #[test]
 fn grid_mode_is_the_tessellation() {
     let t = torus();
-    let exact = Accel::build(&[prim(Surface::Torus(t), 6, true)]);
-    let grid = Accel::build(&[prim(Surface::Torus(t), 6, false)]);
+    let exact = Accel::build(&[prim(ParametricSurface::Torus(t), 6, true)]);
+    let grid = Accel::build(&[prim(ParametricSurface::Torus(t), 6, false)]);
     let (mut d_exact, mut d_grid, mut n) = (0.0f64, 0.0f64, 0);
     for ray in rays_at(t.center, 2.5, 4.0, 10.0, 1500, 5) {
         let (Some(a), Some(b)) = (
@@ -391,13 +393,13 @@ fn rays_spawned_from_refined_hits_do_not_rehit_their_surface() {
     for (name, prims, centre, convex) in [
         (
             "sphere",
-            vec![prim(Surface::Sphere(s), 12, true)],
+            vec![prim(ParametricSurface::Sphere(s), 12, true)],
             s.center,
             true,
         ),
         (
             "torus",
-            vec![prim(Surface::Torus(t), 12, true)],
+            vec![prim(ParametricSurface::Torus(t), 12, true)],
             t.center,
             false,
         ),
@@ -450,7 +452,7 @@ fn transforms_map_patches_spheres_and_tori() {
         Vec3A::new(0.1, 0.0, -1.5),
     );
     let tr = Transform::new(m, Vec3A::new(1.0, -2.0, 3.0)).unwrap();
-    let p = Parametric::new(Surface::Bezier(Arc::new(patch)), 4, true).unwrap();
+    let p = Parametric::new(ParametricSurface::Bezier(Arc::new(patch)), 4, true).unwrap();
     let q = p.transformed(&tr).unwrap();
     assert!(tr.determinant() < 0.0, "this map mirrors");
     for (u, v) in [(0.2, 0.3), (0.9, 0.1)] {
@@ -469,7 +471,7 @@ fn transforms_map_patches_spheres_and_tori() {
         );
     }
     let sphere = Parametric::new(
-        Surface::Sphere(ParametricSphere::new(Vec3A::ZERO, 1.0).unwrap()),
+        ParametricSurface::Sphere(ParametricSphere::new(Vec3A::ZERO, 1.0).unwrap()),
         8,
         true,
     )
@@ -484,18 +486,19 @@ fn transforms_map_patches_spheres_and_tori() {
         Vec3A::new(0.0, 5.0, 0.0),
     )
     .unwrap();
-    let Surface::Sphere(moved) = sphere.transformed(&sim).unwrap().surface().clone() else {
+    let ParametricSurface::Sphere(moved) = sphere.transformed(&sim).unwrap().surface().clone()
+    else {
         unreachable!()
     };
     assert!(
         (moved.radius - 2.0).abs() < 1e-5
             && (moved.center - Vec3A::new(0.0, 5.0, 0.0)).length() < 1e-6
     );
-    let tor = Parametric::new(Surface::Torus(torus()), 8, true)
+    let tor = Parametric::new(ParametricSurface::Torus(torus()), 8, true)
         .unwrap()
         .transformed(&sim)
         .unwrap();
-    let Surface::Torus(tt) = tor.surface() else {
+    let ParametricSurface::Torus(tt) = tor.surface() else {
         unreachable!()
     };
     assert!((tt.major_radius - 4.0).abs() < 1e-5 && (tt.minor_radius - 1.0).abs() < 1e-5);

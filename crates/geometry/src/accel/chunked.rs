@@ -1,0 +1,494 @@
+//! The chunked build of large scenes, for memory (docs/performance.md, "Memory").
+//!
+//! obvhs builds a CWBVH in three steps that each hold the whole scene: PLOC (boxes, two node
+//! buffers, Morton codes and the BVH2 at once: ≈ 250 bytes per primitive), reinsertion, and the
+//! BVH2 → CWBVH conversion (the BVH2 plus a 56-byte cost/decision record per BVH2 node: ≈ 210
+//! bytes per primitive). For a million triangles those transients were 60 % of the process's
+//! peak. A large scene is therefore built in [`CHUNKS`] spatial chunks: the primitives are split
+//! at centroid medians (the first three levels of a top-down object-median build), each chunk goes through obvhs's full pipeline on its own, and the chunk CWBVHs are
+//! stitched under one 8-wide root node as they are made. Only one chunk's transients exist at a time, so they
+//! shrink eightfold; the tree differs from the one-piece build only above the chunk roots
+//! (measured in docs/performance.md: same traversal speed).
+//!
+//! The stitched root is encoded as obvhs encodes every node (Ylitie, Karras, Laine, "Efficient
+//! Incoherent Ray Traversal on GPUs Through Compressed Wide BVHs", HPG 2017, §3.1): an origin
+//! `p`, per-axis power-of-two scales `2^e` with `p + 255·2^e` covering the node, child boxes
+//! quantised outward to 8 bits, and children assigned to the slots whose octant direction their
+//! centroid best matches (the paper's greedy ordering, §3.2), so traversal visits them near to
+//! far.
+
+use super::frame::RayFrame;
+use super::prim::{PackedPrim, Tables};
+use super::types::{BvhQuality, CWBVH_STACK, cwbvh_depth};
+use obvhs::aabb::Aabb;
+use obvhs::bvh2::Bvh2;
+use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
+use obvhs::cwbvh::CwBvh;
+use obvhs::cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh;
+use obvhs::cwbvh::node::CwBvhNode;
+use obvhs::ploc::PlocBuilder;
+use std::ops::Range;
+
+/// Number of chunks of a chunked build: one full root node.
+pub(crate) const CHUNKS: usize = 8;
+
+/// Scenes with at least this many bounded primitives are built in chunks (≥ 32,768 per chunk:
+/// far above the sizes where the top levels' shape matters for speed; below it the one-piece
+/// build's transients are a few tens of megabytes at most).
+pub(crate) const CHUNKED_MIN: usize = 1 << 18;
+
+/// Builds the CWBVH of `prims` in [`CHUNKS`] chunks, stitched under one root as they are
+/// built. `None` when the stitched tree would be too deep for obvhs's 32-entry CWBVH traversal
+/// stack (the caller then builds in one piece, with its BVH2 fallback).
+///
+/// Memory: the chunks are built one after the other into the final node and index arrays,
+/// reusing one PLOC builder, one BVH2 and one box buffer (equal-sized chunks: each chunk's
+/// transients land where the previous chunk's were freed).
+pub(crate) fn build_chunked(
+    prims: &[PackedPrim],
+    tables: &Tables,
+    frame: &RayFrame,
+    quality: BvhQuality,
+) -> Option<CwBvh> {
+    let padded = |i: u32| {
+        let (lo, hi) = prims[i as usize].bounds(tables);
+        frame.pad_box(lo, hi)
+    };
+    let n = prims.len();
+    let centroids: Vec<[f32; 3]> = (0..n as u32)
+        .map(|i| padded(i).center().to_array())
+        .collect();
+    let mut order: Vec<u32> = (0..n as u32).collect();
+    let mut ranges = Vec::with_capacity(CHUNKS);
+    median_split(&mut order, 0, &centroids, &padded, CHUNKS, &mut ranges);
+    drop(centroids);
+    // The root first: it needs each chunk's box, and the chunk roots follow it in slot order.
+    let boxes: Vec<Aabb> = ranges
+        .iter()
+        .map(|r| {
+            order[r.clone()]
+                .iter()
+                .fold(Aabb::empty(), |b, &i| b.union(&padded(i)))
+        })
+        .collect();
+    let total = boxes.iter().fold(Aabb::empty(), |acc, b| acc.union(b));
+    let slots = assign_slots(&boxes, &total);
+    let chunk_count = slots.iter().flatten().count();
+    let mut nodes = Vec::with_capacity(1 + chunk_count + n / 4);
+    nodes.push(root_node(&boxes, &total, &slots));
+    nodes.resize(1 + chunk_count, CwBvhNode::default());
+    let mut primitive_indices: Vec<u32> = Vec::with_capacity(n);
+
+    let params = quality.params();
+    let largest = ranges.iter().map(|r| r.len()).max().unwrap_or(0);
+    let mut ploc = PlocBuilder::with_capacity(largest);
+    let mut bvh2 = Bvh2::default();
+    let mut reinsertion = ReinsertionOptimizer::default();
+    let mut ids: Vec<u32> = Vec::with_capacity(largest);
+    let mut chunk_boxes: Vec<Aabb> = Vec::with_capacity(largest);
+    for (j, &c) in slots.iter().flatten().enumerate() {
+        ids.clear();
+        ids.extend_from_slice(&order[ranges[c].clone()]);
+        chunk_boxes.clear();
+        chunk_boxes.extend(ids.iter().map(|&i| padded(i)));
+        // As `Accel::build_tree`: PLOC → reinsertion → conversion. (PLOC stores its `indices`
+        // in the leaves as slots of `primitive_indices`, so they must be 0..n; mapped through
+        // `ids` below, the stitched list is the leaf order of the whole scene.)
+        ploc.build_with_bvh(
+            &mut bvh2,
+            params.ploc_search_distance,
+            &chunk_boxes,
+            (0..ids.len() as u32).collect(),
+            params.sort_precision,
+            params.search_depth_threshold,
+        );
+        reinsertion.run(&mut bvh2, params.reinsertion_batch_ratio, None);
+        let wide = bvh2_to_cwbvh(&bvh2, params.max_prims_per_leaf.clamp(1, 3), true, false);
+        if cwbvh_depth(&wide) + 1 >= CWBVH_STACK {
+            return None;
+        }
+        // Chunk node k ≥ 1 goes to `base + k − 1`, its root to slot position `1 + j`.
+        let base = nodes.len() as u32;
+        let first_prim = primitive_indices.len() as u32;
+        let shift = |mut node: CwBvhNode| {
+            node.child_base_idx = base + node.child_base_idx.saturating_sub(1);
+            node.primitive_base_idx += first_prim;
+            node
+        };
+        nodes[1 + j] = shift(wide.nodes[0]);
+        nodes.extend(wide.nodes[1..].iter().map(|&node| shift(node)));
+        primitive_indices.extend(wide.primitive_indices.iter().map(|&k| ids[k as usize]));
+    }
+    nodes.shrink_to_fit();
+    Some(CwBvh {
+        nodes,
+        primitive_indices,
+        total_aabb: total,
+        exact_node_aabbs: None,
+        uses_spatial_splits: false,
+    })
+}
+
+/// Splits `ids` (the slice starting at `offset` of the full order) into `parts` (a power of
+/// two) equal halves, recursively, at a centroid median — on the axis whose two halves' boxes
+/// (`bounds`) have the least summed surface area, the split that overlaps least (measured on
+/// the 1M-triangle knot: as many node and triangle tests per ray as the one-piece tree, where
+/// the longest-axis median needed 3 % more node tests for coherent rays) — and pushes the
+/// parts' ranges, in order. The areas are estimated from 32 centroid bins per axis (one pass);
+/// ties are broken by index, so the split is the same on every run.
+fn median_split(
+    ids: &mut [u32],
+    offset: usize,
+    centroids: &[[f32; 3]],
+    bounds: &impl Fn(u32) -> Aabb,
+    parts: usize,
+    out: &mut Vec<Range<usize>>,
+) {
+    if parts <= 1 || ids.len() < 2 {
+        out.push(offset..offset + ids.len());
+        return;
+    }
+    const BINS: usize = 32;
+    let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
+    for &i in ids.iter() {
+        let c = centroids[i as usize];
+        for k in 0..3 {
+            lo[k] = lo[k].min(c[k]);
+            hi[k] = hi[k].max(c[k]);
+        }
+    }
+    let bin = |x: f32, k: usize| {
+        let f = (x - lo[k]) / (hi[k] - lo[k]) * BINS as f32;
+        // NaN (a flat axis) and the top edge land in the end bins.
+        (f as usize).min(BINS - 1)
+    };
+    let mut count = [[0usize; BINS]; 3];
+    let mut boxes = [[Aabb::empty(); BINS]; 3];
+    for &i in ids.iter() {
+        let (c, b) = (centroids[i as usize], bounds(i));
+        for k in 0..3 {
+            let j = bin(c[k], k);
+            count[k][j] += 1;
+            boxes[k][j] = boxes[k][j].union(&b);
+        }
+    }
+    let mid = ids.len() / 2;
+    let mut best = (f32::INFINITY, 0);
+    for k in 0..3 {
+        // The bin holding the median goes to both sides of the estimate.
+        let mut seen = 0;
+        let m = (0..BINS)
+            .find(|&j| {
+                seen += count[k][j];
+                seen > mid
+            })
+            .unwrap_or(BINS - 1);
+        let union = |r: Range<usize>| {
+            boxes[k][r]
+                .iter()
+                .fold(Aabb::empty(), |acc, b| acc.union(b))
+                .half_area()
+        };
+        let cost = union(0..m + 1) + union(m..BINS);
+        if cost < best.0 {
+            best = (cost, k);
+        }
+    }
+    let axis = best.1;
+    // Order-preserving integer keys (f32 total order, then index) make the selection a plain
+    // integer one.
+    let ordered = |x: f32| {
+        let b = x.to_bits();
+        if b >> 31 == 1 { !b } else { b | 0x8000_0000 }
+    };
+    let mut keys: Vec<u64> = ids
+        .iter()
+        .map(|&i| (u64::from(ordered(centroids[i as usize][axis])) << 32) | u64::from(i))
+        .collect();
+    keys.select_nth_unstable(mid);
+    for (id, k) in ids.iter_mut().zip(&keys) {
+        *id = *k as u32;
+    }
+    drop(keys);
+    let (left, right) = ids.split_at_mut(mid);
+    median_split(left, offset, centroids, bounds, parts / 2, out);
+    median_split(right, offset + mid, centroids, bounds, parts / 2, out);
+}
+
+/// Slot `s`'s octant direction (as obvhs's converter: bit 2 = −x, bit 1 = −y, bit 0 = −z).
+fn slot_direction(s: usize) -> [f32; 3] {
+    let sign = |bit: usize| if s & bit != 0 { -1.0 } else { 1.0 };
+    [sign(4), sign(2), sign(1)]
+}
+
+/// Greedy child-to-slot assignment (Ylitie et al. 2017 §3.2): repeatedly give the cheapest
+/// free (child, slot) pair, the cost of child `c` in slot `s` being `(centre_c − centre)·dir(s)`
+/// — the convention of obvhs's converter for every other node, which its octant-ordered
+/// traversal expects (a child lands in the slot pointing away from it). Returns the child of
+/// each slot.
+fn assign_slots(children: &[Aabb], node: &Aabb) -> [Option<usize>; 8] {
+    let centre = node.center();
+    let mut cost = [[f32::MAX; 8]; 8];
+    for (c, b) in children.iter().enumerate() {
+        let v = b.center() - centre;
+        for (s, slot) in cost[c].iter_mut().enumerate() {
+            let d = slot_direction(s);
+            *slot = d[0] * v.x + d[1] * v.y + d[2] * v.z;
+        }
+    }
+    let mut slot_of_child = [None; 8];
+    let mut child_of_slot = [None; 8];
+    loop {
+        let mut best: Option<(f32, usize, usize)> = None;
+        for c in 0..children.len() {
+            if slot_of_child[c].is_some() {
+                continue;
+            }
+            for s in 0..8 {
+                if child_of_slot[s].is_none() && best.is_none_or(|(b, _, _)| cost[c][s] < b) {
+                    best = Some((cost[c][s], c, s));
+                }
+            }
+        }
+        let Some((_, c, s)) = best else { break };
+        slot_of_child[c] = Some(s);
+        child_of_slot[s] = Some(c);
+    }
+    child_of_slot
+}
+
+/// The quantisation grid of a node covering `b`: origin `p = b.min` and per-axis scales `2^e`,
+/// the smallest powers of two with `p + 255·2^e ≥ b.max` (each checked in f32, so rounding in
+/// the logarithm can only make a scale larger, never too small).
+fn grid(b: &Aabb) -> ([f32; 3], [u8; 3]) {
+    let (p, mx) = (b.min.to_array(), b.max.to_array());
+    let mut e = [0u8; 3];
+    for k in 0..3 {
+        let extent = (mx[k] - p[k]).max(1e-20);
+        let mut scale = (extent / 255.0).log2().ceil().exp2();
+        while p[k] + 255.0 * scale < mx[k] {
+            scale *= 2.0;
+        }
+        // A power of two: its biased exponent is the whole encoding (as `CwBvhNode::e`).
+        e[k] = (scale.to_bits() >> 23) as u8;
+    }
+    (p, e)
+}
+
+/// The stitched root: an inner node whose children are the chunk roots (boxes `boxes`, the
+/// slot of each given by `slots`), stored from node 1 on in slot order.
+fn root_node(boxes: &[Aabb], total: &Aabb, slots: &[Option<usize>; 8]) -> CwBvhNode {
+    let (p, e) = grid(total);
+    let mut root = CwBvhNode {
+        p: p.into(),
+        e,
+        imask: 0,
+        child_base_idx: 1,
+        primitive_base_idx: 0,
+        ..CwBvhNode::default()
+    };
+    let scale = e.map(|x| f32::from_bits(u32::from(x) << 23));
+    for (s, child) in slots.iter().enumerate() {
+        let Some(c) = *child else { continue };
+        let (lo, hi) = (boxes[c].min.to_array(), boxes[c].max.to_array());
+        // Outward: floor of the low plane, ceiling of the high one, in units of the scale.
+        let q = |k: usize| {
+            let a = ((lo[k] - p[k]) / scale[k]).floor().clamp(0.0, 255.0) as u8;
+            let b = ((hi[k] - p[k]) / scale[k]).ceil().clamp(0.0, 255.0) as u8;
+            (a, b)
+        };
+        (root.child_min_x[s], root.child_max_x[s]) = q(0);
+        (root.child_min_y[s], root.child_max_y[s]) = q(1);
+        (root.child_min_z[s], root.child_max_z[s]) = q(2);
+        root.imask |= 1 << s;
+        // An inner child: priority bits 24 + slot, count bit set (obvhs's `child_meta`).
+        root.child_meta[s] = (24 + s as u8) | 0b0010_0000;
+    }
+    root
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use illum_math::Vec3A;
+    #[test]
+    fn median_split_makes_equal_spatial_parts() {
+        // 1,000 unit cubes along x (shuffled order): 8 parts of 125 consecutive x ranges (a
+        // split across y or z would give two halves as long as the whole row).
+        let centroids: Vec<[f32; 3]> = (0..1000)
+            .map(|i| [((i * 617) % 1000) as f32, 0.5, 0.25])
+            .collect();
+        let bounds = |i: u32| {
+            let c = Vec3A::from_array(centroids[i as usize]);
+            Aabb::new(c - 0.5, c + 0.5)
+        };
+        let mut ids: Vec<u32> = (0..1000).collect();
+        let mut ranges = Vec::new();
+        median_split(&mut ids, 0, &centroids, &bounds, 8, &mut ranges);
+        assert_eq!(ranges.len(), 8);
+        for (k, r) in ranges.iter().enumerate() {
+            assert_eq!(*r, k * 125..(k + 1) * 125);
+            let mut xs: Vec<f32> = ids[r.clone()]
+                .iter()
+                .map(|&i| centroids[i as usize][0])
+                .collect();
+            xs.sort_by(f32::total_cmp);
+            assert_eq!(xs[0], (k * 125) as f32);
+            assert_eq!(xs[124], (k * 125 + 124) as f32);
+        }
+        // Along z instead: the split follows the axis of least overlap.
+        let along_z: Vec<[f32; 3]> = centroids.iter().map(|c| [0.5, 0.25, c[0]]).collect();
+        let bounds = |i: u32| {
+            let c = Vec3A::from_array(along_z[i as usize]);
+            Aabb::new(c - 0.5, c + 0.5)
+        };
+        let mut ids: Vec<u32> = (0..1000).collect();
+        ranges.clear();
+        median_split(&mut ids, 0, &along_z, &bounds, 2, &mut ranges);
+        assert!(ids[..500].iter().all(|&i| along_z[i as usize][2] < 500.0));
+    }
+
+    #[test]
+    fn grid_covers_the_box_with_a_power_of_two_scale() {
+        for (lo, hi) in [
+            ([0.0, 0.0, 0.0], [1.0, 255.0, 256.0]),
+            ([-3.5, 1e-3, 7.0], [2.25, 1e-3, 7.0 + 1e-6]),
+            ([1e6, -1e6, 0.1], [1e6 + 0.5, 1e6, 0.3]),
+        ] {
+            let b = Aabb::new(Vec3A::from_array(lo), Vec3A::from_array(hi));
+            let (p, e) = grid(&b);
+            assert_eq!(p, lo);
+            for k in 0..3 {
+                let s = f32::from_bits(u32::from(e[k]) << 23);
+                assert!(p[k] + 255.0 * s >= hi[k], "axis {k}: {s}");
+                // The smallest such power of two (exactly; a flat axis counts as 1e-20 wide).
+                let extent = (f64::from(hi[k]) - f64::from(lo[k])).max(1e-20);
+                assert!(255.0 * f64::from(s / 2.0) < extent, "axis {k}: {s}");
+            }
+        }
+    }
+
+    #[test]
+    fn slots_follow_the_octant_directions() {
+        // Eight children at the corners of a cube: each gets the slot of the opposite octant.
+        let node = Aabb::new(Vec3A::splat(-2.0), Vec3A::splat(2.0));
+        let corner = |s: usize| Vec3A::from_array(slot_direction(s));
+        let children: Vec<Aabb> = (0..8)
+            .map(|s| Aabb::new(corner(s) - 0.5, corner(s) + 0.5))
+            .collect();
+        let slots = assign_slots(&children, &node);
+        for (s, c) in slots.iter().enumerate() {
+            assert_eq!(*c, Some(7 - s));
+        }
+        // Fewer children than slots: each child once, the rest empty.
+        let slots = assign_slots(&children[..3], &node);
+        let mut got: Vec<usize> = slots.iter().flatten().copied().collect();
+        got.sort();
+        assert_eq!(got, vec![0, 1, 2]);
+    }
+}
+
+/// The chunked build through the query API: a chunked tree answers every query exactly as the
+/// brute-force reference (and so as the one-piece tree).
+#[cfg(test)]
+mod chunked_tests {
+    use super::CHUNKS;
+    use crate::accel::tests::{Rng, agree, direction_strategy, floor, mixed_scene, runner};
+    use crate::accel::types::CWBVH_STACK;
+    use crate::accel::{Accel, BruteForce, BuildSettings, BvhQuality, Primitive, TreeLayout};
+    use crate::shape::{Shape, TriangleMesh};
+    use illum_math::{Ray, Vec3A};
+    use proptest::prelude::*;
+    use proptest::test_runner::TestCaseError;
+    use std::sync::Arc;
+
+    #[test]
+    fn chunked_trees_equal_brute_force() {
+        for offset in [Vec3A::ZERO, Vec3A::splat(1e4), Vec3A::new(1e6, -1e6, 1e6)] {
+            let prims = mixed_scene(offset);
+            let brute = BruteForce::build(&prims);
+            for quality in [BvhQuality::Fast, BvhQuality::Medium] {
+                let accel = Accel::build_chunked_from(
+                    &prims,
+                    BuildSettings {
+                        quality,
+                        ..Default::default()
+                    },
+                    0,
+                );
+                let stats = *accel.stats();
+                assert_eq!(stats.layout, TreeLayout::Wide);
+                assert_eq!(stats.chunks, CHUNKS, "forced chunking: {stats:?}");
+                let depth = accel.validate();
+                assert!(depth < CWBVH_STACK);
+                assert_eq!(depth, stats.tree_depth);
+                let one_piece = Accel::build_with(
+                    &prims,
+                    BuildSettings {
+                        quality,
+                        ..Default::default()
+                    },
+                );
+                assert_eq!(one_piece.stats().chunks, 0);
+                assert_eq!(stats.primitive_count, one_piece.stats().primitive_count);
+                let origin = (-9.0f32..9.0, -1.0f32..7.0, -9.0f32..9.0)
+                    .prop_map(move |(x, y, z)| offset + Vec3A::new(x, y, z));
+                let t_max = prop_oneof![Just(f32::INFINITY), 0.5f32..30.0];
+                let hits = std::cell::Cell::new(0u32);
+                let result =
+                    runner(1500).run(&(origin, direction_strategy(), t_max), |(o, d, t_max)| {
+                        let Some(ray) = Ray::new(o, d) else {
+                            return Ok(());
+                        };
+                        let hit =
+                            agree(&accel, &brute, &ray, t_max).map_err(TestCaseError::fail)?;
+                        hits.set(hits.get() + u32::from(hit));
+                        Ok(())
+                    });
+                if let Err(e) = result {
+                    panic!("chunked BVH ≠ brute force at {offset}, {quality:?}: {e}");
+                }
+                assert!(hits.get() > 300, "the rays must hit often: {}", hits.get());
+            }
+        }
+    }
+
+    #[test]
+    fn a_chunked_mesh_with_duplicates_keeps_them_behind_their_slot() {
+        // A 40×40 floor as loose triangles, the same floor as a mesh (every mesh triangle a
+        // duplicate of a loose one, with another material), built in chunks.
+        let mut prims = floor(40, 8.0, Vec3A::ZERO);
+        let n = prims.len();
+        let tris: Vec<_> = prims
+            .iter()
+            .map(|p| match &p.shape {
+                Shape::Triangle(t) => *t,
+                _ => unreachable!("floor() makes triangles"),
+            })
+            .collect();
+        let positions: Vec<Vec3A> = tris.iter().flat_map(|t| [t.p0, t.p1, t.p2]).collect();
+        let faces: Vec<[u32; 3]> = (0..n as u32)
+            .map(|i| [3 * i, 3 * i + 1, 3 * i + 2])
+            .collect();
+        let mesh = TriangleMesh::new(positions, faces, vec![], vec![], vec![]).unwrap();
+        prims.push(Primitive {
+            shape: Shape::Mesh(Arc::new(mesh)),
+            material: 9,
+        });
+        let accel = Accel::build_chunked_from(&prims, BuildSettings::default(), 0);
+        assert_eq!(accel.stats().chunks, CHUNKS);
+        assert_eq!(accel.stats().duplicates_dropped, n);
+        accel.validate();
+        let brute = BruteForce::build(&prims);
+        let mut rng = Rng::new(11);
+        for _ in 0..2000 {
+            let o = Vec3A::new(
+                rng.range(-5.0, 5.0),
+                rng.range(0.5, 3.0),
+                rng.range(-5.0, 5.0),
+            );
+            let ray = Ray::new(o, rng.unit()).unwrap();
+            agree(&accel, &brute, &ray, f32::INFINITY).unwrap_or_else(|e| panic!("{e}"));
+        }
+    }
+}

@@ -1,0 +1,330 @@
+//! The queries: closest hit, occlusion and transmissive crossings, each through the layout the
+//! build chose (a row of primitives, the CWBVH, or the BVH2), with one tie order `(t, input,
+//! slot)` so that every traversal order returns what [`super::BruteForce`] returns.
+
+use super::frame::{Prepared, RayFrame};
+use super::prim::{PackedPrim, Tables};
+use super::types::{Accel, Tree};
+use crate::shape::{Plane, ShapeHit, WatertightRay};
+use crate::{MaterialId, SurfaceHit};
+use illum_math::Ray;
+// `obvhs::traverse!` names `UVec2` unqualified.
+use glam::UVec2;
+use obvhs::ray::RayHit;
+use std::ops::ControlFlow;
+
+/// The running closest hit: ordered by `(t, input, sub)` so that every visiting order agrees.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Best {
+    t_max: f32,
+    pub(crate) hit: Option<(ShapeHit, u32, usize)>,
+}
+
+impl Best {
+    #[inline(always)]
+    pub fn new(t_max: f32) -> Best {
+        Best { t_max, hit: None }
+    }
+
+    /// The `t_max` to test the next primitive with: a hit at exactly the current best `t` must
+    /// still be returned, to be compared by index.
+    #[inline(always)]
+    pub fn limit(&self) -> f32 {
+        match &self.hit {
+            Some((h, _, _)) => h.t.next_up(),
+            None => self.t_max,
+        }
+    }
+
+    /// Offers a hit of primitive `slot` (input index `input`); true when it became the best.
+    #[inline(always)]
+    pub fn offer(&mut self, h: ShapeHit, input: u32, slot: usize) -> bool {
+        let better = match &self.hit {
+            None => true,
+            Some((b, bi, _)) => (h.t, input, h.sub) < (b.t, *bi, b.sub),
+        };
+        if better {
+            self.hit = Some((h, input, slot));
+        }
+        better
+    }
+}
+
+/// The closest-hit test of the primitive at `slot` against the best hit so far, for a tree
+/// traversal: its scaled distance (`t·κ`, the traversal's units) when it became the best. One
+/// body for the CWBVH loop and the BVH2 closure; inlined into both.
+#[inline(always)]
+fn closest_test(
+    prims: &[PackedPrim],
+    tables: &Tables,
+    ray: &Ray,
+    wray: &WatertightRay,
+    kappa: f32,
+    best: &mut Best,
+    slot: usize,
+) -> Option<f32> {
+    let p = &prims[slot];
+    let h = p.intersect_in_tree(tables, ray, wray, best.limit())?;
+    best.offer(h, p.input, slot).then_some(h.t * kappa)
+}
+
+impl Accel {
+    /// Closest bounded hit on the prepared ray (`t` on `prep.ray`), as `(hit, slot)`.
+    #[inline]
+    fn closest_bounded(&self, prep: &Prepared) -> Option<(ShapeHit, usize)> {
+        let (prims, surfaces, ray, kappa) = (&self.prims, &self.tables, &prep.ray, prep.kappa);
+        let mut best = Best::new(prep.t_max);
+        if let Tree::Linear = self.tree {
+            // The traversal closure's body, written out so it inlines (a closure call per
+            // primitive was a tenth of a 3-sphere render's instructions).
+            for (slot, p) in prims.iter().enumerate() {
+                if let Some(h) = p.intersect(surfaces, ray, best.limit()) {
+                    best.offer(h, p.input, slot);
+                }
+            }
+            return best.hit.map(|(h, _, slot)| (h, slot));
+        }
+        // Trees only: a scene of spheres small enough for the linear layout would pay the
+        // triangle set-up for nothing.
+        let wray = WatertightRay::new(ray);
+        let mut closure = |_: &obvhs::ray::Ray, slot: usize| -> f32 {
+            closest_test(prims, surfaces, ray, &wray, kappa, &mut best, slot)
+                .unwrap_or(f32::INFINITY)
+        };
+        let mut rh = RayHit::none();
+        match &self.tree {
+            Tree::Empty | Tree::Linear => {}
+            Tree::Wide(b) => {
+                // obvhs's `traverse!` with the primitive test written into the loop: the same
+                // traversal as `CwBvh::ray_traverse` (obvhs's own body of it), whose closure
+                // call LLVM left out of line — spilling the traversal's SSE state at every
+                // primitive. Accepting `t < tmax` is `ray_traverse`'s rule.
+                let mut traverse_ray = self.frame.bvh_ray(prep)?;
+                let mut state = b.new_traversal(traverse_ray.direction);
+                let mut node;
+                obvhs::traverse!(
+                    b,
+                    node,
+                    state,
+                    node.intersect_ray(&traverse_ray, state.oct_inv4),
+                    {
+                        let slot = state.primitive_id as usize;
+                        if let Some(t) =
+                            closest_test(prims, surfaces, ray, &wray, kappa, &mut best, slot)
+                        {
+                            traverse_ray.tmax = traverse_ray.tmax.min(t);
+                        }
+                    }
+                );
+            }
+            Tree::Binary(b) => {
+                b.ray_traverse(self.frame.bvh_ray(prep)?, &mut rh, &mut closure);
+            }
+        }
+        best.hit.map(|(h, _, slot)| (h, slot))
+    }
+
+    /// The nearest hit with `0 < t < t_max`.
+    pub fn closest_hit(&self, ray: &Ray, t_max: f32) -> Option<SurfaceHit> {
+        closest_hit_with(
+            &self.frame,
+            ray,
+            t_max,
+            &self.planes,
+            &self.prims,
+            &self.tables,
+            |prep| self.closest_bounded(prep),
+        )
+    }
+
+    /// True when any surface lies on the segment `0 < t < t_max`.
+    pub fn occluded(&self, ray: &Ray, t_max: f32) -> bool {
+        if self
+            .planes
+            .iter()
+            .any(|(p, _, _)| p.intersect(ray, t_max).is_some())
+        {
+            return true;
+        }
+        let Some(prep) = self.frame.prepare(ray, t_max) else {
+            return false;
+        };
+        let (prims, surfaces, pray) = (&self.prims, &self.tables, &prep.ray);
+        let blocks = |h: Option<ShapeHit>| h.is_some_and(|h| prep.shift + h.t < t_max);
+        if let Tree::Linear = self.tree {
+            return prims
+                .iter()
+                .any(|p| blocks(p.intersect(surfaces, pray, prep.t_max)));
+        }
+        let wray = WatertightRay::new(pray);
+        // obvhs stops an any-hit traversal at the first `t` below the ray's `tmax`.
+        let closure = |_: &obvhs::ray::Ray, slot: usize| -> f32 {
+            if blocks(prims[slot].intersect_in_tree(surfaces, pray, &wray, prep.t_max)) {
+                0.0
+            } else {
+                f32::INFINITY
+            }
+        };
+        match &self.tree {
+            Tree::Empty | Tree::Linear => false,
+            Tree::Wide(b) => {
+                // As in `closest_bounded`: `CwBvh::ray_traverse_miss`'s body, the test inline.
+                let Some(traverse_ray) = self.frame.bvh_ray(&prep) else {
+                    return false;
+                };
+                let mut state = b.new_traversal(traverse_ray.direction);
+                let mut node;
+                let mut hit = false;
+                'traversal: {
+                    obvhs::traverse!(
+                        b,
+                        node,
+                        state,
+                        node.intersect_ray(&traverse_ray, state.oct_inv4),
+                        {
+                            let p = &prims[state.primitive_id as usize];
+                            if blocks(p.intersect_in_tree(surfaces, pray, &wray, prep.t_max)) {
+                                hit = true;
+                                break 'traversal;
+                            }
+                        }
+                    );
+                }
+                hit
+            }
+            Tree::Binary(b) => self
+                .frame
+                .bvh_ray(&prep)
+                .is_some_and(|r| !b.ray_traverse_miss(r, closure)),
+        }
+    }
+
+    /// Calls `visit(material, crossings)` for every primitive the segment `0 < t < t_max`
+    /// crosses (in no particular order; each primitive once, a dropped duplicate with its own
+    /// material); stops as soon as `visit` breaks. Returns `true` when the walk completed.
+    pub fn visit_crossings(
+        &self,
+        ray: &Ray,
+        t_max: f32,
+        mut visit: impl FnMut(MaterialId, u32) -> ControlFlow<()>,
+    ) -> bool {
+        for (p, m, _) in &self.planes {
+            if p.intersect(ray, t_max).is_some() && visit(*m, 1).is_break() {
+                return false;
+            }
+        }
+        let Some(prep) = self.frame.prepare(ray, t_max) else {
+            return true;
+        };
+        let (prims, surfaces, dups, pray) = (&self.prims, &self.tables, &self.dups, &prep.ray);
+        // True to go on.
+        let mut visit_slot = |slot: usize| -> bool {
+            let p = &prims[slot];
+            let n = p.crossings(surfaces, pray, prep.t_max);
+            if n > 0 {
+                if visit(p.material, n).is_break() {
+                    return false;
+                }
+                for d in dups.of(slot) {
+                    if visit(d.material, n).is_break() {
+                        return false;
+                    }
+                }
+            }
+            true
+        };
+        // obvhs stops an any-hit traversal at the first `t` below the ray's `tmax`.
+        let closure = |_: &obvhs::ray::Ray, slot: usize| -> f32 {
+            if visit_slot(slot) { f32::INFINITY } else { 0.0 }
+        };
+        match &self.tree {
+            Tree::Empty => true,
+            Tree::Linear => (0..prims.len()).all(visit_slot),
+            Tree::Wide(b) => self
+                .frame
+                .bvh_ray(&prep)
+                .is_none_or(|r| b.ray_traverse_miss(r, closure)),
+            Tree::Binary(b) => self
+                .frame
+                .bvh_ray(&prep)
+                .is_none_or(|r| b.ray_traverse_miss(r, closure)),
+        }
+    }
+}
+
+/// Shared by [`Accel`] and [`super::BruteForce`], which differ only in `search`, the closest
+/// bounded hit `(hit, slot)` on the prepared ray: the frame's preparation, the shift back to the
+/// caller's `t`, then planes against the best bounded hit and the full record for the winner.
+#[inline]
+pub(crate) fn closest_hit_with(
+    frame: &RayFrame,
+    ray: &Ray,
+    t_max: f32,
+    planes: &[(Plane, MaterialId, u32)],
+    prims: &[PackedPrim],
+    tables: &Tables,
+    search: impl FnOnce(&Prepared) -> Option<(ShapeHit, usize)>,
+) -> Option<SurfaceHit> {
+    let bounded = frame.prepare(ray, t_max).and_then(|prep| {
+        let (h, slot) = search(&prep)?;
+        let t = prep.shift + h.t;
+        (t < t_max).then_some((prep, h, slot, t))
+    });
+    finish_closest(ray, t_max, bounded, planes, prims, tables)
+}
+
+/// Planes against the best bounded hit, then the full record for the winner.
+#[inline]
+fn finish_closest(
+    ray: &Ray,
+    t_max: f32,
+    bounded: Option<(Prepared, ShapeHit, usize, f32)>,
+    planes: &[(Plane, MaterialId, u32)],
+    prims: &[PackedPrim],
+    tables: &Tables,
+) -> Option<SurfaceHit> {
+    let mut best_plane: Option<(ShapeHit, usize)> = None;
+    let mut best_key = bounded
+        .as_ref()
+        .map(|(_, _, slot, t)| (*t, prims[*slot].input));
+    for (k, (p, _, input)) in planes.iter().enumerate() {
+        let limit = best_key.map_or(t_max, |(t, _)| t.next_up());
+        if let Some(h) = p.intersect(ray, limit)
+            && best_key.is_none_or(|b| (h.t, *input) < b)
+        {
+            best_key = Some((h.t, *input));
+            best_plane = Some((h, k));
+        }
+    }
+    if let Some((h, k)) = best_plane {
+        let (p, material, input) = &planes[k];
+        let g = p.surface(ray, h);
+        return Some(SurfaceHit {
+            t: h.t,
+            point: g.point,
+            point_error: g.point_error,
+            geom_normal: g.geom_normal,
+            shading_normal: g.shading_normal,
+            uv: g.uv,
+            front_face: g.geom_normal.dot(ray.dir) < 0.0,
+            prim: *input,
+            material: *material,
+            refine_fallback: false,
+        });
+    }
+    let (prep, h, slot, t) = bounded?;
+    let p = &prims[slot];
+    let g = p.surface(tables, &prep.ray, h);
+    Some(SurfaceHit {
+        t,
+        point: g.point,
+        point_error: g.point_error,
+        geom_normal: g.geom_normal,
+        shading_normal: g.shading_normal,
+        uv: g.uv,
+        front_face: p.front_face(&prep.ray, &h, g.geom_normal),
+        prim: p.input,
+        material: p.material,
+        refine_fallback: g.refine_fallback,
+    })
+}
