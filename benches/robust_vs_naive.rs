@@ -1,7 +1,7 @@
 //! What robustness costs: the robust primitive paths against the naive f32 forms they replace
 //! (docs/robustness.md quotes the ratios). Same inputs for both, generated once.
 
-#[path = "../tests/support/naive.rs"]
+#[path = "../crates/geometry/src/test_support/naive.rs"]
 mod naive;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};

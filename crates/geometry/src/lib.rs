@@ -16,6 +16,8 @@
 pub mod accel;
 pub mod hit;
 pub mod shape;
+#[cfg(test)]
+mod test_support;
 pub mod transform;
 
 pub use accel::{Accel, BruteForce, BuildSettings, BuildStats, BvhQuality, MemoryStats, Primitive};

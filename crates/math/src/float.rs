@@ -69,6 +69,35 @@ mod tests {
         );
     }
 
+    /// docs/robustness.md case 29: a·b·c·d in f32 (three roundings) lies within γ₃·|exact| of
+    /// the exact product, over factors spanning ±1e6.
+    #[test]
+    fn case_29_gamma_bounds_three_chained_roundings() {
+        let mut state = 0x1ee7u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0) * 1e6
+        };
+        let mut tested = 0;
+        for _ in 0..20_000 {
+            let (a, b, c, d) = (next(), next(), next(), next());
+            let f32_prod = f64::from(a * b * c * d);
+            let exact = f64::from(a) * f64::from(b) * f64::from(c) * f64::from(d);
+            if !(f32_prod.is_finite() && exact.abs() < 1e38 && exact.abs() > 1e-30) {
+                continue;
+            }
+            tested += 1;
+            assert!(
+                (f32_prod - exact).abs() <= f64::from(gamma(3)) * exact.abs() * (1.0 + 1e-12),
+                "{a}·{b}·{c}·{d} = {f32_prod} in f32, {exact} exactly"
+            );
+        }
+        assert!(tested > 5_000, "enough products in range: {tested}");
+    }
+
+    /// docs/robustness.md case 29 (DifferenceOfProducts within 2 ulp of f64).
     #[test]
     fn difference_of_products_within_two_ulp_of_f64() {
         // Deterministic LCG: the same sample set on every run.

@@ -77,11 +77,16 @@ impl Ray {
 mod tests {
     use super::*;
 
+    /// docs/robustness.md case 22 and docs/obvhs.md pitfall 7.
     #[test]
     fn rejects_degenerate_rays() {
         assert!(
             Ray::new(Vec3A::ZERO, Vec3A::ZERO).is_none(),
             "zero direction"
+        );
+        assert!(
+            Ray::new(Vec3A::ZERO, Vec3A::new(-0.0, 0.0, -0.0)).is_none(),
+            "a −0 vector is zero too"
         );
         assert!(
             Ray::new(Vec3A::ZERO, Vec3A::new(f32::NAN, 0.0, 1.0)).is_none(),
@@ -135,6 +140,7 @@ mod tests {
         }
     }
 
+    /// docs/robustness.md case 22 and docs/obvhs.md pitfall 1.
     #[test]
     fn normalises_and_clears_negative_zero() {
         let r = Ray::new(Vec3A::ZERO, Vec3A::new(-0.0, -0.0, -2.0)).unwrap();

@@ -67,6 +67,8 @@ pub fn face_forward(n: Vec3A, toward: Vec3A) -> Vec3A {
 mod tests {
     use super::*;
 
+    /// docs/robustness.md case 15: glam's `normalize` gives NaN, (inf, NaN, NaN) and (0, 0, 0)
+    /// on the first three.
     #[test]
     fn normalize_or_handles_degenerate_inputs() {
         let fb = Vec3A::Z;
@@ -87,8 +89,14 @@ mod tests {
             fb,
             "NaN → fallback"
         );
+        assert_eq!(
+            normalize_or(Vec3A::new(f32::INFINITY, 0.0, 0.0), fb),
+            fb,
+            "∞ → fallback"
+        );
     }
 
+    /// docs/robustness.md case 16 (with `fresnel::tests::reference_values` in illum-shading).
     #[test]
     fn snell_law_holds_over_twenty_angles() {
         let n = Vec3A::Y;
@@ -108,6 +116,7 @@ mod tests {
         }
     }
 
+    /// docs/robustness.md case 16: TIR is `None`, never glam's zero vector.
     #[test]
     fn total_internal_reflection_beyond_critical_angle() {
         let critical = (1.0f64 / 1.5).asin().to_degrees();

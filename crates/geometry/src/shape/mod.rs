@@ -4,6 +4,8 @@ mod mesh;
 pub mod parametric;
 mod plane;
 mod sphere;
+#[cfg(test)]
+pub(crate) mod tests;
 mod triangle;
 
 pub use mesh::{MeshError, TriangleMesh};

@@ -188,21 +188,36 @@ mod tests {
     }
 
     #[test]
-    fn parallel_and_in_plane_rays_miss() {
-        let p = Plane::from_equation(0.0, 1.0, 0.0, 0.0).unwrap();
-        let in_plane = Ray::new(Vec3A::ZERO, Vec3A::X).unwrap();
+    fn case_11_rays_parallel_to_or_inside_a_plane() {
+        let plane = Plane::from_equation(0.0, 1.0, 0.0, -1.0).unwrap();
+        let in_plane = Ray::new(Vec3A::new(0.0, 1.0, 0.0), Vec3A::new(1.0, 0.0, 0.3)).unwrap();
         assert!(
-            p.intersect(&in_plane, f32::INFINITY).is_none(),
-            "0/0 = NaN rejected"
+            plane.intersect(&in_plane, f32::INFINITY).is_none(),
+            "case 11: origin on the plane, parallel (t = NaN) is a miss"
         );
-        let above = Ray::new(Vec3A::Y, Vec3A::X).unwrap();
+        let above = Ray::new(Vec3A::new(0.0, 2.0, 0.0), Vec3A::X).unwrap();
         assert!(
-            p.intersect(&above, f32::INFINITY).is_none(),
-            "−1/0 = −inf rejected"
+            plane.intersect(&above, f32::INFINITY).is_none(),
+            "case 11: parallel above (t = −inf) is a miss"
         );
-        let tiny = Ray::new(Vec3A::Y, Vec3A::new(1.0, -1e-30, 0.0)).unwrap();
-        let hit = p.intersect(&tiny, f32::INFINITY);
-        assert!(hit.is_none_or(|h| h.t.is_finite()), "never NaN");
+        let below = Ray::new(Vec3A::new(0.0, 0.0, 0.0), Vec3A::Z).unwrap();
+        assert!(
+            plane.intersect(&below, f32::INFINITY).is_none(),
+            "case 11: parallel below (t = +inf) is a miss"
+        );
+        // d·n = ±1e-30 (a denormal-level slope): finite or no hit, never NaN.
+        for dy in [1e-30f32, -1e-30, 1e-38, -1e-45] {
+            let r = Ray {
+                origin: Vec3A::new(0.0, 2.0, 0.0),
+                dir: Vec3A::new(1.0, dy, 0.0),
+            };
+            if let Some(h) = plane.intersect(&r, f32::INFINITY) {
+                assert!(
+                    h.t.is_finite(),
+                    "case 11: d·n = {dy:e} gives finite t or a miss, never NaN/inf"
+                );
+            }
+        }
     }
 
     #[test]

@@ -136,6 +136,10 @@ impl Sphere {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::shape::Shape;
+    use crate::test_support::{SplitMix, Stream, d64, naive, sphere_ref};
+    use illum_math::spawn::spawn_ray;
+    use illum_math::vector::refract;
 
     fn ray(o: [f32; 3], d: [f32; 3]) -> Ray {
         Ray::new(Vec3A::from(o), Vec3A::from(d)).unwrap()
@@ -241,29 +245,6 @@ mod tests {
     }
 
     #[test]
-    fn far_small_sphere_matches_f64_reference() {
-        // Unit sphere 1e4 away: the textbook discriminant loses 30 % of hits (docs/robustness.md, calibration A).
-        let s = Sphere::new(Vec3A::new(0.0, 0.0, 1e4), 1.0).unwrap();
-        let mut worst = 0.0f64;
-        for i in 0..200 {
-            let y = -0.99 + 1.98 * (i as f32) / 199.0;
-            let r = ray([0.0, 0.0, 0.0], [0.0, y * 1e-4, 1.0]);
-            let hit = s
-                .intersect(&r, f32::INFINITY)
-                .expect("clear hit must not be lost");
-            // f64 reference from the same f32 inputs.
-            let (o, d, c) = (r.origin.as_dvec3(), r.dir.as_dvec3(), s.center.as_dvec3());
-            // The f32 direction is unit only to within rounding: keep a = |d|² in the reference.
-            let f = o - c;
-            let (a, b) = (d.dot(d), f.dot(d));
-            let disc = b * b - a * (f.dot(f) - 1.0);
-            let t_ref = (-b - disc.sqrt()) / a;
-            worst = worst.max((f64::from(hit.t) - t_ref).abs() / t_ref);
-        }
-        assert!(worst <= 2e-6, "max relative t error {worst:e} > 2e-6");
-    }
-
-    #[test]
     fn outward_normal_is_the_normalised_gradient() {
         let s = Sphere::new(Vec3A::new(1.0, 2.0, 3.0), 2.0).unwrap();
         let r = ray([1.0, 2.0, -10.0], [0.0, 0.0, 1.0]);
@@ -289,5 +270,223 @@ mod tests {
         assert_eq!(s.crossings(&r, 10.0), 2);
         assert_eq!(s.crossings(&r, 5.0), 1);
         assert_eq!(s.crossings(&r, 3.0), 0);
+    }
+
+    // Hard cases 7–10 and 27 (docs/robustness.md), against f64 roots of the same f32 inputs.
+
+    #[test]
+    fn case_07_small_and_far_spheres() {
+        let mut rng = SplitMix(7);
+        let cases: [(f32, f32); 6] = [
+            (10.0, 1.0),
+            (1e3, 1.0),
+            (1e4, 1.0),
+            (1e5, 1e4),
+            (1e5, 1e2),
+            (1e6, 1e5),
+        ];
+        for (dist, r) in cases {
+            let dir = Vec3A::new(0.3, -0.5, 0.8).normalize();
+            let s = Sphere::new(dir * dist, r).unwrap();
+            let shape = Shape::Sphere(s);
+            let (mut worst, mut flips, mut naive_flips, mut clear) = (0.0f64, 0, 0, 0);
+            for _ in 0..20_000 {
+                let o = Vec3A::new(
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                );
+                let aim = s.center + rng.unit() * (1.1 * r * rng.f32().sqrt());
+                let Some(ray) = Ray::new(o, aim - o) else {
+                    continue;
+                };
+                let reference = sphere_ref(&ray, &s);
+                let hit = shape.intersect(&ray, f32::INFINITY);
+                let naive_hit = naive::sphere_hit(ray.origin, ray.dir, s.center, s.radius, 0.0);
+                let perp = {
+                    let f = d64(ray.origin) - d64(s.center);
+                    let d = d64(ray.dir);
+                    (f - d * (f.dot(d) / d.dot(d))).length() / f64::from(r)
+                };
+                if (0.999..=1.001).contains(&perp) {
+                    continue; // tangency band: either answer is right
+                }
+                clear += 1;
+                let ref_hit = perp < 1.0;
+                if hit.is_some() != ref_hit {
+                    flips += 1;
+                }
+                if naive_hit.is_some() != ref_hit {
+                    naive_flips += 1;
+                }
+                if let (Some(h), Some((t0, _, _))) = (hit, reference) {
+                    worst = worst.max((f64::from(h.t) - t0).abs() / t0);
+                }
+            }
+            assert!(
+                worst <= 2e-6,
+                "case 7 (D = {dist:e}, r = {r:e}): max relative t error {worst:e} must be ≤ 2e-6"
+            );
+            if dist / r <= 1e4 {
+                assert_eq!(
+                    flips, 0,
+                    "case 7 (D = {dist:e}, r = {r:e}): 0 hit/miss disagreements with f64 outside the tangency band"
+                );
+            }
+            eprintln!(
+                "case 7 D = {dist:e} r = {r:e}: max rel t error {worst:.2e}, flips {flips}/{clear}; textbook b²−4ac flips {:.2}%",
+                100.0 * naive_flips as f64 / clear as f64
+            );
+        }
+    }
+
+    #[test]
+    fn case_08_rays_starting_on_a_sphere_going_inward() {
+        let mut rng = SplitMix(8);
+        for cdist in [0.0f32, 1e3, 1e5] {
+            let s = Sphere::new(
+                Vec3A::new(cdist, -cdist * 0.5, cdist * 0.25),
+                1.0 + cdist * 1e-3,
+            )
+            .unwrap();
+            let shape = Shape::Sphere(s);
+            let (mut worst, mut near_root, mut naive_near) = (0.0f64, 0, 0);
+            for _ in 0..5000 {
+                // A hit from outside, then an inward (refraction-like) ray from it.
+                let o = s.center + rng.unit() * (s.radius * 5.0);
+                let Some(ray) = Ray::new(o, s.center + rng.unit() * (0.8 * s.radius) - o) else {
+                    continue;
+                };
+                let Some(h) = shape.intersect(&ray, f32::INFINITY) else {
+                    continue;
+                };
+                let g = shape.surface(&ray, h);
+                // A refracted direction (air → glass, η = 1/1.5): within 41.8° of the inward normal.
+                let inward = refract(ray.dir, g.geom_normal, 1.0 / 1.5)
+                    .expect("entering never reflects totally");
+                let spawned = spawn_ray(g.point, g.point_error, g.geom_normal, inward).unwrap();
+                let exit = shape
+                    .intersect(&spawned, f32::INFINITY)
+                    .expect("an inward ray must exit");
+                let (t0, t1, _) = sphere_ref(&spawned, &s).expect("f64 hits");
+                assert!(
+                    t0 < 0.0 || t0 < 1e-3 * f64::from(s.radius),
+                    "spawned origin is inside"
+                );
+                let rel = (f64::from(exit.t) - t1).abs() / t1;
+                worst = worst.max(rel);
+                if rel > 0.5 {
+                    near_root += 1;
+                }
+                // Naive: no offset, tmin = 0 → the near root at ~0 comes out positive.
+                if let Some((n0, _)) = naive::sphere_roots(g.point, inward, s.center, s.radius)
+                    && n0 > 0.0
+                {
+                    naive_near += 1;
+                }
+            }
+            assert_eq!(
+                near_root, 0,
+                "case 8 (|C| = {cdist:e}): after the offset the near root is never returned"
+            );
+            assert!(
+                worst <= 2e-5,
+                "case 8 (|C| = {cdist:e}): exit t within 2e-5 relative of f64, got {worst:e}"
+            );
+            eprintln!(
+                "case 8 |C| = {cdist:e}: worst rel exit-t error {worst:.2e}; naive near-root self-hits {:.2}%",
+                naive_near as f64 / 50.0
+            );
+        }
+    }
+
+    #[test]
+    fn case_09_camera_inside_and_at_the_centre() {
+        let s = Sphere::new(Vec3A::new(1.0, 2.0, 3.0), 2.0).unwrap();
+        let shape = Shape::Sphere(s);
+        let mut rng = SplitMix(9);
+        for _ in 0..1000 {
+            let d = rng.unit();
+            let ray = Ray::new(s.center, d).unwrap();
+            let h = shape
+                .intersect(&ray, f32::INFINITY)
+                .expect("from the centre every ray hits");
+            let ulp = (2.0f32.next_up() - 2.0) * 2.0;
+            assert!(
+                (h.t - 2.0).abs() <= ulp,
+                "case 9: from the centre t = r within 1 ulp, got {}",
+                h.t
+            );
+            let g = shape.surface(&ray, h);
+            assert!(
+                g.geom_normal.dot(ray.dir) > 0.0,
+                "case 9: the hit is flagged as a back face (n·d > 0)"
+            );
+        }
+        let mut worst = 0.0f64;
+        for _ in 0..5000 {
+            let o = s.center + rng.unit() * (rng.f32() * 1.9);
+            let ray = Ray::new(o, rng.unit()).unwrap();
+            let h = shape
+                .intersect(&ray, f32::INFINITY)
+                .expect("from inside every ray hits");
+            let (_, t1, _) = sphere_ref(&ray, &s).unwrap();
+            worst = worst.max((f64::from(h.t) - t1).abs() / t1);
+        }
+        assert!(
+            worst <= 2e-6,
+            "case 9: random interior origins within 2e-6 relative, got {worst:e}"
+        );
+    }
+
+    #[test]
+    fn case_10_tangent_ray_double_root() {
+        let s = Shape::Sphere(Sphere::new(Vec3A::ZERO, 1.0).unwrap());
+        let ray = Ray::new(Vec3A::new(-5.0, 1.0, 0.0), Vec3A::X).unwrap();
+        let h = s
+            .intersect(&ray, f32::INFINITY)
+            .expect("case 10: the tangent ray touches at t = 5");
+        assert_eq!(h.t, 5.0, "case 10: double root t = 5");
+        let g = s.surface(&ray, h);
+        assert!(
+            g.geom_normal.is_finite() && g.point.is_finite(),
+            "case 10: no NaN"
+        );
+        assert!(
+            (g.geom_normal - Vec3A::Y).length() < 1e-6,
+            "case 10: outward normal at the tangent point, not flipped"
+        );
+        for dy in [1.0f32 - 1e-7, 1.0 + 1e-7, 0.99999, 1.00001] {
+            let r = Ray::new(Vec3A::new(-5.0, dy, 0.0), Vec3A::X).unwrap();
+            if let Some(h) = s.intersect(&r, f32::INFINITY) {
+                assert!(h.t.is_finite(), "case 10: finite t near tangency");
+            }
+        }
+    }
+
+    #[test]
+    fn case_27_analytic_sphere_hit_grid() {
+        for r in [1.0f32, 3.0] {
+            let c = Vec3A::new(0.0, 1.0, 0.0);
+            let s = Shape::Sphere(Sphere::new(c, r).unwrap());
+            for i in 0..21 {
+                for j in 0..21 {
+                    let x = r * (2.0 * i as f32 / 21.0 - 1.0);
+                    let y = r * (2.0 * j as f32 / 21.0 - 1.0);
+                    let ray = Ray::new(Vec3A::new(x, 1.0 + y, -10.0), Vec3A::Z).unwrap();
+                    let d2 = f64::from(x) * f64::from(x) + f64::from(y) * f64::from(y);
+                    let r2 = f64::from(r) * f64::from(r);
+                    if (d2 - r2).abs() < 1e-8 {
+                        continue;
+                    }
+                    let hit = s.intersect(&ray, f32::INFINITY).is_some();
+                    assert_eq!(
+                        hit,
+                        d2 <= r2,
+                        "case 27 (r = {r}): ray at ({x}, {y}) hit ⇔ x² + y² ≤ r²"
+                    );
+                }
+            }
+        }
     }
 }

@@ -198,6 +198,7 @@ impl Triangle {
 #[allow(clippy::excessive_precision)] // pbrt's published bad case, quoted digit for digit
 mod tests {
     use super::*;
+    use crate::test_support::{SplitMix, Stream, d64};
 
     fn unit() -> Triangle {
         Triangle::new(Vec3A::ZERO, Vec3A::X, Vec3A::Y).unwrap()
@@ -220,79 +221,96 @@ mod tests {
     }
 
     #[test]
-    fn hit_accuracy_within_16_ulp() {
-        // Embree's TriangleHitTest criterion (docs/robustness.md case 26).
-        let tri = unit();
-        let tol = 16.0 * f32::EPSILON;
-        for i in 0..16 {
-            for j in 0..16 {
-                let (u, v) = (
-                    0.001 + 0.998 * i as f32 / 15.0,
-                    0.001 + 0.998 * j as f32 / 15.0,
-                );
-                if u + v > 0.999 {
-                    continue;
-                }
-                let target = Vec3A::new(u, v, 0.0);
-                let o = Vec3A::new(0.0, 0.0, -1.0);
-                let r = Ray::new(o, target - o).unwrap();
-                let hit = tri.intersect(&r, f32::INFINITY).expect("interior ray hits");
-                let t_ref = (target - o).as_dvec3().length();
-                assert!(
-                    (f64::from(hit.t) - t_ref).abs() <= f64::from(tol) * t_ref,
-                    "t at ({u},{v})"
-                );
-                assert!(
-                    (hit.uv.x - u).abs() <= tol && (hit.uv.y - v).abs() <= tol,
-                    "uv at ({u},{v})"
-                );
-                let g = tri.surface(hit);
-                assert!(
-                    (g.point - target).abs().max_element() <= tol,
-                    "point at ({u},{v})"
-                );
-                assert_eq!(g.geom_normal, Vec3A::Z);
-            }
-        }
-    }
-
-    #[test]
-    fn pbrt_bad_case_does_not_hit() {
-        let tri = Triangle {
-            p0: Vec3A::new(-1113.45459, -79.049614, -56.2431908),
-            p1: Vec3A::new(-1113.45459, -87.0922699, -56.2431908),
-            p2: Vec3A::new(-1113.45459, -79.2090149, -56.2431908),
-        };
-        let o = Vec3A::new(-1081.47925, 99.9999542, 87.7701111);
-        let d = Vec3A::new(-32.1072998, -183.355865, -144.607635);
-        let len = d.length();
-        let r = Ray::new(o, d).unwrap();
-        assert!(
-            tri.intersect(&r, 0.9999 * len).is_none(),
-            "pbrt Triangle.BadCases must miss"
-        );
-    }
-
-    #[test]
-    fn degenerate_triangles_are_rejected() {
-        assert!(
-            Triangle::new(Vec3A::ZERO, Vec3A::X, Vec3A::X * 2.0).is_none(),
-            "collinear"
-        );
-        assert!(
-            Triangle::new(Vec3A::ZERO, Vec3A::ZERO, Vec3A::Y).is_none(),
-            "coincident"
-        );
-        assert!(Triangle::new(Vec3A::ZERO, Vec3A::X, Vec3A::new(f32::NAN, 0.0, 0.0)).is_none());
-        let needle = Triangle::new(Vec3A::ZERO, Vec3A::X, Vec3A::new(0.5, 1e-30, 0.0));
-        assert!(needle.is_some(), "non-zero area needles are kept");
-    }
-
-    #[test]
     fn t_max_is_honoured() {
         let tri = unit();
         let r = Ray::new(Vec3A::new(0.2, 0.2, -1.0), Vec3A::Z).unwrap();
         assert!(tri.intersect(&r, 0.5).is_none());
         assert!(tri.intersect(&r, 1.5).is_some());
+    }
+
+    #[test]
+    fn case_19_degenerate_triangles() {
+        let mut rng = SplitMix(19);
+        let a = Vec3A::new(0.3, -0.2, 1.0);
+        assert!(
+            Triangle::new(a, a, Vec3A::new(1.3, 0.8, -2.0)).is_none(),
+            "case 19: coincident vertices are rejected"
+        );
+        assert!(
+            Triangle::new(Vec3A::ZERO, Vec3A::X, Vec3A::X * 3.0).is_none(),
+            "case 19: exactly collinear rejected"
+        );
+        assert!(
+            Triangle::new(Vec3A::ZERO, Vec3A::X, Vec3A::new(f32::NAN, 0.0, 0.0)).is_none(),
+            "case 19: a NaN vertex is rejected"
+        );
+        let needle = Triangle::new(Vec3A::ZERO, Vec3A::X, Vec3A::new(0.5, 1e-30, 0.0))
+            .expect("a needle has area");
+        for _ in 0..10_000 {
+            let o = rng.unit() * 3.0;
+            let ray = Ray::new(o, Vec3A::new(0.5, 0.0, 0.0) + rng.unit() * 0.6 - o).unwrap();
+            if let Some(h) = needle.intersect(&ray, f32::INFINITY) {
+                let g = needle.surface(h);
+                assert!(
+                    h.t.is_finite() && g.geom_normal.is_finite(),
+                    "case 19: needle hits have no NaN"
+                );
+                assert!(
+                    (g.geom_normal.length() - 1.0).abs() < 1e-5,
+                    "case 19: unit normal (f64 fallback)"
+                );
+            }
+        }
+        // pbrt-v4 Triangle.BadCases: must not hit.
+        let bad = Triangle {
+            p0: Vec3A::new(-1113.45459, -79.049614, -56.2431908),
+            p1: Vec3A::new(-1113.45459, -87.0922699, -56.2431908),
+            p2: Vec3A::new(-1113.45459, -79.2090149, -56.2431908),
+        };
+        let d = Vec3A::new(-32.1072998, -183.355865, -144.607635);
+        let ray = Ray::new(Vec3A::new(-1081.47925, 99.9999542, 87.7701111), d).unwrap();
+        assert!(
+            bad.intersect(&ray, 0.9999 * d.length()).is_none(),
+            "case 19: pbrt's BadCases input must not hit"
+        );
+    }
+
+    #[test]
+    fn case_26_triangle_hit_accuracy() {
+        let tri = Triangle::new(Vec3A::ZERO, Vec3A::X, Vec3A::Y).unwrap();
+        let tol = 16.0 * f32::EPSILON;
+        let mut rng = SplitMix(26);
+        let mut n = 0;
+        while n < 256 {
+            let (u, v) = (rng.range(0.001, 0.999), rng.range(0.001, 0.999));
+            if u + v > 0.999 {
+                continue;
+            }
+            n += 1;
+            let target = Vec3A::new(u, v, 0.0);
+            let o = Vec3A::new(0.0, 0.0, -1.0);
+            let ray = Ray::new(o, target - o).unwrap();
+            let h = tri
+                .intersect(&ray, f32::INFINITY)
+                .expect("interior ray hits");
+            let t_ref = (d64(target) - d64(o)).length();
+            let g = tri.surface(h);
+            assert!(
+                (f64::from(h.t) - t_ref).abs() <= f64::from(tol) * t_ref,
+                "case 26: |t − t_ref| ≤ 16 ulp"
+            );
+            assert!(
+                (h.uv.x - u).abs() <= tol && (h.uv.y - v).abs() <= tol,
+                "case 26: barycentrics within 16 ulp"
+            );
+            assert!(
+                (ray.at(h.t) - g.point).abs().max_element() <= tol,
+                "case 26: |o + t·d − p(u,v)|∞ ≤ 16 ulp"
+            );
+            assert!(
+                (g.geom_normal - Vec3A::Z).abs().max_element() <= tol,
+                "case 26: Ng = (0,0,1) within 16 ulp"
+            );
+        }
     }
 }

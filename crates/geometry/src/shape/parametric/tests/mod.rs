@@ -1,10 +1,13 @@
 //! Criteria of the parametric surfaces: hits on the true surface (torus quartic, patch
 //! `S(u, v)`), analytic normals (sphere gradient, finite at the poles), Newton's cap, no NaN on
 //! tangent, hole and axis rays (docs/robustness.md cases 24–25), and no self-hits of rays
-//! spawned from refined points (case 1).
+//! spawned from refined points (case 1). Cases 24–25 themselves, on silhouettes and singular
+//! points, are in `singular.rs`.
+
+mod singular;
 
 use super::*;
-use crate::accel::tests::Rng;
+use crate::test_support::{Rng, Stream};
 use crate::{Accel, Primitive, Shape, SurfaceHit};
 use illum_math::spawn::spawn_ray;
 

@@ -1,5 +1,6 @@
 //! The naive f32 forms that the robust code replaces, kept only to measure what each fix buys
-//! (tests/robustness.rs and benches/robust_vs_naive.rs). Never used by the renderer.
+//! (the hard-case unit tests of this crate and benches/robust_vs_naive.rs). Never used by the
+//! renderer.
 #![allow(dead_code)]
 
 use illum_math::Vec3A;
