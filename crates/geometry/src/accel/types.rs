@@ -107,7 +107,7 @@ pub struct BuildStats {
     pub quality: BvhQuality,
     /// Box padding used, world units (see `frame`).
     pub box_padding: f32,
-    /// Spatial chunks the tree was built in (`build.rs`: 8 for scenes of ≥ 262,144 bounded
+    /// Spatial chunks the tree was built in (`chunked.rs`: 8 for scenes of ≥ 262,144 bounded
     /// primitives, to bound the build's memory), 0 for a one-piece build.
     pub chunks: usize,
     /// What the built accelerator keeps in memory.
