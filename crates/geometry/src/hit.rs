@@ -1,4 +1,6 @@
-//! The record of a ray–surface hit.
+//! The records of a ray–surface hit, from the cheapest to the full one: [`ShapeHit`] (what a
+//! shape's intersection test returns), [`HitGeometry`] (the geometry at the winning hit) and
+//! [`SurfaceHit`] (that geometry with the accelerator's ids, what shading reads).
 
 use illum_math::{Vec2, Vec3A};
 
@@ -38,5 +40,45 @@ pub struct SurfaceHit {
     /// produced this hit or its normal (see `shape::parametric`): Newton did not converge or
     /// left its cell, or the normal was degenerate (a pole, a collapsed patch edge). Always
     /// `false` for other shapes. Renderers sum it for `--stats`.
+    pub refine_fallback: bool,
+}
+
+/// The cheap part of a hit: enough to pick the closest one. The full [`crate::SurfaceHit`] is
+/// built only for the winner.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShapeHit {
+    pub t: f32,
+    /// Shape-specific parameters carried to [`crate::Shape::surface`] (triangle barycentrics b1, b2;
+    /// refined parametric hits: the normalised surface parameters).
+    pub uv: Vec2,
+    /// Which part of a composite shape was hit (a parametric surface's grid triangle); 0 else.
+    /// Also the last tie-breaker between hits at the same `t`, so that every traversal order
+    /// picks the same one.
+    pub sub: u32,
+    /// A parametric refinement fell back (see [`crate::shape::parametric`]); `uv` then holds barycentrics.
+    pub fallback: bool,
+}
+
+impl ShapeHit {
+    #[inline]
+    pub fn new(t: f32, uv: Vec2) -> ShapeHit {
+        ShapeHit {
+            t,
+            uv,
+            sub: 0,
+            fallback: false,
+        }
+    }
+}
+
+/// Geometry of a hit, before the accelerator adds its ids.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HitGeometry {
+    pub point: Vec3A,
+    pub point_error: Vec3A,
+    pub geom_normal: Vec3A,
+    pub shading_normal: Vec3A,
+    pub uv: Vec2,
+    /// See [`crate::SurfaceHit::refine_fallback`].
     pub refine_fallback: bool,
 }

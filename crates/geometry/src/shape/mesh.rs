@@ -6,8 +6,9 @@
 //! million. Each triangle keeps its own f32 vertices, read from the *shared* positions, so the
 //! watertight test sees identical values on both sides of every shared edge.
 
-use super::{HitGeometry, ShapeHit, Triangle};
+use super::Triangle;
 use crate::MaterialId;
+use crate::hit::{HitGeometry, ShapeHit};
 use illum_math::Vec3A;
 use illum_math::float::gamma;
 

@@ -16,48 +16,10 @@ pub use plane::{Plane, PlaneError, orthonormal_basis};
 pub use sphere::Sphere;
 pub use triangle::{Triangle, WatertightRay};
 
+pub use crate::hit::{HitGeometry, ShapeHit};
+
 use crate::transform::{Transform, TransformError};
-use illum_math::{Ray, Vec2, Vec3A};
-
-/// The cheap part of a hit: enough to pick the closest one. The full [`crate::SurfaceHit`] is
-/// built only for the winner.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ShapeHit {
-    pub t: f32,
-    /// Shape-specific parameters carried to [`Shape::surface`] (triangle barycentrics b1, b2;
-    /// refined parametric hits: the normalised surface parameters).
-    pub uv: Vec2,
-    /// Which part of a composite shape was hit (a parametric surface's grid triangle); 0 else.
-    /// Also the last tie-breaker between hits at the same `t`, so that every traversal order
-    /// picks the same one.
-    pub sub: u32,
-    /// A parametric refinement fell back (see [`parametric`]); `uv` then holds barycentrics.
-    pub fallback: bool,
-}
-
-impl ShapeHit {
-    #[inline]
-    pub fn new(t: f32, uv: Vec2) -> ShapeHit {
-        ShapeHit {
-            t,
-            uv,
-            sub: 0,
-            fallback: false,
-        }
-    }
-}
-
-/// Geometry of a hit, before the accelerator adds its ids.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct HitGeometry {
-    pub point: Vec3A,
-    pub point_error: Vec3A,
-    pub geom_normal: Vec3A,
-    pub shading_normal: Vec3A,
-    pub uv: Vec2,
-    /// See [`crate::SurfaceHit::refine_fallback`].
-    pub refine_fallback: bool,
-}
+use illum_math::{Ray, Vec3A};
 
 /// Every kind of surface illum can intersect.
 #[derive(Clone, Debug, PartialEq)]

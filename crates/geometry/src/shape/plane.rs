@@ -1,6 +1,6 @@
 //! The infinite plane `n·p = offset`, from any of the lecture's three descriptions.
 
-use super::{HitGeometry, ShapeHit};
+use crate::hit::{HitGeometry, ShapeHit};
 use illum_math::float::gamma;
 use illum_math::{Ray, Vec2, Vec3A};
 use std::fmt;

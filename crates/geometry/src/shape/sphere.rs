@@ -1,6 +1,6 @@
 //! The sphere as the implicit surface `f(p) = |p − c|² − r² = 0`.
 
-use super::{HitGeometry, ShapeHit};
+use crate::hit::{HitGeometry, ShapeHit};
 use illum_math::float::gamma;
 use illum_math::{Ray, Vec2, Vec3A};
 
@@ -136,7 +136,6 @@ impl Sphere {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::shape::Shape;
     use crate::test_support::{SplitMix, Stream, d64, naive, sphere_ref};
     use illum_math::spawn::spawn_ray;
     use illum_math::vector::refract;
@@ -288,7 +287,7 @@ mod tests {
         for (dist, r) in cases {
             let dir = Vec3A::new(0.3, -0.5, 0.8).normalize();
             let s = Sphere::new(dir * dist, r).unwrap();
-            let shape = Shape::Sphere(s);
+            let shape = s;
             let (mut worst, mut flips, mut naive_flips, mut clear) = (0.0f64, 0, 0, 0);
             for _ in 0..20_000 {
                 let o = Vec3A::new(
@@ -300,7 +299,7 @@ mod tests {
                 let Some(ray) = Ray::new(o, aim - o) else {
                     continue;
                 };
-                let reference = sphere_ref(&ray, &s);
+                let reference = sphere_ref(&ray, s.center, s.radius);
                 let hit = shape.intersect(&ray, f32::INFINITY);
                 let naive_hit = naive::sphere_hit(ray.origin, ray.dir, s.center, s.radius, 0.0);
                 let perp = {
@@ -349,7 +348,7 @@ mod tests {
                 1.0 + cdist * 1e-3,
             )
             .unwrap();
-            let shape = Shape::Sphere(s);
+            let shape = s;
             let (mut worst, mut near_root, mut naive_near) = (0.0f64, 0, 0);
             for _ in 0..5000 {
                 // A hit from outside, then an inward (refraction-like) ray from it.
@@ -368,7 +367,7 @@ mod tests {
                 let exit = shape
                     .intersect(&spawned, f32::INFINITY)
                     .expect("an inward ray must exit");
-                let (t0, t1, _) = sphere_ref(&spawned, &s).expect("f64 hits");
+                let (t0, t1, _) = sphere_ref(&spawned, s.center, s.radius).expect("f64 hits");
                 assert!(
                     t0 < 0.0 || t0 < 1e-3 * f64::from(s.radius),
                     "spawned origin is inside"
@@ -403,7 +402,7 @@ mod tests {
     #[test]
     fn case_09_camera_inside_and_at_the_centre() {
         let s = Sphere::new(Vec3A::new(1.0, 2.0, 3.0), 2.0).unwrap();
-        let shape = Shape::Sphere(s);
+        let shape = s;
         let mut rng = SplitMix(9);
         for _ in 0..1000 {
             let d = rng.unit();
@@ -430,7 +429,7 @@ mod tests {
             let h = shape
                 .intersect(&ray, f32::INFINITY)
                 .expect("from inside every ray hits");
-            let (_, t1, _) = sphere_ref(&ray, &s).unwrap();
+            let (_, t1, _) = sphere_ref(&ray, s.center, s.radius).unwrap();
             worst = worst.max((f64::from(h.t) - t1).abs() / t1);
         }
         assert!(
@@ -441,7 +440,7 @@ mod tests {
 
     #[test]
     fn case_10_tangent_ray_double_root() {
-        let s = Shape::Sphere(Sphere::new(Vec3A::ZERO, 1.0).unwrap());
+        let s = Sphere::new(Vec3A::ZERO, 1.0).unwrap();
         let ray = Ray::new(Vec3A::new(-5.0, 1.0, 0.0), Vec3A::X).unwrap();
         let h = s
             .intersect(&ray, f32::INFINITY)
@@ -468,7 +467,7 @@ mod tests {
     fn case_27_analytic_sphere_hit_grid() {
         for r in [1.0f32, 3.0] {
             let c = Vec3A::new(0.0, 1.0, 0.0);
-            let s = Shape::Sphere(Sphere::new(c, r).unwrap());
+            let s = Sphere::new(c, r).unwrap();
             for i in 0..21 {
                 for j in 0..21 {
                     let x = r * (2.0 * i as f32 / 21.0 - 1.0);

@@ -65,8 +65,8 @@ pub(crate) fn self_hits(
                     let oc = d64(spawned.origin) - d64(s.center);
                     let outside = oc.length() > f64::from(s.radius);
                     let hit = shape.intersect(&spawned, t_max).is_some();
-                    let impossible =
-                        oc.dot(d64(spawned.dir)) >= 0.0 || sphere_ref(&spawned, s).is_none();
+                    let impossible = oc.dot(d64(spawned.dir)) >= 0.0
+                        || sphere_ref(&spawned, s.center, s.radius).is_none();
                     !aimed_in && (!outside || (hit && impossible))
                 }
                 _ => shape.intersect(&spawned, t_max).is_some(),

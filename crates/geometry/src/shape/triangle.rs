@@ -5,7 +5,7 @@
 //! a shared vertex (docs/robustness.md, calibration C); this test misses none because neighbouring triangles
 //! evaluate the *same* 2D edge functions on the *same* vertex values, with ties resolved in f64.
 
-use super::{HitGeometry, ShapeHit};
+use crate::hit::{HitGeometry, ShapeHit};
 use illum_math::float::gamma;
 use illum_math::{Ray, Vec2, Vec3A};
 

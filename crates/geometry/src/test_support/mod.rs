@@ -92,12 +92,12 @@ pub(crate) fn d64(v: Vec3A) -> DVec3 {
 }
 
 /// f64 roots `(t0, t1)` of the same f32 ray and sphere, and the ray's distance from the centre.
-pub(crate) fn sphere_ref(ray: &Ray, s: &crate::Sphere) -> Option<(f64, f64, f64)> {
+pub(crate) fn sphere_ref(ray: &Ray, center: Vec3A, radius: f32) -> Option<(f64, f64, f64)> {
     let (o, d, c, r) = (
         d64(ray.origin),
         d64(ray.dir),
-        d64(s.center),
-        f64::from(s.radius),
+        d64(center),
+        f64::from(radius),
     );
     let f = o - c;
     let a = d.dot(d);

@@ -11,7 +11,7 @@ use glam::DVec3;
 use illum_math::Vec3A;
 use std::fmt;
 
-use super::Eval;
+use super::eval::Eval;
 use super::teapot::{TEAPOT_PATCHES, TEAPOT_VERTICES};
 
 #[derive(Clone, Copy, Debug, PartialEq)]

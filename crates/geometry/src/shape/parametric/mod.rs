@@ -27,21 +27,27 @@
 //! that band quadratically.
 
 mod bezier;
+mod eval;
+mod grid;
 mod interval;
 mod sphere;
+mod surface;
 pub mod teapot;
 mod torus;
 
 pub use bezier::{BezierPatch, NewellError, parse_newell, teapot, teapot_newell_text};
 pub use sphere::ParametricSphere;
+pub use surface::ParametricSurface;
 pub use torus::Torus;
 
-use super::{HitGeometry, ShapeHit, Triangle};
+use eval::Eval;
+
+use super::Triangle;
+use crate::hit::{HitGeometry, ShapeHit};
 use crate::transform::{Transform, TransformError};
 use glam::DVec3;
 use illum_math::float::gamma;
 use illum_math::{Ray, Vec2, Vec3A};
-use std::sync::Arc;
 
 /// Newton's step cap. Started from a grid hit, a regular point converges in 2–4 steps.
 pub const MAX_NEWTON_STEPS: u32 = 10;
@@ -56,123 +62,6 @@ pub const MAX_TESSELLATION: u32 = 4096;
 /// How far (in cells) a refined point may land outside its seed cell; the cell's BVH box is the
 /// surface's bounds over the cell grown by this much, so every accepted refined point lies in it.
 const CELL_DILATION: f64 = 0.25;
-
-/// Point and derivatives with respect to the normalised parameters `(s, t) ∈ [0, 1]²`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Eval {
-    pub p: DVec3,
-    pub ps: DVec3,
-    pub pt: DVec3,
-}
-
-/// The surface families. Every one is evaluated on the normalised domain `[0, 1]²`; the
-/// `uv` a hit reports is that normalised pair.
-#[derive(Clone, Debug, PartialEq)]
-pub enum ParametricSurface {
-    Sphere(ParametricSphere),
-    Torus(Torus),
-    /// Shared so that a `Shape` stays small and cheap to clone.
-    Bezier(Arc<BezierPatch>),
-}
-
-impl ParametricSurface {
-    #[inline]
-    pub(crate) fn eval(&self, s: f64, t: f64) -> Eval {
-        match self {
-            ParametricSurface::Sphere(x) => x.eval(s, t),
-            ParametricSurface::Torus(x) => x.eval(s, t),
-            ParametricSurface::Bezier(x) => x.eval(s, t),
-        }
-    }
-
-    /// Whether `s` and `t` wrap around (longitude, the torus's two angles).
-    #[inline]
-    fn periodic(&self) -> [bool; 2] {
-        match self {
-            ParametricSurface::Sphere(_) => [false, true],
-            ParametricSurface::Torus(_) => [true, true],
-            ParametricSurface::Bezier(_) => [false, false],
-        }
-    }
-
-    /// Grid cells `(nu, nv)` for a tessellation `n`: the sphere's longitude spans twice its
-    /// latitude's angle and the torus's major circle is the long way round, so they get `2n`.
-    fn grid_dims(&self, n: u32) -> (u32, u32) {
-        match self {
-            ParametricSurface::Sphere(_) => (n, 2 * n),
-            ParametricSurface::Torus(_) => (2 * n, n),
-            ParametricSurface::Bezier(_) => (n, n),
-        }
-    }
-
-    fn grid_point(&self, i: u32, j: u32, nu: u32, nv: u32) -> DVec3 {
-        match self {
-            ParametricSurface::Sphere(x) => x.grid_point(i, j, nu, nv),
-            ParametricSurface::Torus(x) => x.grid_point(i, j, nu, nv),
-            ParametricSurface::Bezier(x) => {
-                x.eval(f64::from(i) / f64::from(nu), f64::from(j) / f64::from(nv))
-                    .p
-            }
-        }
-    }
-
-    fn bounds_over(&self, s: (f64, f64), t: (f64, f64)) -> (DVec3, DVec3) {
-        match self {
-            ParametricSurface::Sphere(x) => x.bounds_over(s, t),
-            ParametricSurface::Torus(x) => x.bounds_over(s, t),
-            ParametricSurface::Bezier(x) => x.bounds_over(s, t),
-        }
-    }
-
-    /// The implicit form's unit gradient, for the surfaces that have one.
-    fn implicit_normal(&self, p: DVec3) -> Option<DVec3> {
-        match self {
-            ParametricSurface::Sphere(x) => x.implicit_normal(p),
-            ParametricSurface::Torus(x) => x.implicit_normal(p),
-            ParametricSurface::Bezier(_) => None,
-        }
-    }
-
-    /// Spheres and tori: similarities only (they are stored by centre and radii). Patches: any
-    /// affine map (Bézier patches are affinely invariant: transforming the control points
-    /// transforms the surface); a mirroring map transposes the control grid so that
-    /// `∂p/∂u × ∂p/∂v` keeps pointing to the same side of the surface (u and v swap roles).
-    pub fn transformed(&self, tr: &Transform) -> Result<ParametricSurface, TransformError> {
-        match self {
-            ParametricSurface::Sphere(x) => {
-                let scale = tr.similarity_scale().ok_or(TransformError::NotSimilarity)?;
-                ParametricSphere::new(tr.point(x.center), x.radius * scale)
-                    .map(ParametricSurface::Sphere)
-                    .ok_or(TransformError::Degenerate)
-            }
-            ParametricSurface::Torus(x) => {
-                let scale = tr.similarity_scale().ok_or(TransformError::NotSimilarity)?;
-                // A similarity maps the axis like any direction (for it, M⁻ᵀ ∝ M).
-                Torus::new(
-                    tr.point(x.center),
-                    tr.vector(x.axis),
-                    x.major_radius * scale,
-                    x.minor_radius * scale,
-                )
-                .map(ParametricSurface::Torus)
-                .ok_or(TransformError::Degenerate)
-            }
-            ParametricSurface::Bezier(x) => {
-                let mut points = x.points;
-                for p in &mut points {
-                    *p = tr.point(*p);
-                }
-                let patch = BezierPatch::new(points).ok_or(TransformError::NonFinite)?;
-                let patch = if tr.determinant() < 0.0 {
-                    patch.transposed()
-                } else {
-                    patch
-                };
-                Ok(ParametricSurface::Bezier(Arc::new(patch)))
-            }
-        }
-    }
-}
 
 /// Result of one Newton solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -327,94 +216,6 @@ impl Parametric {
     pub fn transformed(&self, tr: &Transform) -> Result<Parametric, TransformError> {
         let surface = self.surface.transformed(tr)?;
         Parametric::new(surface, self.tessellation, self.exact).ok_or(TransformError::Degenerate)
-    }
-
-    /// Grid vertex `(i, j)` rounded once to f32 (shared by all cells that touch it).
-    #[inline]
-    fn vertex(&self, i: u32, j: u32) -> DVec3 {
-        let (i, j) = (
-            if self.surface.periodic()[0] {
-                i % self.nu
-            } else {
-                i
-            },
-            if self.surface.periodic()[1] {
-                j % self.nv
-            } else {
-                j
-            },
-        );
-        self.surface
-            .grid_point(i, j, self.nu, self.nv)
-            .as_vec3a()
-            .as_dvec3()
-    }
-
-    /// `(s0, s1, t0, t1)` of a cell.
-    fn cell_rect(&self, cell: u32) -> (f64, f64, f64, f64) {
-        let (i, j) = (cell / self.nv, cell % self.nv);
-        let (nu, nv) = (f64::from(self.nu), f64::from(self.nv));
-        (
-            f64::from(i) / nu,
-            f64::from(i + 1) / nu,
-            f64::from(j) / nv,
-            f64::from(j + 1) / nv,
-        )
-    }
-
-    /// Parameters of triangle `sub`'s corners, in the triangle's vertex order. Triangle 0 of a
-    /// cell is `(00, 10, 11)`, triangle 1 is `(00, 11, 01)`: both wind like `∂p/∂u × ∂p/∂v`.
-    fn corner_params(&self, sub: u32) -> [(f64, f64); 3] {
-        let (s0, s1, t0, t1) = self.cell_rect(sub / 2);
-        if sub.is_multiple_of(2) {
-            [(s0, t0), (s1, t0), (s1, t1)]
-        } else {
-            [(s0, t0), (s1, t1), (s0, t1)]
-        }
-    }
-
-    fn corner_indices(&self, sub: u32) -> [(u32, u32); 3] {
-        let cell = sub / 2;
-        let (i, j) = (cell / self.nv, cell % self.nv);
-        if sub.is_multiple_of(2) {
-            [(i, j), (i + 1, j), (i + 1, j + 1)]
-        } else {
-            [(i, j), (i + 1, j + 1), (i, j + 1)]
-        }
-    }
-
-    /// Grid triangle `sub` (`0..triangle_slots()`), `None` when it has zero area (pole fans,
-    /// collapsed patch edges).
-    pub fn cell_triangle(&self, sub: u32) -> Option<Triangle> {
-        let v = self
-            .corner_indices(sub)
-            .map(|(i, j)| self.vertex(i, j).as_vec3a());
-        Triangle::new(v[0], v[1], v[2])
-    }
-
-    /// Conservative bounds of everything a hit on triangle `sub` can return: the triangle, and
-    /// for exact surfaces the surface over the cell grown by [`CELL_DILATION`] cells.
-    pub fn cell_bounds(&self, sub: u32, tri: &Triangle) -> (Vec3A, Vec3A) {
-        let (tlo, thi) = tri.bounds();
-        if !self.exact {
-            return (tlo, thi);
-        }
-        let (s0, s1, t0, t1) = self.cell_rect(sub / 2);
-        let ds = CELL_DILATION / f64::from(self.nu);
-        let dt = CELL_DILATION / f64::from(self.nv);
-        let [per_s, per_t] = self.surface.periodic();
-        let grow = |a: f64, b: f64, d: f64, periodic: bool| {
-            if periodic {
-                (a - d, b + d)
-            } else {
-                ((a - d).max(0.0), (b + d).min(1.0))
-            }
-        };
-        let (lo, hi) = self
-            .surface
-            .bounds_over(grow(s0, s1, ds, per_s), grow(t0, t1, dt, per_t));
-        let (slo, shi) = round_out(lo, hi);
-        (slo.min(tlo), shi.max(thi))
     }
 
     /// Newton's method on `S(s, t) − o − τ·d = 0` from `(s, t, τ)`: `J·Δ = −F` with

@@ -7,7 +7,7 @@ use glam::DVec3;
 use illum_math::Vec3A;
 use std::f64::consts::{PI, TAU};
 
-use super::Eval;
+use super::eval::Eval;
 use super::interval::sin_cos_range;
 
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -9,7 +9,7 @@ use glam::DVec3;
 use illum_math::Vec3A;
 use std::f64::consts::TAU;
 
-use super::Eval;
+use super::eval::Eval;
 use super::interval::{Interval, sin_cos_range};
 
 #[derive(Clone, Copy, Debug, PartialEq)]

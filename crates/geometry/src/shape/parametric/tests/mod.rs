@@ -10,6 +10,7 @@ use super::*;
 use crate::test_support::{Rng, Stream};
 use crate::{Accel, Primitive, Shape, SurfaceHit};
 use illum_math::spawn::spawn_ray;
+use std::sync::Arc;
 
 fn prim(surface: ParametricSurface, n: u32, exact: bool) -> Primitive {
     Primitive {
@@ -48,6 +49,22 @@ fn rays_at(center: Vec3A, spread: f32, d0: f32, d1: f32, count: usize, seed: u64
         .collect()
 }
 
+/// The refined hits of `rays` (each with its ray; every hit checked finite) and the number of
+/// hits that fell back instead of refining.
+fn refined_hits(accel: &Accel, rays: Vec<Ray>) -> (Vec<(Ray, SurfaceHit)>, usize) {
+    let mut fallbacks = 0;
+    let refined = rays
+        .into_iter()
+        .filter_map(|ray| {
+            let h = accel.closest_hit(&ray, f32::INFINITY)?;
+            assert!(finite_hit(&h), "finite hit {h:?}");
+            fallbacks += usize::from(h.refine_fallback);
+            (!h.refine_fallback).then_some((ray, h))
+        })
+        .collect();
+    (refined, fallbacks)
+}
+
 fn torus() -> Torus {
     Torus::new(
         Vec3A::new(1.0, 2.0, -3.0),
@@ -65,17 +82,9 @@ fn torus_hits_satisfy_the_implicit_quartic() {
     let scale = Parametric::new(ParametricSurface::Torus(t), 12, true)
         .unwrap()
         .scale;
-    let (mut hits, mut fallbacks, mut worst) = (0, 0, 0.0f64);
-    for ray in rays_at(t.center, 2.5, 4.0, 10.0, 4000, 1) {
-        let Some(h) = accel.closest_hit(&ray, f32::INFINITY) else {
-            continue;
-        };
-        assert!(finite_hit(&h), "finite hit {h:?}");
-        if h.refine_fallback {
-            fallbacks += 1;
-            continue;
-        }
-        hits += 1;
+    let (refined, fallbacks) = refined_hits(&accel, rays_at(t.center, 2.5, 4.0, 10.0, 4000, 1));
+    let (hits, mut worst) = (refined.len(), 0.0f64);
+    for (ray, h) in &refined {
         // Algebraic distance |f|/|∇f| to the torus in its local frame, in f64 from the f32 point.
         let q = t.to_local(h.point.as_dvec3());
         let (big, small) = (f64::from(t.major_radius), f64::from(t.minor_radius));
@@ -115,17 +124,10 @@ fn teapot_hits_lie_on_their_patch() {
         .flat_map(|p| p.points)
         .map(|p| p.abs().max_element())
         .fold(0.0, f32::max) as f64;
-    let (mut hits, mut fallbacks, mut worst) = (0, 0, 0.0f64);
-    for ray in rays_at(Vec3A::new(0.0, 0.0, 1.5), 2.0, 5.0, 12.0, 4000, 2) {
-        let Some(h) = accel.closest_hit(&ray, f32::INFINITY) else {
-            continue;
-        };
-        assert!(finite_hit(&h), "finite hit {h:?}");
-        if h.refine_fallback {
-            fallbacks += 1;
-            continue;
-        }
-        hits += 1;
+    let rays = rays_at(Vec3A::new(0.0, 0.0, 1.5), 2.0, 5.0, 12.0, 4000, 2);
+    let (refined, fallbacks) = refined_hits(&accel, rays);
+    let (hits, mut worst) = (refined.len(), 0.0f64);
+    for (_, h) in &refined {
         let s = patches[h.prim as usize]
             .eval(f64::from(h.uv.x), f64::from(h.uv.y))
             .p;
