@@ -4,7 +4,7 @@
 use super::expand;
 use super::frame::RayFrame;
 use super::prim::{PackedPrim, Primitive, Tables};
-use super::query::{Best, closest_hit_with};
+use super::query::{Best, closest_hit_with, planes_block, visit_planes};
 use crate::shape::Plane;
 use crate::{MaterialId, SurfaceHit};
 use illum_math::Ray;
@@ -60,11 +60,7 @@ impl BruteForce {
     }
 
     pub fn occluded(&self, ray: &Ray, t_max: f32) -> bool {
-        if self
-            .planes
-            .iter()
-            .any(|(p, _, _)| p.intersect(ray, t_max).is_some())
-        {
+        if planes_block(&self.planes, ray, t_max) {
             return true;
         }
         let Some(prep) = self.frame.prepare(ray, t_max) else {
@@ -82,10 +78,8 @@ impl BruteForce {
         t_max: f32,
         mut visit: impl FnMut(MaterialId, u32) -> ControlFlow<()>,
     ) -> bool {
-        for (p, m, _) in &self.planes {
-            if p.intersect(ray, t_max).is_some() && visit(*m, 1).is_break() {
-                return false;
-            }
+        if !visit_planes(&self.planes, ray, t_max, &mut visit) {
+            return false;
         }
         let Some(prep) = self.frame.prepare(ray, t_max) else {
             return true;

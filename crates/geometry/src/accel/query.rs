@@ -139,11 +139,7 @@ impl Accel {
 
     /// True when any surface lies on the segment `0 < t < t_max`.
     pub fn occluded(&self, ray: &Ray, t_max: f32) -> bool {
-        if self
-            .planes
-            .iter()
-            .any(|(p, _, _)| p.intersect(ray, t_max).is_some())
-        {
+        if planes_block(&self.planes, ray, t_max) {
             return true;
         }
         let Some(prep) = self.frame.prepare(ray, t_max) else {
@@ -208,10 +204,8 @@ impl Accel {
         t_max: f32,
         mut visit: impl FnMut(MaterialId, u32) -> ControlFlow<()>,
     ) -> bool {
-        for (p, m, _) in &self.planes {
-            if p.intersect(ray, t_max).is_some() && visit(*m, 1).is_break() {
-                return false;
-            }
+        if !visit_planes(&self.planes, ray, t_max, &mut visit) {
+            return false;
         }
         let Some(prep) = self.frame.prepare(ray, t_max) else {
             return true;
@@ -250,6 +244,27 @@ impl Accel {
                 .is_none_or(|r| b.ray_traverse_miss(r, closure)),
         }
     }
+}
+
+/// True when a plane lies on the segment `0 < t < t_max` (planes are tested beside the tree).
+#[inline]
+pub(crate) fn planes_block(planes: &[(Plane, MaterialId, u32)], ray: &Ray, t_max: f32) -> bool {
+    planes
+        .iter()
+        .any(|(p, _, _)| p.intersect(ray, t_max).is_some())
+}
+
+/// Reports every plane the segment `0 < t < t_max` crosses to `visit`; false when it broke.
+#[inline]
+pub(crate) fn visit_planes(
+    planes: &[(Plane, MaterialId, u32)],
+    ray: &Ray,
+    t_max: f32,
+    visit: &mut impl FnMut(MaterialId, u32) -> ControlFlow<()>,
+) -> bool {
+    planes
+        .iter()
+        .all(|(p, m, _)| p.intersect(ray, t_max).is_none() || visit(*m, 1).is_continue())
 }
 
 /// Shared by [`Accel`] and [`super::BruteForce`], which differ only in `search`, the closest
