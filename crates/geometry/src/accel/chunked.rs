@@ -3,12 +3,13 @@
 //! obvhs builds a CWBVH in three steps that each hold the whole scene: PLOC (boxes, two node
 //! buffers, Morton codes and the BVH2 at once: ≈ 250 bytes per primitive), reinsertion, and the
 //! BVH2 → CWBVH conversion (the BVH2 plus a 56-byte cost/decision record per BVH2 node: ≈ 210
-//! bytes per primitive). For a million triangles those transients were 60 % of the process's
+//! bytes per primitive). For a million triangles those transients are most of the process's
 //! peak. A large scene is therefore built in [`CHUNKS`] spatial chunks: the primitives are split
-//! at centroid medians (the first three levels of a top-down object-median build), each chunk goes through obvhs's full pipeline on its own, and the chunk CWBVHs are
-//! stitched under one 8-wide root node as they are made. Only one chunk's transients exist at a time, so they
-//! shrink eightfold; the tree differs from the one-piece build only above the chunk roots
-//! (measured in docs/performance.md: same traversal speed).
+//! at centroid medians (the first three levels of a top-down object-median build), each chunk
+//! goes through obvhs's full pipeline on its own, and the chunk CWBVHs are stitched under one
+//! 8-wide root node as they are made. Only one chunk's transients exist at a time, so they
+//! shrink eightfold; the tree differs from the one-piece build only above the chunk roots, at
+//! the same traversal speed (docs/performance.md, "Memory").
 //!
 //! The stitched root is encoded as obvhs encodes every node (Ylitie, Karras, Laine, "Efficient
 //! Incoherent Ray Traversal on GPUs Through Compressed Wide BVHs", HPG 2017, §3.1): an origin
@@ -131,9 +132,9 @@ pub(crate) fn build_chunked(
 
 /// Splits `ids` (the slice starting at `offset` of the full order) into `parts` (a power of
 /// two) equal halves, recursively, at a centroid median — on the axis whose two halves' boxes
-/// (`bounds`) have the least summed surface area, the split that overlaps least (measured on
-/// the 1M-triangle knot: as many node and triangle tests per ray as the one-piece tree, where
-/// the longest-axis median needed 3 % more node tests for coherent rays) — and pushes the
+/// (`bounds`) have the least summed surface area, the split that overlaps least (on the
+/// 1M-triangle knot it keeps the one-piece tree's node and triangle tests per ray, where the
+/// longest-axis median does not: docs/performance.md) — and pushes the
 /// parts' ranges, in order. The areas are estimated from 32 centroid bins per axis (one pass);
 /// ties are broken by index, so the split is the same on every run.
 fn median_split(

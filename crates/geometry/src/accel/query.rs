@@ -75,8 +75,8 @@ impl Accel {
         let (prims, surfaces, ray, kappa) = (&self.prims, &self.tables, &prep.ray, prep.kappa);
         let mut best = Best::new(prep.t_max);
         if let Tree::Linear = self.tree {
-            // The traversal closure's body, written out so it inlines (a closure call per
-            // primitive was a tenth of a 3-sphere render's instructions).
+            // The traversal closure's body, written out so it inlines: a closure call per
+            // primitive costs a 3-sphere render a tenth of its instructions (docs/performance.md).
             for (slot, p) in prims.iter().enumerate() {
                 if let Some(h) = p.intersect(surfaces, ray, best.limit()) {
                     best.offer(h, p.input, slot);

@@ -33,7 +33,7 @@ impl Sphere {
         // Clear misses without a square root (most tests of a small scene miss): with
         // |v|² > 1.000001·r² in f32, √ rounds to |v| ≥ r·(1 + 3.5e-7) > next_up(r), so the
         // discriminant below is negative — the same answer, without √'s latency (13 % of a
-        // local render's samples sat on it in `perf`). For r² ≥ 1e-20 the product cannot
+        // local render's samples sat on it in `perf`, docs/performance.md). For r² ≥ 1e-20 the product cannot
         // underflow to −0, which the test below would take for a tangent hit.
         let (vv, r2) = (v.length_squared(), r * r);
         if vv > r2 * 1.000_001 && r2 >= 1e-20 {
@@ -107,7 +107,8 @@ impl Sphere {
             geom_normal: n,
             shading_normal: n,
             // Computed on demand ([`Sphere::uv_at`]): an atan2, an acos and a remainder per hit
-            // were 5 % of a Whitted render's instructions (callgrind), and no material reads them.
+            // cost 5 % of a Whitted render's instructions (docs/performance.md), and no material
+            // reads them.
             uv: Vec2::ZERO,
             refine_fallback: false,
         }
