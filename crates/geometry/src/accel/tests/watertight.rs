@@ -89,17 +89,21 @@ pub(super) fn shared_edge_misses(
     (misses, naive_misses, counted)
 }
 
+/// Prints the `(misses, naive Möller–Trumbore misses, rays)` of a watertightness test and
+/// asserts that no ray fell through.
+fn assert_watertight(what: &str, center: Vec3A, (misses, naive, rays): (u64, u64, u64)) {
+    eprintln!("{what} at {center}: {misses} of {rays} missed (naive Möller–Trumbore: {naive})");
+    assert_eq!(
+        misses, 0,
+        "{what} at {center}: 0 of {rays} rays may fall through"
+    );
+}
+
 #[test]
 fn case_04_shared_edges_are_watertight() {
     for (center, size) in [(Vec3A::new(0.3, 0.2, 0.1), 1.0), (FAR, 16.0)] {
-        let (misses, naive, rays) = shared_edge_misses(center, size, 20_000, 4);
-        eprintln!(
-            "case 4 at {center}: {misses} of {rays} edge rays missed (naive Möller–Trumbore: {naive})"
-        );
-        assert_eq!(
-            misses, 0,
-            "case 4 at {center}: 0 rays aimed at the shared edge may hit neither triangle"
-        );
+        let counts = shared_edge_misses(center, size, 20_000, 4);
+        assert_watertight("case 4, rays at the shared edge", center, counts);
     }
     // Mitsuba test10_embree_robust_flag: the unit quad rotated 90° about (1,1,1)/√3, 32×32
     // cosine-hemisphere rays at the midpoint of its diagonal (0.5, 0.5, 0); all must hit.
@@ -220,13 +224,11 @@ pub(super) fn closed_icosphere_misses(
 #[test]
 fn case_05_shared_vertices_are_watertight() {
     for (center, size) in [(Vec3A::new(0.3, 0.2, 0.1), 1.0), (FAR, 16.0)] {
-        let (misses, naive, rays) = shared_vertex_misses(center, size, 10_000, 5);
-        eprintln!(
-            "case 5 fan at {center}: {misses} of {rays} vertex rays missed (naive Möller–Trumbore: {naive})"
-        );
-        assert_eq!(
-            misses, 0,
-            "case 5 at {center}: 0 rays aimed at the shared vertex (both sides) may miss the fan"
+        let counts = shared_vertex_misses(center, size, 10_000, 5);
+        assert_watertight(
+            "case 5, rays at a fan's vertex from both sides",
+            center,
+            counts,
         );
         let (m, n) = closed_icosphere_misses(center, 10.0 * size, 10_000, 55);
         eprintln!("case 5 closed icosphere at {center}: {m} of {n} interior rays missed");
