@@ -1,6 +1,6 @@
 //! The infinite plane `n·p = offset`, from any of the lecture's three descriptions.
 
-use super::{ShapeHit, SurfaceGeometry};
+use crate::hit::{HitGeometry, ShapeHit};
 use illum_math::float::gamma;
 use illum_math::{Ray, Vec2, Vec3A};
 use std::fmt;
@@ -96,7 +96,7 @@ impl Plane {
 
     /// Hit with `0 < t < t_max`. Written as a conjunction of strict comparisons so that the NaN
     /// of a ray lying in the plane (0/0) and the ±∞ of a parallel ray are rejected by
-    /// construction (robustness.md hard case 11).
+    /// construction (docs/robustness.md case 11).
     #[inline]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<ShapeHit> {
         let denom = self.normal.dot(ray.dir);
@@ -104,7 +104,7 @@ impl Plane {
         (t > 0.0 && t < t_max).then_some(ShapeHit::new(t, Vec2::ZERO))
     }
 
-    pub fn surface(&self, ray: &Ray, hit: ShapeHit) -> SurfaceGeometry {
+    pub fn surface(&self, ray: &Ray, hit: ShapeHit) -> HitGeometry {
         let n = self.normal;
         let raw = ray.at(hit.t);
         // Project back onto the plane: removes the error of t along the ray; for an axis-aligned
@@ -115,7 +115,7 @@ impl Plane {
         // (u, v): coordinates in an orthonormal basis of the plane (Duff et al. 2017).
         let (s, t) = orthonormal_basis(n);
         let uv = Vec2::new(s.dot(point), t.dot(point));
-        SurfaceGeometry {
+        HitGeometry {
             point,
             point_error,
             geom_normal: n,
@@ -188,21 +188,36 @@ mod tests {
     }
 
     #[test]
-    fn parallel_and_in_plane_rays_miss() {
-        let p = Plane::from_equation(0.0, 1.0, 0.0, 0.0).unwrap();
-        let in_plane = Ray::new(Vec3A::ZERO, Vec3A::X).unwrap();
+    fn case_11_rays_parallel_to_or_inside_a_plane() {
+        let plane = Plane::from_equation(0.0, 1.0, 0.0, -1.0).unwrap();
+        let in_plane = Ray::new(Vec3A::new(0.0, 1.0, 0.0), Vec3A::new(1.0, 0.0, 0.3)).unwrap();
         assert!(
-            p.intersect(&in_plane, f32::INFINITY).is_none(),
-            "0/0 = NaN rejected"
+            plane.intersect(&in_plane, f32::INFINITY).is_none(),
+            "case 11: origin on the plane, parallel (t = NaN) is a miss"
         );
-        let above = Ray::new(Vec3A::Y, Vec3A::X).unwrap();
+        let above = Ray::new(Vec3A::new(0.0, 2.0, 0.0), Vec3A::X).unwrap();
         assert!(
-            p.intersect(&above, f32::INFINITY).is_none(),
-            "−1/0 = −inf rejected"
+            plane.intersect(&above, f32::INFINITY).is_none(),
+            "case 11: parallel above (t = −inf) is a miss"
         );
-        let tiny = Ray::new(Vec3A::Y, Vec3A::new(1.0, -1e-30, 0.0)).unwrap();
-        let hit = p.intersect(&tiny, f32::INFINITY);
-        assert!(hit.is_none_or(|h| h.t.is_finite()), "never NaN");
+        let below = Ray::new(Vec3A::new(0.0, 0.0, 0.0), Vec3A::Z).unwrap();
+        assert!(
+            plane.intersect(&below, f32::INFINITY).is_none(),
+            "case 11: parallel below (t = +inf) is a miss"
+        );
+        // d·n = ±1e-30 (a denormal-level slope): finite or no hit, never NaN.
+        for dy in [1e-30f32, -1e-30, 1e-38, -1e-45] {
+            let r = Ray {
+                origin: Vec3A::new(0.0, 2.0, 0.0),
+                dir: Vec3A::new(1.0, dy, 0.0),
+            };
+            if let Some(h) = plane.intersect(&r, f32::INFINITY) {
+                assert!(
+                    h.t.is_finite(),
+                    "case 11: d·n = {dy:e} gives finite t or a miss, never NaN/inf"
+                );
+            }
+        }
     }
 
     #[test]

@@ -3,7 +3,7 @@
 
 use crate::toml_reader::{Result, Table};
 use illum_geometry::shape::parametric::{DEFAULT_TESSELLATION, parse_newell, teapot};
-use illum_geometry::{BezierPatch, Parametric, ParametricSphere, Shape, Surface, Torus};
+use illum_geometry::{BezierPatch, Parametric, ParametricSphere, ParametricSurface, Shape, Torus};
 use illum_math::Vec3A;
 use std::path::Path;
 use std::sync::Arc;
@@ -14,7 +14,7 @@ pub const SPHERE_KEYS: &[&str] = &["center", "radius"];
 pub const TORUS_KEYS: &[&str] = &["center", "axis", "major_radius", "minor_radius"];
 pub const BEZIER_KEYS: &[&str] = &["control_points", "path"];
 
-fn parametric(t: &Table<'_, '_>, surface: Surface) -> Result<Shape> {
+fn parametric(t: &Table<'_, '_>, surface: ParametricSurface) -> Result<Shape> {
     let tessellation = t.or("tessellation", DEFAULT_TESSELLATION, |v| {
         let n = v.u32()?;
         if (2..=4096).contains(&n) {
@@ -34,7 +34,7 @@ pub fn sphere(t: &Table<'_, '_>) -> Result<Vec<Shape>> {
     let center = t.req("center", |v| v.vec3())?;
     let radius = t.req("radius", |v| v.positive())?;
     let s = ParametricSphere::new(center, radius).ok_or_else(|| t.error("invalid sphere"))?;
-    Ok(vec![parametric(t, Surface::Sphere(s))?])
+    Ok(vec![parametric(t, ParametricSurface::Sphere(s))?])
 }
 
 /// `kind = "torus"`: a ring torus (`minor_radius < major_radius`) about `axis`.
@@ -51,7 +51,7 @@ pub fn torus(t: &Table<'_, '_>) -> Result<Vec<Shape>> {
         )));
     }
     let torus = Torus::new(center, axis, major, minor).ok_or_else(|| t.error("invalid torus"))?;
-    Ok(vec![parametric(t, Surface::Torus(torus))?])
+    Ok(vec![parametric(t, ParametricSurface::Torus(torus))?])
 }
 
 /// `kind = "bezier_patch"`: 16 `control_points` row by row, or a Newell patch file at `path`
@@ -94,7 +94,7 @@ pub fn bezier(t: &Table<'_, '_>, scene_file: &Path) -> Result<Vec<Shape>> {
     };
     patches
         .into_iter()
-        .map(|p| parametric(t, Surface::Bezier(Arc::new(p))))
+        .map(|p| parametric(t, ParametricSurface::Bezier(Arc::new(p))))
         .collect()
 }
 
@@ -102,6 +102,6 @@ pub fn bezier(t: &Table<'_, '_>, scene_file: &Path) -> Result<Vec<Shape>> {
 pub fn teapot_patches(t: &Table<'_, '_>) -> Result<Vec<Shape>> {
     teapot()
         .into_iter()
-        .map(|p| parametric(t, Surface::Bezier(Arc::new(p))))
+        .map(|p| parametric(t, ParametricSurface::Bezier(Arc::new(p))))
         .collect()
 }

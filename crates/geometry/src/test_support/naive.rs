@@ -1,5 +1,6 @@
 //! The naive f32 forms that the robust code replaces, kept only to measure what each fix buys
-//! (tests/robustness.rs and benches/robust_vs_naive.rs). Never used by the renderer.
+//! (the hard-case unit tests of this crate and benches/robust_vs_naive.rs). Never used by the
+//! renderer.
 #![allow(dead_code)]
 
 use illum_math::Vec3A;
@@ -31,7 +32,7 @@ pub fn sphere_hit(o: Vec3A, d: Vec3A, c: Vec3A, r: f32, t_min: f32) -> Option<f3
 }
 
 /// Möller–Trumbore as obvhs 0.4.0 writes it: the sign-bit test treats −0.0 barycentrics as
-/// outside (obvhs.md pitfall 3).
+/// outside (docs/obvhs.md pitfall 3).
 pub fn moller_trumbore(
     o: Vec3A,
     d: Vec3A,
