@@ -86,25 +86,39 @@ impl Csv {
     }
 }
 
+/// `illum ARGS…`, which must succeed.
+fn succeeds(args: &[&str]) {
+    let o = run(args);
+    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+}
+
+/// `illum ARGS…`, which must fail as bad input (exit 2); its stderr.
+fn bad_input(args: &[&str]) -> String {
+    let o = run(args);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+    stderr(&o)
+}
+
+/// `illum study SCENE -o OUT --repeat 1 --quiet EXTRA…`, which must succeed; its `study.csv`.
+fn study(scene: &Path, out: &Path, extra: &[&str]) -> Csv {
+    let (scene, dir) = (scene.to_str().unwrap(), out.to_str().unwrap());
+    succeeds(&[&["study", scene, "-o", dir, "--repeat", "1", "-q"], extra].concat());
+    Csv::read(&out.join("study.csv"))
+}
+
+/// `illum compare SCENE -o OUT --quiet EXTRA…`, which must succeed; its `compare.json`.
+fn compare(scene: &Path, out: &Path, extra: &[&str]) -> serde_json::Value {
+    let (scene, dir) = (scene.to_str().unwrap(), out.to_str().unwrap());
+    succeeds(&[&["compare", scene, "-o", dir, "-q"], extra].concat());
+    serde_json::from_str(&std::fs::read_to_string(out.join("compare.json")).unwrap()).unwrap()
+}
+
 #[test]
 fn study_quick_writes_an_ordered_csv_with_a_zero_error_reference() {
     let dir = scratch("study_quick");
     let scene = write(&dir, "scene.toml", &mirror_glass(48, 32));
     let out = dir.join("out");
-    let o = run(&[
-        "study",
-        scene.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--quick",
-        "--repeat",
-        "1",
-        "--threads",
-        "2",
-        "--quiet",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let csv = Csv::read(&out.join("study.csv"));
+    let csv = study(&scene, &out, &["--quick", "--threads", "2"]);
     for knob in ["integrator", "max_depth", "min_weight", "spp"] {
         csv.col(knob);
     }
@@ -121,9 +135,10 @@ fn study_quick_writes_an_ordered_csv_with_a_zero_error_reference() {
     ] {
         csv.col(col);
     }
-    // The quick ladder, in the documented order.
+    // The quick ladder, in the documented order; the local row has the depth it renders
+    // with (none: 0).
     let expect = [
-        ("integrator", "local", "8", "1"),
+        ("integrator", "local", "0", "1"),
         ("max_depth", "whitted", "0", "1"),
         ("max_depth", "whitted", "1", "1"),
         ("max_depth", "whitted", "2", "1"),
@@ -135,13 +150,13 @@ fn study_quick_writes_an_ordered_csv_with_a_zero_error_reference() {
         assert_eq!(csv.get(i, "index"), i.to_string());
         assert_eq!(csv.get(i, "sweep"), *sweep, "row {i}");
         assert_eq!(csv.get(i, "integrator"), *integrator, "row {i}");
-        if *integrator == "whitted" {
-            assert_eq!(csv.get(i, "max_depth"), *depth, "row {i}");
-        }
+        assert_eq!(csv.get(i, "max_depth"), *depth, "row {i}");
         assert_eq!(csv.get(i, "spp"), *spp, "row {i}");
     }
     assert!((csv.num(4, "min_weight") - 1.0 / 255.0).abs() < 1e-9);
     assert_eq!(csv.num(3, "min_weight"), 0.0);
+    assert_eq!(csv.num(0, "min_weight"), 0.0);
+    assert_eq!(csv.num(0, "deepest_level"), 0.0);
     // The reference is the last row (the most accurate setting) and only it.
     for i in 0..csv.rows.len() {
         assert_eq!(csv.get(i, "reference"), (i == 5).to_string(), "row {i}");
@@ -196,24 +211,11 @@ fn study_against_a_given_reference_and_bad_references() {
         ],
     );
     let out = dir.join("out");
-    let args = |r: &Path| {
-        vec![
-            "study".to_string(),
-            scene.to_str().unwrap().into(),
-            "-o".into(),
-            out.to_str().unwrap().into(),
-            "--quick".into(),
-            "--repeat".into(),
-            "1".into(),
-            "--quiet".into(),
-            "--reference".into(),
-            r.to_str().unwrap().into(),
-        ]
-    };
-    let a = args(&reference);
-    let o = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
-    assert!(o.status.success(), "{}", stderr(&o));
-    let csv = Csv::read(&out.join("study.csv"));
+    let csv = study(
+        &scene,
+        &out,
+        &["--quick", "--reference", reference.to_str().unwrap()],
+    );
     // No ladder row is the reference; the row equal to the given image has zero error.
     assert!((0..csv.rows.len()).all(|i| csv.get(i, "reference") == "false"));
     let same = csv.row_of("whitted d2 w0 1spp");
@@ -226,39 +228,31 @@ fn study_against_a_given_reference_and_bad_references() {
     let small = dir.join("small.exr");
     render(&scene, &small, &["--width", "8", "--height", "8"]);
     for bad in [small, dir.join("missing.exr"), dir.join("scene.toml")] {
-        let a = args(&bad);
-        let o = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
-        assert_eq!(
-            o.status.code(),
-            Some(2),
-            "{}: {}",
-            bad.display(),
-            stderr(&o)
-        );
-        assert!(stderr(&o).contains(bad.to_str().unwrap()), "{}", stderr(&o));
+        let bad = bad.to_str().unwrap();
+        let (scene, out) = (scene.to_str().unwrap(), out.to_str().unwrap());
+        let e = bad_input(&[
+            "study",
+            scene,
+            "-o",
+            out,
+            "--quick",
+            "-q",
+            "--reference",
+            bad,
+        ]);
+        assert!(e.contains(bad), "{e}");
     }
 }
 
-/// The expected shape on a Whitted scene (issue 5): error falls with depth until the longest
+/// The expected shape on a Whitted scene: error falls with depth until the longest
 /// specular chain that matters, then stays; adaptive depth control reaches the full-depth error
 /// with fewer rays (times are not asserted: they belong in benchmarks).
 #[test]
 fn study_shape_on_the_mirror_glass_scene() {
     let dir = scratch("study_shape");
     let scene = write(&dir, "scene.toml", &mirror_glass(64, 36));
-    let out = dir.join("out");
-    let o = run(&[
-        "study",
-        scene.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--repeat",
-        "1",
-        "--quiet",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let csv = Csv::read(&out.join("study.csv"));
-    assert_eq!(csv.rows.len(), 21, "17 rows plus 4 adaptive-AA thresholds");
+    let csv = study(&scene, &dir.join("out"), &[]);
+    assert_eq!(csv.rows.len(), 21, "8 + 13 rows (the ladder's docs)");
     let depth = |d: u32| csv.num(csv.row_of(&format!("whitted d{d} w0 1spp")), "rmse");
     // Falls while specular chains are cut: d0 → d1 (mirror, glass surface), d1 → d2 (through
     // the glass), d2 → d3 (the mirror seen in the glass and vice versa). The errors are against
@@ -306,16 +300,7 @@ fn compare_writes_every_output_with_consistent_numbers() {
     let (w, h) = (60u32, 34u32);
     let scene = write(&dir, "scene.toml", &mirror_glass(w, h));
     let out = dir.join("out");
-    let o = run(&[
-        "compare",
-        scene.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--threads",
-        "2",
-        "--quiet",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let json = compare(&scene, &out, &["--threads", "2"]);
     for f in [
         "local_phong.exr",
         "local_phong.png",
@@ -332,8 +317,6 @@ fn compare_writes_every_output_with_consistent_numbers() {
     let sbs = read_png(&out.join("side_by_side.png"));
     assert_eq!(sbs.width(), 3 * w + 2 * 6);
     assert!(sbs.height() > h);
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("compare.json")).unwrap()).unwrap();
     let renders = json["renders"].as_array().unwrap();
     let names: Vec<&str> = renders
         .iter()
@@ -384,23 +367,17 @@ fn compare_writes_every_output_with_consistent_numbers() {
     assert!(g["by_effect"]["reflection"].as_f64() > g["by_effect"]["refraction"].as_f64());
     let md = std::fs::read_to_string(out.join("compare.md")).unwrap();
     assert!(md.contains("| local phong |") && md.contains("reflection alone"));
+    assert!(
+        md.ends_with(").\n") && !md.ends_with("\n\n"),
+        "one final newline"
+    );
 }
 
 #[test]
 fn compare_of_a_scene_without_global_effects_changes_nothing() {
     let dir = scratch("compare_diffuse");
     let scene = write(&dir, "scene.toml", DIFFUSE);
-    let out = dir.join("out");
-    let o = run(&[
-        "compare",
-        scene.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "-q",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("compare.json")).unwrap()).unwrap();
+    let json = compare(&scene, &dir.join("out"), &[]);
     // The local Phong render is the Whitted render bit for bit.
     let phong = &json["renders"][0]["error_vs_whitted"];
     assert_eq!(phong["rmse"], 0.0);
@@ -427,35 +404,16 @@ fn compare_and_study_reject_bad_output_and_scenes() {
     let dir = scratch("compare_bad");
     let scene = write(&dir, "scene.toml", DIFFUSE);
     let file = write(&dir, "afile", "x");
+    let (scene, file) = (scene.to_str().unwrap(), file.to_str().unwrap());
+    let missing = dir.join("missing.toml");
+    let out = dir.join("o");
+    let (missing, out) = (missing.to_str().unwrap(), out.to_str().unwrap());
     for cmd in ["compare", "study"] {
-        let o = run(&[
-            cmd,
-            scene.to_str().unwrap(),
-            "-o",
-            file.to_str().unwrap(),
-            "-q",
-        ]);
-        assert_eq!(o.status.code(), Some(2), "{cmd}: {}", stderr(&o));
-        assert!(stderr(&o).contains("not a directory"), "{}", stderr(&o));
-        let missing = dir.join("missing.toml");
-        let o = run(&[
-            cmd,
-            missing.to_str().unwrap(),
-            "-o",
-            dir.join("o").to_str().unwrap(),
-            "-q",
-        ]);
-        assert_eq!(o.status.code(), Some(2), "{cmd}: {}", stderr(&o));
+        let e = bad_input(&[cmd, scene, "-o", file, "-q"]);
+        assert!(e.contains("not a directory"), "{e}");
+        bad_input(&[cmd, missing, "-o", out, "-q"]);
     }
-    let o = run(&[
-        "study",
-        scene.to_str().unwrap(),
-        "-o",
-        dir.join("o").to_str().unwrap(),
-        "--repeat",
-        "0",
-    ]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    bad_input(&["study", scene, "-o", out, "--repeat", "0"]);
 }
 
 /// Scenes with parametric surfaces get the tessellation sweep: the grid as the surface, then
@@ -491,20 +449,7 @@ minor_radius = 0.4
 material = "m"
 "#,
     );
-    let out = dir.join("out");
-    let o = run(&[
-        "study",
-        scene.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--repeat",
-        "1",
-        "--max-depth",
-        "1",
-        "--quiet",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let csv = Csv::read(&out.join("study.csv"));
+    let csv = study(&scene, &dir.join("out"), &["--max-depth", "1"]);
     let err = |label: &str| csv.num(csv.row_of(label), "rmse");
     for n in [4, 8, 16, 32] {
         csv.row_of(&format!("whitted d1 w0 1spp tess{n} grid"));

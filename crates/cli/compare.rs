@@ -104,9 +104,9 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
         bar.set_position(done as u64);
         bar.set_message(what.to_string());
     };
-    let c = illum_study::compare(&loaded.scene, &pool, &progress);
+    let c = illum_study::compare::run(&loaded.scene, &pool, &progress);
     bar.finish_and_clear();
-    illum_study::compare::write_comparison(&a.output, &a.scene, &c).map_err(|e| {
+    illum_study::write::comparison(&a.output, &a.scene, &c).map_err(|e| {
         Failure::render(format!(
             "{}: cannot write the comparison: {e}",
             a.output.display()

@@ -145,7 +145,7 @@ pub fn run(a: &StudyArgs) -> Result<(), Failure> {
     let study = illum_study::study::run(&a.scene, scene, &ladder, &options, &pool, &progress);
     bar.finish_and_clear();
     let machine = machine_description(study.threads);
-    illum_study::study::write_study(&a.output, &study, &machine).map_err(|e| {
+    illum_study::write::study(&a.output, &study, &machine).map_err(|e| {
         Failure::render(format!(
             "{}: cannot write the study: {e}",
             a.output.display()

@@ -20,16 +20,14 @@
 //! transmitted shadow seen in a mirror): `interaction_only` counts those. Effects the scene's
 //! effect plan does not call for are not rendered: their share is 0 by construction.
 
-use crate::figure::{self, captioned, heat_map, side_by_side, srgb_image};
+use crate::figure::{captioned, heat_map, side_by_side, srgb_image};
 use crate::metrics::{ErrorMetrics, ImageRef, format_value, json_value, measure};
-use illum_render::output::{write_atomic, write_exr};
 use illum_render::{
     EffectPlan, Film, Hooks, IntegratorKind, RenderOutput, RenderSettings, Scene, render_with_plan,
 };
 use illum_shading::ReflectionModel;
 use serde_json::json;
-use std::io;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Largest per-channel linear change that does not count as a change.
 pub const CHANGE_THRESHOLD: f32 = 1.0 / 255.0;
@@ -66,10 +64,56 @@ pub struct EffectSplit {
 }
 
 pub struct Comparison {
+    /// One per entry of [`RENDERS`], in its order.
     pub renders: Vec<CompareRender>,
     pub split: EffectSplit,
     /// Index into `renders` of the local render with the Whitted render's model.
     pub local_same_model: usize,
+}
+
+/// One render of `compare`: its file stem, integrator and reflection model (`None`: the
+/// scene's).
+pub struct RenderSpec {
+    pub name: &'static str,
+    pub integrator: IntegratorKind,
+    pub model: Option<ReflectionModel>,
+}
+
+/// The renders of `compare`, in the order of its files, tables and JSON. A new integrator
+/// (another reference, say) is one more entry here; [`REFERENCE`] picks the one every error is
+/// measured against, and the effect split always uses the Whitted entry ([`WHITTED`]).
+pub const RENDERS: [RenderSpec; 3] = [
+    RenderSpec {
+        name: "local_phong",
+        integrator: IntegratorKind::Local,
+        model: Some(ReflectionModel::Phong),
+    },
+    RenderSpec {
+        name: "local_blinn",
+        integrator: IntegratorKind::Local,
+        model: Some(ReflectionModel::Blinn),
+    },
+    RenderSpec {
+        name: "whitted",
+        integrator: IntegratorKind::Whitted,
+        model: None,
+    },
+];
+
+/// Index into [`RENDERS`] of the Whitted render (the effect split and the figure use it).
+pub const WHITTED: usize = 2;
+/// Index into [`RENDERS`] of the reference of every error.
+pub const REFERENCE: usize = WHITTED;
+
+impl Comparison {
+    /// The Whitted render.
+    pub fn whitted(&self) -> &CompareRender {
+        &self.renders[WHITTED]
+    }
+    /// The render every error is measured against.
+    pub fn reference(&self) -> &CompareRender {
+        &self.renders[REFERENCE]
+    }
 }
 
 fn with(
@@ -86,7 +130,7 @@ fn with(
 }
 
 /// Renders everything `compare` needs on `pool`; `progress(done, total, what)` before each render.
-pub fn compare(
+pub fn run(
     scene: &Scene,
     pool: &rayon::ThreadPool,
     progress: &dyn Fn(usize, usize, &str),
@@ -99,9 +143,9 @@ pub fn compare(
         + usize::from(whitted_plan.reflection)
         + usize::from(whitted_plan.refraction)
         + usize::from(whitted_plan.transmitted_shadows);
-    let total = 3 + split_renders;
+    let total = RENDERS.len() + split_renders;
     let mut step = 0;
-    let mut run = |what: &str, settings: &RenderSettings, plan: Option<EffectPlan>| {
+    let mut render_one = |what: &str, settings: &RenderSettings, plan: Option<EffectPlan>| {
         progress(step, total, what);
         step += 1;
         let plan = plan.unwrap_or_else(|| EffectPlan::new(&scene.world, &scene.camera, settings));
@@ -117,42 +161,38 @@ pub fn compare(
     };
 
     let mut renders = Vec::new();
-    for (name, integrator, m) in [
-        ("local_phong", IntegratorKind::Local, ReflectionModel::Phong),
-        ("local_blinn", IntegratorKind::Local, ReflectionModel::Blinn),
-        ("whitted", IntegratorKind::Whitted, model),
-    ] {
-        let settings = with(base, integrator, m);
-        let output = run(name, &settings, None);
+    for spec in &RENDERS {
+        let settings = with(base, spec.integrator, spec.model.unwrap_or(model));
+        let output = render_one(spec.name, &settings, None);
         renders.push(CompareRender {
-            name: name.to_string(),
+            name: spec.name.to_string(),
             settings,
             output,
             error: ErrorMetrics::ZERO,
             flip_map: Vec::new(),
         });
     }
-    let whitted_film = renders[2].output.film.clone();
+    let whitted_film = renders[WHITTED].output.film.clone();
+    let reference_film = renders[REFERENCE].output.film.clone();
     for r in &mut renders {
         let (error, map) = measure(
             &ImageRef::of_film(&r.output.film),
-            &ImageRef::of_film(&whitted_film),
+            &ImageRef::of_film(&reference_film),
         );
         r.error = error;
         r.flip_map = map;
     }
-    let local_same_model = if model == ReflectionModel::Phong {
-        0
-    } else {
-        1
-    };
+    let local_same_model = RENDERS
+        .iter()
+        .position(|r| r.integrator == IntegratorKind::Local && r.model == Some(model))
+        .unwrap_or(0);
 
     // The effect split (module docs).
     let local_settings = with(base, IntegratorKind::Local, model);
     let mut extra_seconds = 0.0;
     let mut base_plan = EffectPlan::new(&scene.world, &scene.camera, &local_settings);
     base_plan.transmitted_shadows = false;
-    let base_render = run("base (no effects)", &local_settings, Some(base_plan));
+    let base_render = render_one("base (no effects)", &local_settings, Some(base_plan));
     extra_seconds += base_render.seconds;
     let base_film = base_render.film;
     let mut share_of =
@@ -162,7 +202,7 @@ pub fn compare(
             }
             let mut plan = whitted_plan.clone();
             edit(&mut plan);
-            let out = run(what, &whitted_settings, Some(plan));
+            let out = render_one(what, &whitted_settings, Some(plan));
             extra_seconds += out.seconds;
             Some(out.film)
         };
@@ -274,7 +314,7 @@ fn model_label(s: &RenderSettings) -> String {
 /// The three-panel figure: local (same model) | Whitted | FLIP heat map of local against Whitted.
 pub fn side_by_side_figure(c: &Comparison) -> image::RgbImage {
     let local = &c.renders[c.local_same_model];
-    let whitted = &c.renders[2];
+    let whitted = c.whitted();
     let caption = |r: &CompareRender| {
         let rays = &r.output.stats.rays;
         vec![
@@ -329,7 +369,7 @@ fn rays_json(out: &RenderOutput) -> serde_json::Value {
 
 /// `compare.json`.
 pub fn compare_json(scene_path: &Path, c: &Comparison) -> serde_json::Value {
-    let s = &c.renders[2].settings;
+    let s = &c.reference().settings;
     let renders: Vec<serde_json::Value> = c
         .renders
         .iter()
@@ -364,8 +404,8 @@ pub fn compare_json(scene_path: &Path, c: &Comparison) -> serde_json::Value {
         "max_depth": s.max_depth,
         "min_weight": s.min_weight,
         "seed": s.seed,
-        "threads": c.renders[2].output.threads,
-        "reference": "whitted",
+        "threads": c.reference().output.threads,
+        "reference": c.reference().name,
         "renders": renders,
         "global_adds": {
             "threshold": CHANGE_THRESHOLD,
@@ -414,7 +454,7 @@ fn pct(v: f64) -> String {
 
 /// `compare.md`.
 pub fn compare_markdown(scene_path: &Path, c: &Comparison) -> String {
-    let s = &c.renders[2].settings;
+    let s = &c.reference().settings;
     let mut md = String::new();
     md.push_str(&format!(
         "# illum compare: {}\n\n{}×{} pixels, {} spp, max depth {}, min weight {}, {} threads. \
@@ -425,7 +465,7 @@ pub fn compare_markdown(scene_path: &Path, c: &Comparison) -> String {
         s.spp,
         s.max_depth,
         crate::ladder::min_weight_label(s.min_weight),
-        c.renders[2].output.threads
+        c.reference().output.threads
     ));
     md.push_str("| render | seconds | camera | shadow | reflection | refraction | total rays | RMSE | relMSE | PSNR (dB) | FLIP |\n");
     md.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
@@ -492,35 +532,4 @@ pub fn compare_markdown(scene_path: &Path, c: &Comparison) -> String {
         crate::metrics::FLIP_PIXELS_PER_DEGREE
     ));
     md
-}
-
-/// Writes every output of `compare` into `dir` (which must exist); returns the files written.
-pub fn write_comparison(dir: &Path, scene_path: &Path, c: &Comparison) -> io::Result<Vec<PathBuf>> {
-    let mut written = Vec::new();
-    for r in &c.renders {
-        let exr = dir.join(format!("{}.exr", r.name));
-        write_exr(
-            &exr,
-            &r.output.film,
-            &exr_attributes(&r.settings, &r.output),
-        )?;
-        written.push(exr);
-        let png = dir.join(format!("{}.png", r.name));
-        illum_render::output::write_png(&png, &r.output.film)?;
-        written.push(png);
-    }
-    let sbs = dir.join("side_by_side.png");
-    figure::write_png_image(&sbs, &side_by_side_figure(c))?;
-    written.push(sbs);
-    let json_path = dir.join("compare.json");
-    let text = serde_json::to_string_pretty(&compare_json(scene_path, c))
-        .map_err(io::Error::other)?
-        + "\n";
-    write_atomic(&json_path, |w| io::Write::write_all(w, text.as_bytes()))?;
-    written.push(json_path);
-    let md_path = dir.join("compare.md");
-    let md = compare_markdown(scene_path, c);
-    write_atomic(&md_path, |w| io::Write::write_all(w, md.as_bytes()))?;
-    written.push(md_path);
-    Ok(written)
 }

@@ -4,7 +4,9 @@
 //! a knob becomes a render setting, and [`KNOBS`] lists the CSV columns. The ladder varies one
 //! knob at a time, in this order (rows of `study.csv` come out in it):
 //!
-//! 1. `integrator`: local (ray casting, hard shadows), at spp 1;
+//! 1. `integrator`: local (ray casting, hard shadows), at spp 1, with `max_depth` and
+//!    `min_weight` 0: the local render traces no secondary rays, so it has no depth to cap and
+//!    no weight to cut (the values in its row are what it renders with);
 //! 2. `max_depth`: the Whitted tracer at depth 0, 1, …, top (default 8), `min_weight` 0, spp 1;
 //! 3. `min_weight` (adaptive depth control): 1/1024, 1/255, 1/64, 1/16 at the top depth, spp 1
 //!    (0 is the last row of step 2);
@@ -16,8 +18,10 @@
 //!    (`exact = false`), then with exact Newton refinement (`exact = true`).
 //!
 //! A setting appears once: where a sweep would repeat a setting an earlier sweep already has,
-//! the row is not repeated. The reference is the most accurate setting: Whitted, top depth,
-//! `min_weight` 0, the largest spp — the last row.
+//! the row is not repeated: `min_weight` 0 and spp 1 are the last row of step 2. So the full
+//! ladder has `top_depth + 13` rows (1 + top_depth + 1 + 4 + 3 + 4): 21 at the default top depth
+//! 8, and 8 more (29) with the tessellation sweep. The reference is the most accurate setting:
+//! Whitted, top depth, `min_weight` 0, the largest spp (the last row of step 4).
 //!
 //! Tessellation is a property of the scene's geometry, not of `RenderSettings`: a row with
 //! `tessellation` set renders a copy of the world whose parametric surfaces are re-gridded
@@ -250,7 +254,7 @@ impl Ladder {
             Sweep::Integrator,
             Setting {
                 integrator: IntegratorKind::Local,
-                max_depth: top_depth,
+                max_depth: 0,
                 min_weight: 0.0,
                 spp: 1,
                 aa_threshold: None,
@@ -328,6 +332,26 @@ mod tests {
         );
         assert_eq!(tess, want, "grid first, then exact, coarse to fine");
         assert_eq!(l.steps[l.reference].setting.spp, 64);
+        // The counts the module docs give.
+        assert_eq!((l.steps.len(), p.steps.len()), (21, 29));
+        for top in [0, 1, 3, 12] {
+            assert_eq!(
+                Ladder::full(top).steps.len(),
+                top as usize + 13,
+                "top {top}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_local_row_has_the_depth_and_weight_it_renders_with() {
+        for l in [Ladder::full(8), Ladder::quick()] {
+            let local = &l.steps[0].setting;
+            assert_eq!(local.integrator, IntegratorKind::Local);
+            assert_eq!((local.max_depth, local.min_weight), (0, 0.0));
+            let knobs = local.knob_values();
+            assert_eq!((knobs[1].as_str(), knobs[2].as_str()), ("0", "0"));
+        }
     }
 
     #[test]

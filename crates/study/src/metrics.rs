@@ -77,8 +77,12 @@ fn check_sizes(test: &ImageRef<'_>, reference: &ImageRef<'_>) {
     assert_eq!(reference.pixels.len(), test.pixels.len());
 }
 
-/// Root mean squared error on linear values (mean over pixels and the three channels).
-pub fn rmse(test: &ImageRef<'_>, reference: &ImageRef<'_>) -> f64 {
+/// The mean of `term(v, ref)` over every pixel and the three channels, on linear values.
+fn channel_mean(
+    test: &ImageRef<'_>,
+    reference: &ImageRef<'_>,
+    term: impl Fn(f64, f64) -> f64,
+) -> f64 {
     check_sizes(test, reference);
     let n = 3 * test.pixels.len();
     if n == 0 {
@@ -90,31 +94,20 @@ pub fn rmse(test: &ImageRef<'_>, reference: &ImageRef<'_>) -> f64 {
         .zip(reference.pixels)
         .map(|(&t, &r)| {
             let (t, r) = (channels(t), channels(r));
-            (0..3).map(|c| (t[c] - r[c]).powi(2)).sum::<f64>()
+            (0..3).map(|c| term(t[c], r[c])).sum::<f64>()
         })
         .sum();
-    (sum / n as f64).sqrt()
+    sum / n as f64
+}
+
+/// Root mean squared error on linear values (mean over pixels and the three channels).
+pub fn rmse(test: &ImageRef<'_>, reference: &ImageRef<'_>) -> f64 {
+    channel_mean(test, reference, |v, r| (v - r).powi(2)).sqrt()
 }
 
 /// pbrt-v4's relative MSE: `mean((v − ref)² / (ref + 0.01)²)` over pixels and channels.
 pub fn relmse(test: &ImageRef<'_>, reference: &ImageRef<'_>) -> f64 {
-    check_sizes(test, reference);
-    let n = 3 * test.pixels.len();
-    if n == 0 {
-        return 0.0;
-    }
-    let sum: f64 = test
-        .pixels
-        .iter()
-        .zip(reference.pixels)
-        .map(|(&t, &r)| {
-            let (t, r) = (channels(t), channels(r));
-            (0..3)
-                .map(|c| (t[c] - r[c]).powi(2) / (r[c] + 0.01).powi(2))
-                .sum::<f64>()
-        })
-        .sum();
-    sum / n as f64
+    channel_mean(test, reference, |v, r| (v - r).powi(2) / (r + 0.01).powi(2))
 }
 
 /// PSNR in dB of 8-bit sRGB bytes (any layout, same length): `10·log10(255²/MSE)`, +∞ when equal.

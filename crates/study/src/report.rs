@@ -2,6 +2,7 @@
 //! table of every setting, and the images of the Pareto-front settings with their FLIP error
 //! maps as PNG data URIs.
 
+use crate::compare::rays_short;
 use crate::figure::{encode_png, heat_map, srgb_image};
 use crate::metrics::ImageRef;
 use crate::study::{Reference, Study};
@@ -61,20 +62,10 @@ pub fn html(study: &Study, svg: &str, machine: &str) -> io::Result<String> {
             )
         }
     };
+    const STYLE: &str = include_str!("report.css");
     h.push_str(&format!(
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
-         <title>illum study: {scene}</title>\n<style>\n\
-         body {{ font-family: sans-serif; margin: 2em auto; max-width: 1100px; color: #222; }}\n\
-         table {{ border-collapse: collapse; font-size: 0.85em; }}\n\
-         th, td {{ border: 1px solid #ccc; padding: 0.2em 0.5em; text-align: right; }}\n\
-         th {{ background: #eee; }} td.l {{ text-align: left; white-space: nowrap; }}\n\
-         tr.pareto td {{ background: #fdecea; font-weight: bold; }}\n\
-         tr.ref td {{ background: #e8f4fd; }}\n\
-         figure {{ display: inline-block; margin: 0.5em; vertical-align: top; }}\n\
-         figure img {{ max-width: 520px; display: block; }}\n\
-         .pair {{ display: flex; gap: 4px; }} .pair img {{ max-width: 520px; }}\n\
-         figcaption {{ font-size: 0.85em; margin-top: 0.3em; }}\n\
-         </style>\n</head>\n<body>\n<h1>illum study: <code>{scene}</code></h1>\n\
+         <title>illum study: {scene}</title>\n<style>\n{STYLE}</style>\n</head>\n<body>\n<h1>illum study: <code>{scene}</code></h1>\n\
          <p>{}×{} pixels, model {}, seed {}; every time is the median of {} run(s) of the \
          render loop on {} thread(s) ({}); errors are against {reference}. The sweep took \
          {:.1} s in all.</p>\n",
@@ -125,12 +116,12 @@ pub fn html(study: &Study, svg: &str, machine: &str) -> io::Result<String> {
                 ""
             },
             p.seconds,
-            r.camera,
-            r.shadow,
-            r.reflection,
-            r.refraction,
-            r.total(),
-            p.output.stats.rays_saved_by_adc,
+            rays_short(r.camera),
+            rays_short(r.shadow),
+            rays_short(r.reflection),
+            rays_short(r.refraction),
+            rays_short(r.total()),
+            rays_short(p.output.stats.rays_saved_by_adc),
             p.mean_tree_depth(),
             num(p.error.rmse),
             num(p.error.relmse),
@@ -144,8 +135,9 @@ pub fn html(study: &Study, svg: &str, machine: &str) -> io::Result<String> {
     }
     h.push_str(
         "</table>\n<p>Highlighted rows are on the Pareto front. ADC = adaptive depth \
-        control (<code>min_weight</code>). <code>study.csv</code> has the same rows with every \
-        knob and full precision.</p>\n",
+        control (<code>min_weight</code>). Rays in thousands (k) and millions (M); \
+        <code>study.csv</code> has the same rows with every knob, exact counts and full \
+        precision.</p>\n",
     );
 
     h.push_str(
@@ -166,7 +158,7 @@ pub fn html(study: &Study, svg: &str, machine: &str) -> io::Result<String> {
              height=\"{hh}\"></div>\n<figcaption><b>{label}</b>: {:.4} s, {} rays, RMSE {}, \
              relMSE {}, FLIP {}</figcaption>\n</figure>\n",
             p.seconds,
-            p.output.stats.rays.total(),
+            rays_short(p.output.stats.rays.total()),
             num(p.error.rmse),
             num(p.error.relmse),
             num(p.error.flip),
@@ -190,6 +182,58 @@ pub fn html(study: &Study, svg: &str, machine: &str) -> io::Result<String> {
 
 #[cfg(test)]
 mod tests {
+    use crate::testing::tiny_study;
+
+    /// The rules of the page's style sheet whose selector names `element`.
+    fn rules<'a>(html: &'a str, element: &str) -> Vec<&'a str> {
+        let style = &html[html.find("<style>").unwrap()..html.find("</style>").unwrap()];
+        style
+            .split('}')
+            .filter(|r| {
+                r.split('{').next().is_some_and(|sel| {
+                    sel.split(|c: char| !c.is_alphanumeric())
+                        .any(|w| w == element)
+                })
+            })
+            .collect()
+    }
+
+    #[test]
+    fn pictures_keep_their_aspect_and_fit_the_column() {
+        let study = tiny_study();
+        let svg = crate::plot::svg(&study).unwrap();
+        let html = super::html(&study, &svg, "test machine").unwrap();
+        // Every rule that sizes an image or the plot lets the height follow the width.
+        for element in ["img", "svg"] {
+            let r = rules(&html, element);
+            assert!(!r.is_empty(), "{element}");
+            for rule in r {
+                assert!(rule.contains("height: auto"), "{rule}");
+                assert!(
+                    !rule.contains("px;") || !rule.contains(" height: "),
+                    "{rule}"
+                );
+                assert!(!rule.contains("max-width: 520px"), "{rule}");
+            }
+        }
+        // The width/height attributes (the browser's aspect ratio before the PNG decodes) are
+        // the film's own; no inline style overrides them.
+        let w = study.base.width;
+        let h = study.base.height;
+        let imgs = html.matches("<img ").count();
+        assert_eq!(imgs, 2 * study.points.iter().filter(|p| p.pareto).count());
+        assert_eq!(
+            html.matches(&format!("width=\"{w}\" height=\"{h}\""))
+                .count(),
+            imgs
+        );
+        assert!(!html.contains("style=\""));
+        // The setting labels may wrap (numbers do not): the table narrows to the column.
+        let labels = rules(&html, "l");
+        assert!(labels.len() == 1 && labels[0].contains("white-space: normal"), "{labels:?}");
+        assert!(rules(&html, "body")[0].contains("max-width: 1100px"));
+    }
+
     #[test]
     fn escape_covers_markup() {
         assert_eq!(

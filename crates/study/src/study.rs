@@ -1,6 +1,6 @@
 //! `illum study`: sweep the ladder, time every setting (median of `repeat` runs), measure its
-//! error against the reference, find the Pareto front, and write `study.csv`, the plot and
-//! `report.html`.
+//! error against the reference, find the Pareto front, and format `study.csv` (the files are
+//! written by [`crate::write::study`]).
 
 use crate::ladder::{KNOBS, Ladder, Step};
 use crate::metrics::{ErrorMetrics, ImageRef, format_value, measure};
@@ -332,37 +332,6 @@ pub fn csv_text(study: &Study) -> io::Result<String> {
         .into_inner()
         .map_err(|e| io::Error::other(e.to_string()))?;
     String::from_utf8(bytes).map_err(io::Error::other)
-}
-
-/// Writes `study.csv`, `study.svg`, `study.png`, `report.html` (and `reference.exr` when the
-/// reference is a ladder setting) into `dir`, which must exist. Returns the files written.
-pub fn write_study(dir: &Path, study: &Study, machine: &str) -> io::Result<Vec<PathBuf>> {
-    use illum_render::output::write_atomic;
-    let mut written = Vec::new();
-    let mut put = |name: &str, bytes: &[u8]| -> io::Result<()> {
-        let path = dir.join(name);
-        write_atomic(&path, |w| io::Write::write_all(w, bytes))?;
-        written.push(path);
-        Ok(())
-    };
-    put("study.csv", csv_text(study)?.as_bytes())?;
-    let svg = crate::plot::svg(study).map_err(io::Error::other)?;
-    put("study.svg", svg.as_bytes())?;
-    let png = crate::figure::encode_png(&crate::plot::bitmap(study).map_err(io::Error::other)?)?;
-    put("study.png", &png)?;
-    let html = crate::report::html(study, &svg, machine)?;
-    put("report.html", html.as_bytes())?;
-    if let Some(i) = study.reference_index() {
-        let p = &study.points[i];
-        let path = dir.join("reference.exr");
-        illum_render::output::write_exr(
-            &path,
-            &p.output.film,
-            &crate::compare::exr_attributes(&p.settings, &p.output),
-        )?;
-        written.push(path);
-    }
-    Ok(written)
 }
 
 #[cfg(test)]
