@@ -34,13 +34,24 @@ impl Metric {
     }
 }
 
-/// Where the reference image comes from.
+/// Where the reference image comes from. Another source (a render by another integrator, say)
+/// is one more variant here and in [`Reference::film`]; [`run`] picks it from the options.
 #[derive(Clone, Debug)]
 pub enum Reference {
     /// The ladder's most accurate setting (its index).
     Ladder(usize),
     /// A linear EXR image given by the user.
     File { path: PathBuf, film: Film },
+}
+
+impl Reference {
+    /// The reference image, given the study's measured points.
+    pub fn film<'a>(&'a self, points: &'a [Point]) -> &'a Film {
+        match self {
+            Reference::Ladder(i) => &points[*i].output.film,
+            Reference::File { film, .. } => film,
+        }
+    }
 }
 
 pub struct StudyOptions {
@@ -211,19 +222,14 @@ pub fn run(
         });
     }
     progress(total, total, "measuring errors");
-    let (reference, ref_film) = match &options.reference {
-        Some((path, film)) => (
-            Reference::File {
-                path: path.clone(),
-                film: film.clone(),
-            },
-            film.clone(),
-        ),
-        None => (
-            Reference::Ladder(ladder.reference),
-            points[ladder.reference].output.film.clone(),
-        ),
+    let reference = match &options.reference {
+        Some((path, film)) => Reference::File {
+            path: path.clone(),
+            film: film.clone(),
+        },
+        None => Reference::Ladder(ladder.reference),
     };
+    let ref_film = reference.film(&points).clone();
     for p in &mut points {
         let (error, map) = measure(
             &ImageRef::of_film(&p.output.film),
