@@ -230,7 +230,10 @@ mod tests {
         assert!(!html.contains("style=\""));
         // The setting labels may wrap (numbers do not): the table narrows to the column.
         let labels = rules(&html, "l");
-        assert!(labels.len() == 1 && labels[0].contains("white-space: normal"), "{labels:?}");
+        assert!(
+            labels.len() == 1 && labels[0].contains("white-space: normal"),
+            "{labels:?}"
+        );
         assert!(rules(&html, "body")[0].contains("max-width: 1100px"));
     }
 
