@@ -104,6 +104,10 @@ pub const RENDERS: [RenderSpec; 3] = [
 pub const WHITTED: usize = 2;
 /// Index into [`RENDERS`] of the reference of every error.
 pub const REFERENCE: usize = WHITTED;
+const _: () = assert!(matches!(
+    RENDERS[WHITTED].integrator,
+    IntegratorKind::Whitted
+));
 
 impl Comparison {
     /// The Whitted render.
