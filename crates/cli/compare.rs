@@ -46,9 +46,9 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
         bar.set_position(done as u64);
         bar.set_message(what.to_string());
     };
-    let cmp = illum_study::compare(job.scene(), &pool, &progress);
+    let cmp = illum_study::compare::run(job.scene(), &pool, &progress);
     bar.finish_and_clear();
-    illum_study::compare::write_comparison(&c.output, &c.scene, &cmp).map_err(|e| {
+    illum_study::write::comparison(&c.output, &c.scene, &cmp).map_err(|e| {
         Failure::render(format!(
             "{}: cannot write the comparison: {e}",
             c.output.display()

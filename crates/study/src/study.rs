@@ -1,6 +1,6 @@
 //! `illum study`: sweep the ladder, time every setting (median of `repeat` runs), measure its
-//! error against the reference, find the Pareto front, and write `study.csv`, the plot and
-//! `report.html`.
+//! error against the reference, find the Pareto front, and format `study.csv` (the files are
+//! written by [`crate::write::study`]).
 
 use crate::ladder::{KNOBS, Ladder, Step};
 use crate::metrics::{ErrorMetrics, ImageRef, format_value, measure};
@@ -34,13 +34,24 @@ impl Metric {
     }
 }
 
-/// Where the reference image comes from.
+/// Where the reference image comes from. Another source (a render by another integrator, say)
+/// is one more variant here and in [`Reference::film`]; [`run`] picks it from the options.
 #[derive(Clone, Debug)]
 pub enum Reference {
     /// The ladder's most accurate setting (its index).
     Ladder(usize),
     /// A linear EXR image given by the user.
     File { path: PathBuf, film: Film },
+}
+
+impl Reference {
+    /// The reference image, given the study's measured points.
+    pub fn film<'a>(&'a self, points: &'a [Point]) -> &'a Film {
+        match self {
+            Reference::Ladder(i) => &points[*i].output.film,
+            Reference::File { film, .. } => film,
+        }
+    }
 }
 
 pub struct StudyOptions {
@@ -211,19 +222,14 @@ pub fn run(
         });
     }
     progress(total, total, "measuring errors");
-    let (reference, ref_film) = match &options.reference {
-        Some((path, film)) => (
-            Reference::File {
-                path: path.clone(),
-                film: film.clone(),
-            },
-            film.clone(),
-        ),
-        None => (
-            Reference::Ladder(ladder.reference),
-            points[ladder.reference].output.film.clone(),
-        ),
+    let reference = match &options.reference {
+        Some((path, film)) => Reference::File {
+            path: path.clone(),
+            film: film.clone(),
+        },
+        None => Reference::Ladder(ladder.reference),
     };
+    let ref_film = reference.film(&points).clone();
     for p in &mut points {
         let (error, map) = measure(
             &ImageRef::of_film(&p.output.film),
@@ -332,37 +338,6 @@ pub fn csv_text(study: &Study) -> io::Result<String> {
         .into_inner()
         .map_err(|e| io::Error::other(e.to_string()))?;
     String::from_utf8(bytes).map_err(io::Error::other)
-}
-
-/// Writes `study.csv`, `study.svg`, `study.png`, `report.html` (and `reference.exr` when the
-/// reference is a ladder setting) into `dir`, which must exist. Returns the files written.
-pub fn write_study(dir: &Path, study: &Study, machine: &str) -> io::Result<Vec<PathBuf>> {
-    use illum_render::output::write_atomic;
-    let mut written = Vec::new();
-    let mut put = |name: &str, bytes: &[u8]| -> io::Result<()> {
-        let path = dir.join(name);
-        write_atomic(&path, |w| io::Write::write_all(w, bytes))?;
-        written.push(path);
-        Ok(())
-    };
-    put("study.csv", csv_text(study)?.as_bytes())?;
-    let svg = crate::plot::svg(study).map_err(io::Error::other)?;
-    put("study.svg", svg.as_bytes())?;
-    let png = crate::figure::encode_png(&crate::plot::bitmap(study).map_err(io::Error::other)?)?;
-    put("study.png", &png)?;
-    let html = crate::report::html(study, &svg, machine)?;
-    put("report.html", html.as_bytes())?;
-    if let Some(i) = study.reference_index() {
-        let p = &study.points[i];
-        let path = dir.join("reference.exr");
-        illum_render::output::write_exr(
-            &path,
-            &p.output.film,
-            &illum_render::exr_header::timed_attributes(&p.settings, &p.output, &study.scene_path),
-        )?;
-        written.push(path);
-    }
-    Ok(written)
 }
 
 #[cfg(test)]
