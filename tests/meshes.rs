@@ -499,3 +499,37 @@ fn binary_obj_and_scene_files_are_quoted_with_escapes() {
     assert!(printable(&o.stderr), "{:?}", stderr(&o));
     assert!(stderr(&o).contains("namé\\x1b[31m"), "{}", stderr(&o));
 }
+
+#[test]
+fn a_transform_that_collapses_triangles_adds_one_warning_at_its_key() {
+    let dir = scratch("collapsing_transform");
+    let data = data_file("degenerate_fan.obj");
+    // 1e-30 squared underflows f32: the fan's two good triangles lose their area too.
+    let object = format!("kind = \"mesh\"\npath = \"{data}\"\nscale = 1e-30");
+    let s = write(&dir, "s.toml", &scene(&object, ""));
+    let loaded = illum_scene::load_file(&s).unwrap_or_else(|e| panic!("{e}"));
+    let b = loaded.scene.world.accel.stats();
+    assert_eq!((b.mesh_triangles, b.mesh_degenerate_skipped), (0, 5));
+    assert_eq!(loaded.warnings.len(), 2, "{:?}", loaded.warnings);
+    let line = loaded.warnings[1].as_str();
+    assert!(
+        line.contains("`object[0].scale`")
+            && line.contains("2 more triangle(s) have no area after the transform"),
+        "{line}"
+    );
+}
+
+#[test]
+fn the_commands_print_each_skipped_triangle_warning_once() {
+    let dir = scratch("fan_warning_once");
+    let object = format!(
+        "kind = \"mesh\"\npath = \"{}\"",
+        data_file("degenerate_fan.obj")
+    );
+    let s = write(&dir, "s.toml", &scene(&object, ""));
+    let o = run(&["check", s.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert_eq!(err.matches("without area").count(), 1, "{err}");
+    assert!(!err.contains("zero-area"), "{err}");
+}

@@ -165,12 +165,6 @@ fn scene_warnings(path: &Path, scene: &Scene) -> Vec<String> {
             b.duplicates_dropped
         ));
     }
-    if b.mesh_degenerate_skipped > 0 {
-        out.push(format!(
-            "{} zero-area mesh triangle(s) skipped",
-            b.mesh_degenerate_skipped
-        ));
-    }
     out
 }
 

@@ -237,7 +237,9 @@ mod tests {
 
     #[test]
     fn materials_in_use_from_the_primitives_match_the_accelerators_answer() {
-        use illum_geometry::{Parametric, ParametricSphere, ParametricSurface, Triangle, TriangleMesh};
+        use illum_geometry::{
+            Parametric, ParametricSphere, ParametricSurface, Triangle, TriangleMesh,
+        };
         use std::sync::Arc;
         let v = |x: f32, y: f32| Vec3A::new(x, y, 0.0);
         let tri = Triangle::new(v(0.0, 0.0), v(1.0, 0.0), v(0.0, 1.0)).unwrap();
@@ -286,7 +288,9 @@ mod tests {
                 material: 5,
             },
             Primitive {
-                shape: Shape::Parametric(Parametric::new(ParametricSurface::Sphere(ps), 8, true).unwrap()),
+                shape: Shape::Parametric(
+                    Parametric::new(ParametricSurface::Sphere(ps), 8, true).unwrap(),
+                ),
                 material: 6,
             },
             Primitive {

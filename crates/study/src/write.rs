@@ -42,7 +42,11 @@ pub fn comparison(dir: &Path, scene_path: &Path, c: &Comparison) -> io::Result<V
     };
     for r in &c.renders {
         files.with(&format!("{}.exr", r.name), |p| {
-            write_exr(p, &r.output.film, &timed_attributes(&r.settings, &r.output, scene_path))
+            write_exr(
+                p,
+                &r.output.film,
+                &timed_attributes(&r.settings, &r.output, scene_path),
+            )
         })?;
         files.with(&format!("{}.png", r.name), |p| write_png(p, &r.output.film))?;
     }

@@ -87,3 +87,11 @@ pub fn mesh(
     .map_err(|e| pv.error(format!("{}: {e}", path.display())))?;
     Ok((Shape::Mesh(Arc::new(mesh)), default))
 }
+
+/// Faces of a mesh shape that have no area (the accelerator skips them).
+pub fn zero_area_faces(shape: &Shape) -> usize {
+    match shape {
+        Shape::Mesh(m) => (0..m.len()).filter(|&f| m.triangle(f).is_none()).count(),
+        _ => 0,
+    }
+}

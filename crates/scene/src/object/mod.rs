@@ -56,10 +56,28 @@ pub fn object(
     let tr = transform(t)?;
     if kind == "mesh" {
         let (shape, material) = mesh::mesh(t, limits, materials, warnings)?;
-        prims.push(Primitive {
-            shape: place(t, shape, tr)?,
-            material,
-        });
+        let key = tr.as_ref().map(|(_, key)| *key);
+        let before = key.map_or(0, |_| mesh::zero_area_faces(&shape));
+        let shape = place(t, shape, tr)?;
+        // The OBJ reader warned about the faces without area in the file; a transform can
+        // collapse more (a tiny scale), and the accelerator skips those too: say so here,
+        // where the key that did it is known, so every skipped triangle has its warning.
+        if let Some(key) = key {
+            let after = mesh::zero_area_faces(&shape);
+            if after > before {
+                warnings.push(
+                    t.error_at(
+                        key,
+                        format!(
+                            "{} more triangle(s) have no area after the transform and are skipped",
+                            after - before
+                        ),
+                    )
+                    .one_line(),
+                );
+            }
+        }
+        prims.push(Primitive { shape, material });
         return Ok(kind);
     }
     let material = materials.reference(t)?;
