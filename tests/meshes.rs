@@ -504,8 +504,9 @@ fn binary_obj_and_scene_files_are_quoted_with_escapes() {
 fn a_transform_that_collapses_triangles_adds_one_warning_at_its_key() {
     let dir = scratch("collapsing_transform");
     let data = data_file("degenerate_fan.obj");
-    // 1e-30 squared underflows f32: the fan's two good triangles lose their area too.
-    let object = format!("kind = \"mesh\"\npath = \"{data}\"\nscale = 1e-30");
+    // At x = 1e9 the f32 spacing is 64: the unit quad's corners x = 0 and x = 1 land on one
+    // value, so the fan's two good triangles lose their area too.
+    let object = format!("kind = \"mesh\"\npath = \"{data}\"\ntranslate = [1e9, 0.0, 0.0]");
     let s = write(&dir, "s.toml", &scene(&object, ""));
     let loaded = illum_scene::load_file(&s).unwrap_or_else(|e| panic!("{e}"));
     let b = loaded.scene.world.accel.stats();
@@ -513,7 +514,7 @@ fn a_transform_that_collapses_triangles_adds_one_warning_at_its_key() {
     assert_eq!(loaded.warnings.len(), 2, "{:?}", loaded.warnings);
     let line = loaded.warnings[1].as_str();
     assert!(
-        line.contains("`object[0].scale`")
+        line.contains("`object[0].translate`")
             && line.contains("2 more triangle(s) have no area after the transform"),
         "{line}"
     );
@@ -527,9 +528,13 @@ fn the_commands_print_each_skipped_triangle_warning_once() {
         data_file("degenerate_fan.obj")
     );
     let s = write(&dir, "s.toml", &scene(&object, ""));
-    let o = run(&["check", s.to_str().unwrap()]);
+    let out = dir.join("fan.png");
+    let o = run(&["render", s.to_str().unwrap(), "-o", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     let err = stderr(&o);
     assert_eq!(err.matches("without area").count(), 1, "{err}");
     assert!(!err.contains("zero-area"), "{err}");
+    let o = run(&["check", s.to_str().unwrap()]);
+    let listed = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert_eq!(listed.matches("without area").count(), 1, "{listed}");
 }
