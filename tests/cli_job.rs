@@ -230,7 +230,8 @@ fn compare_summarises_errors_with_four_significant_digits() {
     let err = stderr(&o);
     assert!(o.status.success(), "{err}");
     let rows: Vec<&str> = err.lines().filter(|l| l.contains(" RMSE ")).collect();
-    assert_eq!(rows.len(), 3, "{err}");
+    // Three renders against Whitted, local and Whitted against the path-traced ground truth.
+    assert_eq!(rows.len(), 5, "{err}");
     for row in &rows {
         for metric in ["RMSE", "FLIP"] {
             let value = row

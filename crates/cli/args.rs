@@ -12,6 +12,8 @@ use std::path::PathBuf;
 pub enum IntegratorArg {
     Local,
     Whitted,
+    /// Path tracing: the indirect light the ambient term stands in for
+    Path,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -157,6 +159,10 @@ pub struct WindowArgs {
     /// [default: the whole frame]
     #[arg(long, value_name = "I/N", value_parser = parse_tile)]
     pub tile: Option<TileSpec>,
+    /// Render only samples A..B of each pixel's spp (B exclusive); `illum merge` adds slices
+    /// weighted by their sample counts [default: all samples]
+    #[arg(long, value_name = "A..B", value_parser = crate::samples::parse_range)]
+    pub spp_range: Option<crate::samples::SampleRange>,
 }
 
 /// What `compare` and `study` share: the scene, the output directory and the settings both

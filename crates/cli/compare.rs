@@ -22,6 +22,10 @@ pub struct CompareArgs {
         "Adaptive depth control threshold; 0 disables it",
         illum_study::ladder::min_weight_label(RenderSettings::default().min_weight)))]
     pub min_weight: Option<f32>,
+    /// Samples per pixel of the path-traced ground truth (local | Whitted | path, the errors
+    /// against it and the fitted ambient); 0 skips it [default: 64]
+    #[arg(long, default_value_t = 64, value_parser = non_negative_u32)]
+    pub path_spp: u32,
 }
 
 pub fn run(a: &CompareArgs) -> Result<(), Failure> {
@@ -54,12 +58,34 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
             c.output.display()
         ))
     })?;
+    let truth = ground_truth(a, &job, &pool, &cmp)?;
     if let Some(w) = cmp.renders.iter().find(|r| r.name == "whitted")
         && let Some(line) = depth_cap_warning(&w.output.stats, w.settings.max_depth, "--max-depth")
     {
         eprintln!("warning: the Whitted render: {line}");
     }
     if !c.quiet {
+        if let Some(g) = &truth {
+            for (name, e) in &g.errors {
+                eprintln!(
+                    "{name:<12} vs path ({} spp): RMSE {}  FLIP {}",
+                    g.settings.spp,
+                    short(e.rmse),
+                    short(e.flip)
+                );
+            }
+            let (f, la) = (g.fit.fitted, g.scene_ambient);
+            eprintln!(
+                "fitted ambient La* = ({:.4}, {:.4}, {:.4}) against the scene's La = ({:.4}, {:.4}, {:.4}); wrote {}",
+                f[0],
+                f[1],
+                f[2],
+                la[0],
+                la[1],
+                la[2],
+                c.output.join("ground_truth.md").display()
+            );
+        }
         for r in &cmp.renders {
             eprintln!(
                 "{:<12} {:>8.3} s {:>10} rays  RMSE {}  FLIP {}",
@@ -77,4 +103,34 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
         );
     }
     Ok(())
+}
+
+/// The path-traced ground truth (`--path-spp` samples): local (the Whitted render's model) |
+/// Whitted | path | indirect, the errors against path and the fitted ambient.
+fn ground_truth(
+    a: &CompareArgs,
+    job: &Job,
+    pool: &rayon::ThreadPool,
+    cmp: &illum_study::Comparison,
+) -> Result<Option<illum_study::ground_truth::GroundTruth>, Failure> {
+    if a.path_spp == 0 {
+        return Ok(None);
+    }
+    let local = &cmp.renders[cmp.local_same_model];
+    let Some(whitted) = cmp.renders.iter().find(|r| r.name == "whitted") else {
+        return Ok(None);
+    };
+    let panels = [
+        (local.name.as_str(), &local.output.film),
+        (whitted.name.as_str(), &whitted.output.film),
+    ];
+    let g = illum_study::ground_truth::ground_truth(job.scene(), pool, a.path_spp, &panels);
+    illum_study::ground_truth::write_ground_truth(&a.common.output, &a.common.scene, &g, &panels)
+        .map_err(|e| {
+        Failure::render(format!(
+            "{}: cannot write the ground truth: {e}",
+            a.common.output.display()
+        ))
+    })?;
+    Ok(Some(g))
 }

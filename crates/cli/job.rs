@@ -71,6 +71,7 @@ impl Job {
         {
             let s = &mut loaded.scene.settings;
             s.window = crate::tile::window(req.window.crop, req.window.tile, s.width, s.height)?;
+            crate::samples::apply(req.window.spp_range, s)?;
         }
         crate::limits::check_final(&limits, &loaded.scene.settings, &req.settings)?;
         let scene = &loaded.scene;
@@ -81,7 +82,7 @@ impl Job {
             &loaded.material_names,
         );
         let mut warnings = loaded.warnings.clone();
-        warnings.extend(scene_warnings(req.scene, scene));
+        warnings.extend(scene_warnings(req.scene, scene, &loaded.material_names));
         Ok(Job {
             plan,
             format,
@@ -148,7 +149,7 @@ impl Job {
 }
 
 /// What a scene lacks that a user would not guess from a black image.
-fn scene_warnings(path: &Path, scene: &Scene) -> Vec<String> {
+fn scene_warnings(path: &Path, scene: &Scene, names: &[String]) -> Vec<String> {
     let mut out = Vec::new();
     if scene.world.lights.is_empty() {
         out.push(format!(
@@ -157,6 +158,9 @@ fn scene_warnings(path: &Path, scene: &Scene) -> Vec<String> {
             path.display()
         ));
     }
+    if scene.settings.integrator == IntegratorKind::Path {
+        out.extend(energy_warnings(scene, names));
+    }
     let b = scene.world.accel.stats();
     if b.duplicates_dropped > 0 {
         out.push(format!(
@@ -164,6 +168,30 @@ fn scene_warnings(path: &Path, scene: &Scene) -> Vec<String> {
              filter shadows)",
             b.duplicates_dropped
         ));
+    }
+    out
+}
+
+/// One line per material that can reflect more than it receives in some channel (its albedo
+/// under its BRDF plus `kr` and `kt`): under the path tracer its light grows with every bounce.
+fn energy_warnings(scene: &Scene, names: &[String]) -> Vec<String> {
+    let model = scene.settings.model;
+    let mut out = Vec::new();
+    for (i, m) in scene.world.materials.iter().enumerate() {
+        let bound = illum_shading::brdf::reflectance_bound(model, m);
+        if bound.max_element() > 1.0 {
+            let name = names
+                .get(i)
+                .map_or_else(|| format!("#{i}"), |n| format!("\"{n}\""));
+            out.push(format!(
+                "material {name} can reflect more than it receives: its albedo under the {} BRDF \
+                 ({}) plus reflect and transmit is {:?}, above 1 in a channel, so the path tracer \
+                 creates energy there",
+                m.brdf.name(),
+                model.name(),
+                bound.to_array()
+            ));
+        }
     }
     out
 }
@@ -193,6 +221,7 @@ pub fn apply_overrides(scene: &mut Scene, a: &SettingsArgs) -> Result<(), Failur
         s.integrator = match i {
             IntegratorArg::Local => IntegratorKind::Local,
             IntegratorArg::Whitted => IntegratorKind::Whitted,
+            IntegratorArg::Path => IntegratorKind::Path,
         };
     }
     if let Some(m) = a.frame.model {

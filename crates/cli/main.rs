@@ -19,6 +19,7 @@ mod limits;
 mod merge;
 mod output;
 mod render;
+mod samples;
 mod stats_json;
 mod study;
 mod tile;

@@ -193,18 +193,26 @@ pub fn run(a: &MergeArgs) -> Result<(), Failure> {
             )));
         }
     }
-    let attributes = merge_headers(&tiles)?;
-    check_cover(&tiles, width, height)?;
-
-    let mut film = Film::new(width, height, PixelWindow::full(width, height));
-    for (_, t) in &tiles {
-        let w = t.film.window;
-        let tw = w.width() as usize;
-        for (row, chunk) in t.film.pixels.chunks_exact(tw).enumerate() {
-            let start = (w.y0 as usize + row) * width as usize + w.x0 as usize;
-            film.pixels[start..start + tw].copy_from_slice(chunk);
+    // The settings first, whatever samples each tile holds (headers only, no pixels).
+    merge_headers(&crate::samples::headers_only(&tiles))?;
+    // Each sample slice is assembled from its tiles, then the slices are added.
+    let mut frames = Vec::new();
+    for (range, group) in crate::samples::group_by_range(tiles)? {
+        let attributes = merge_headers(&group)?;
+        check_cover(&group, width, height)?;
+        let mut film = Film::new(width, height, PixelWindow::full(width, height));
+        for (_, t) in &group {
+            let w = t.film.window;
+            let tw = w.width() as usize;
+            for (row, chunk) in t.film.pixels.chunks_exact(tw).enumerate() {
+                let start = (w.y0 as usize + row) * width as usize + w.x0 as usize;
+                film.pixels[start..start + tw].copy_from_slice(chunk);
+            }
         }
+        let path = group[0].0.clone();
+        frames.push((range, path, ExrImage { film, attributes }));
     }
+    let ExrImage { film, attributes } = crate::samples::merge_frames(frames, merge_headers)?;
     match format {
         ImageFormat::Png => write_png(&a.output, &film),
         ImageFormat::Exr => write_exr(&a.output, &film, &attributes),

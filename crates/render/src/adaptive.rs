@@ -10,7 +10,7 @@
 use crate::camera::Camera;
 use crate::film::PixelWindow;
 use crate::integrator::Tracer;
-use crate::pixel::sample;
+use crate::pixel::{SampleKey, sample};
 use crate::stats::RenderStats;
 use illum_math::{Rgb, Vec3A};
 
@@ -74,7 +74,14 @@ struct Refiner<'t, 'a> {
 
 impl Refiner<'_, '_> {
     fn at(&self, x: f32, y: f32, stats: &mut RenderStats) -> Corner {
-        Corner::new(sample(self.tracer, self.camera, x, y, stats))
+        // The key names the corner's pixel; only the path tracer reads it, and it never
+        // samples adaptively (frame.rs).
+        let key = SampleKey {
+            x: x as u32,
+            y: y as u32,
+            index: 0,
+        };
+        Corner::new(sample(self.tracer, self.camera, x, y, key, stats))
     }
 
     /// The mean radiance over the square `[x, x+size] × [y, y+size]` at subdivision `level`,

@@ -31,6 +31,10 @@ pub const STATISTICS: &[(&str, Combine)] = &[
     ("illum:deepest_level", Combine::Max),
 ];
 
+/// The samples `A..B` of each pixel a slice holds (`RenderSettings::sample_range`); absent
+/// when it holds all `spp`. `illum merge` adds slices of different ranges by their counts.
+pub const SPP_RANGE: &str = "illum:spp_range";
+
 /// Per-file attributes: written only for one run, dropped by merge.
 pub const PER_FILE: &[&str] = &["illum:seconds", "illum:threads", "illum:partial"];
 
@@ -58,7 +62,7 @@ pub fn attributes(
     let hash = std::fs::read(scene_file)
         .map(|b| format!("fnv1a64:{:016x}", fnv1a64(&b)))
         .unwrap_or_else(|_| "unknown".into());
-    vec![
+    let mut attributes = vec![
         ("illum:version".into(), env!("CARGO_PKG_VERSION").into()),
         ("illum:scene".into(), name),
         ("illum:scene_hash".into(), hash),
@@ -88,7 +92,11 @@ pub fn attributes(
             "illum:deepest_level".into(),
             out.stats.deepest_level.to_string(),
         ),
-    ]
+    ];
+    if let Some((a, b)) = s.sample_range {
+        attributes.push((SPP_RANGE.into(), format!("{a}..{b}")));
+    }
+    attributes
 }
 
 /// The timing attributes: the render's wall-clock seconds and its thread count.

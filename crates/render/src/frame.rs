@@ -9,7 +9,7 @@ use crate::film::{Film, PixelWindow};
 use crate::integrator::Tracer;
 use crate::pixel::fixed_pixel;
 use crate::plan::EffectPlan;
-use crate::settings::{AaMode, RenderSettings};
+use crate::settings::{AaMode, IntegratorKind, RenderSettings};
 use crate::stats::RenderStats;
 use crate::world::World;
 use illum_math::Rgb;
@@ -410,7 +410,9 @@ fn render_tile(
     let tile = target.tile;
     let tw = tile.width() as usize;
     let mut stats = RenderStats::with_depth(s.max_depth);
-    if tracer.plan.supersampling && s.aa == AaMode::Adaptive {
+    // The path tracer takes fixed samples only (the plan says why).
+    if tracer.plan.supersampling && s.aa == AaMode::Adaptive && s.integrator != IntegratorKind::Path
+    {
         if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
             return None;
         }
@@ -422,10 +424,10 @@ fn render_tile(
         return Some(stats);
     }
     // The plan keeps one sample per pixel when more cannot change the image.
-    let spp = if tracer.plan.supersampling {
-        s.spp.max(1)
+    let (spp, range) = if tracer.plan.supersampling {
+        (s.spp.max(1), s.samples())
     } else {
-        1
+        (1, 0..1)
     };
     for (j, y) in (tile.y0..tile.y1).enumerate() {
         for (i, x) in (tile.x0..tile.x1).enumerate() {
@@ -437,7 +439,7 @@ fn render_tile(
                 }
                 return None;
             }
-            target.rows[j][i] = fixed_pixel(tracer, camera, x, y, spp, &mut stats);
+            target.rows[j][i] = fixed_pixel(tracer, camera, (x, y), spp, range.clone(), &mut stats);
         }
     }
     Some(stats)

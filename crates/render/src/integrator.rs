@@ -29,20 +29,20 @@ enum RayKind {
 }
 
 /// A hit with its normals oriented for shading.
-struct Oriented {
+pub(crate) struct Oriented {
     /// Geometric normal on the side the ray came from (two-sided), or the shape's own.
-    geom: Vec3A,
+    pub(crate) geom: Vec3A,
     /// Shading normal, same side as `geom`.
-    shading: Vec3A,
+    pub(crate) shading: Vec3A,
     /// The ray arrived on the side the shape's normal points to (outside of a closed shape).
-    entering: bool,
+    pub(crate) entering: bool,
 }
 
 /// Orients the hit's normals for shading: toward the ray on a two-sided material, as the shape
 /// gives them on a one-sided one. No ray direction is needed: the side the ray came from is the
 /// hit's `front_face`, which the shape decided robustly (the root taken for a sphere), where
 /// the sign of an f32 `n·d` can be wrong at grazing angles.
-fn orient(hit: &SurfaceHit, m: &Material) -> Oriented {
+pub(crate) fn orient(hit: &SurfaceHit, m: &Material) -> Oriented {
     let entering = hit.front_face;
     if entering || !m.two_sided {
         Oriented {

@@ -18,12 +18,14 @@ pub mod film;
 pub mod frame;
 pub mod integrator;
 pub mod output;
+pub mod path;
 pub mod pixel;
 pub mod plan;
 pub mod reach;
 pub mod sampler;
 pub mod settings;
 pub mod stats;
+pub mod stream;
 pub mod world;
 
 pub use camera::{Camera, Projection};

@@ -7,7 +7,17 @@ use crate::integrator::Tracer;
 use crate::sampler::{PixelRng, sample_offset};
 use crate::settings::IntegratorKind;
 use crate::stats::RenderStats;
+use crate::stream::SampleStream;
 use illum_math::Rgb;
+
+/// Which sample a camera sample is: sample `index` of pixel `(x, y)`. The path tracer's random
+/// numbers are a function of it (and the seed) alone.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SampleKey {
+    pub(crate) x: u32,
+    pub(crate) y: u32,
+    pub(crate) index: u32,
+}
 
 /// One camera sample at film position `(fx, fy)`: never NaN or infinite.
 #[inline]
@@ -16,6 +26,7 @@ pub(crate) fn sample(
     camera: &Camera,
     fx: f32,
     fy: f32,
+    key: SampleKey,
     stats: &mut RenderStats,
 ) -> Rgb {
     let s = tracer.settings;
@@ -35,6 +46,11 @@ pub(crate) fn sample(
             stats.record_tree_depth(deepest);
             value
         }
+        // Path tracing (path.rs): its random numbers from the sample's own stream.
+        IntegratorKind::Path => {
+            let mut stream = SampleStream::new(key.x, key.y, key.index, s.seed);
+            tracer.path_radiance(&ray, &mut stream, stats)
+        }
     };
     // Last line of defence (pbrt-v4 does the same per camera sample): count and replace.
     if value.is_finite() {
@@ -45,22 +61,29 @@ pub(crate) fn sample(
     }
 }
 
-/// Pixel `(x, y)` as the box-filtered mean of `spp` stratified jittered samples (1 = the
-/// pixel centre); the jitter depends only on the pixel and the seed.
+/// Pixel `(x, y)` as the box-filtered mean of its samples `range` of `spp` stratified jittered
+/// ones (1 = the pixel centre); the jitter depends only on the pixel, the sample index and the
+/// seed, so a slice `A..B` traces the samples a render of all `spp` traces.
 #[inline]
 pub(crate) fn fixed_pixel(
     tracer: &Tracer<'_>,
     camera: &Camera,
-    x: u32,
-    y: u32,
+    (x, y): (u32, u32),
     spp: u32,
+    range: std::ops::Range<u32>,
     stats: &mut RenderStats,
 ) -> Rgb {
     let mut rng = PixelRng::new(x, y, tracer.settings.seed);
-    let mut sum = Rgb::ZERO;
-    for k in 0..spp {
-        let (dx, dy) = sample_offset(k, spp, &mut rng);
-        sum += sample(tracer, camera, x as f32 + dx, y as f32 + dy, stats);
+    // `sample_offset` draws two numbers per sample when there is more than one.
+    if spp > 1 {
+        rng.skip(2 * u64::from(range.start));
     }
-    sum * (1.0 / spp as f32)
+    let inv_count = 1.0 / range.len().max(1) as f32;
+    let mut sum = Rgb::ZERO;
+    for index in range {
+        let (dx, dy) = sample_offset(index, spp, &mut rng);
+        let key = SampleKey { x, y, index };
+        sum += sample(tracer, camera, x as f32 + dx, y as f32 + dy, key, stats);
+    }
+    sum * inv_count
 }

@@ -41,6 +41,11 @@ pub struct EffectPlan {
     pub attenuation: Vec<bool>,
     /// Some material in use has `ks > 0` (the highlight is evaluated only for those).
     pub specular: bool,
+    /// Path tracer: sample diffuse and specular bounces (some material in use has `kd` or
+    /// `ks > 0`, `max_depth > 0`, and something emits: a light or the background).
+    pub scatter: bool,
+    /// Path tracer: escaping paths carry the background radiance (it is not black).
+    pub environment: bool,
     /// More than one sample per pixel (fixed `spp > 1`, or adaptive anti-aliasing).
     pub supersampling: bool,
     pub decisions: Vec<Decision>,
@@ -80,18 +85,31 @@ impl EffectPlan {
         settings: &RenderSettings,
         names: &[String],
     ) -> EffectPlan {
+        let used = used_materials(world);
+        // A path gathers only what a light or the background emits: with neither, no bounce
+        // can change a pixel.
+        let emits = world.background != Rgb::ZERO
+            || world
+                .lights
+                .iter()
+                .any(|l| light_reach_with(world, camera, settings, l, &used).is_ok());
         let mut p = Planner {
             world,
             camera,
             settings,
             names,
-            used: used_materials(world),
+            used,
+            path: settings.integrator == IntegratorKind::Path,
+            emits,
             decisions: Vec::new(),
         };
         let reflecting = p.in_use_where(Material::reflects);
         let transmitting = p.in_use_where(Material::transmits);
         let reflection = p.reflection_rays(&reflecting);
         let refraction = p.refraction_rays(&transmitting);
+        let scattering = p.in_use_where(|m| m.diffuse != Rgb::ZERO || m.specular != Rgb::ZERO);
+        let scatter = p.path_bounces(&scattering);
+        let environment = p.environment_light();
         p.adaptive_depth_control(reflection || refraction);
         let n = world.lights.len();
         let (mut direct, mut shadow_rays, mut attenuation) = (
@@ -117,6 +135,8 @@ impl EffectPlan {
             shadow_rays,
             attenuation,
             specular,
+            scatter,
+            environment,
             supersampling,
             decisions: p.decisions,
         }
@@ -132,6 +152,10 @@ struct Planner<'a> {
     names: &'a [String],
     /// [`used_materials`] of the world: `used[m]` when some primitive carries material `m`.
     used: Vec<bool>,
+    /// The integrator is the path tracer.
+    path: bool,
+    /// Some light reaches a surface, or the background is not black.
+    emits: bool,
     decisions: Vec<Decision>,
 }
 
@@ -154,16 +178,21 @@ impl Planner<'_> {
             .collect()
     }
 
-    /// Secondary rays need the Whitted integrator and a ray tree deeper than the camera ray.
+    /// Secondary rays need the Whitted integrator and a ray tree deeper than the camera ray,
+    /// or the path tracer, bounces allowed and something emitting for them to find.
     fn secondary(&self) -> bool {
-        self.settings.integrator == IntegratorKind::Whitted && self.settings.max_depth > 0
+        let whitted = self.settings.integrator == IntegratorKind::Whitted;
+        (whitted || (self.path && self.emits)) && self.settings.max_depth > 0
     }
 
     /// Why secondary rays of the kind that materials `mats` (with `what > 0`) need are traced
     /// or not.
     fn secondary_reason(&self, mats: &[String], what: &str) -> String {
-        if self.settings.integrator != IntegratorKind::Whitted {
+        if self.settings.integrator == IntegratorKind::Local {
             "the local integrator traces no secondary rays".into()
+        } else if self.path && !self.emits {
+            "nothing emits (black background, no light reaches a surface): no path can gather light"
+                .into()
         } else if self.settings.max_depth == 0 {
             "max_depth = 0: camera rays only".into()
         } else if mats.is_empty() {
@@ -190,10 +219,52 @@ impl Planner<'_> {
         self.decide("refraction rays".into(), on, reason)
     }
 
+    /// Path tracer: diffuse and specular bounces, when some material in use has kd or ks > 0
+    /// (`scattering`).
+    fn path_bounces(&mut self, scattering: &[String]) -> bool {
+        if !self.path {
+            return false;
+        }
+        let on = self.secondary() && !scattering.is_empty();
+        let reason = if on {
+            format!(
+                "kd or ks > 0 in {}: each bounce samples the BRDF, up to max_depth = {}, Russian roulette after {} bounces",
+                list(scattering),
+                self.settings.max_depth,
+                crate::path::ROULETTE_AFTER
+            )
+        } else if scattering.is_empty() {
+            "kd = ks = 0 in every material in use: nothing scatters diffusely".into()
+        } else {
+            self.secondary_reason(scattering, "kd or ks")
+        };
+        self.decide("diffuse and specular bounces".into(), on, reason)
+    }
+
+    /// Path tracer: the background as a constant environment, unless it is black.
+    fn environment_light(&mut self) -> bool {
+        if !self.path {
+            return false;
+        }
+        let bg = self.world.background;
+        let on = bg != Rgb::ZERO;
+        let reason = if on {
+            format!(
+                "background {:?}: every path that escapes carries it (a constant environment, found by BSDF sampling)",
+                bg.to_array()
+            )
+        } else {
+            "the background is black: escaping paths add nothing and nothing samples it".into()
+        };
+        self.decide("environment light".into(), on, reason)
+    }
+
     /// Hall & Greenberg's cut of low-weight secondary rays, when there are any (`secondary`).
     fn adaptive_depth_control(&mut self, secondary: bool) -> bool {
         let min_weight = self.settings.min_weight;
-        let reason = if !secondary {
+        let reason = if self.path {
+            "the path tracer ends paths by Russian roulette instead".into()
+        } else if !secondary {
             "no secondary rays".into()
         } else if min_weight > 0.0 {
             format!(
@@ -204,7 +275,7 @@ impl Planner<'_> {
         };
         self.decide(
             "adaptive depth control".into(),
-            secondary && min_weight > 0.0,
+            !self.path && secondary && min_weight > 0.0,
             reason,
         )
     }
@@ -215,6 +286,7 @@ impl Planner<'_> {
         let reach = light_reach_with(self.world, self.camera, self.settings, light, &self.used);
         let reason = match &reach {
             Ok(()) => "the light's diffuse/specular term can reach a visible surface".into(),
+            Err(why) if self.path => format!("{why}: no next-event estimation for it"),
             Err(why) => format!("{why}: only its ambient term is added"),
         };
         self.decide(format!("direct light, light {i}"), reach.is_ok(), reason)
@@ -251,7 +323,9 @@ impl Planner<'_> {
     /// Shadow rays that pass through transmissive surfaces (`transmitting`), when any shadow
     /// ray is traced (`any_shadow_rays`).
     fn transmitted_shadows(&mut self, transmitting: &[String], any_shadow_rays: bool) -> bool {
-        let reason = if !any_shadow_rays {
+        let reason = if self.path {
+            "the path tracer's shadow rays stop at every surface: light through glass arrives along paths".into()
+        } else if !any_shadow_rays {
             "no shadow rays".into()
         } else if transmitting.is_empty() {
             "nothing transmits: shadow rays stop at the first blocker".into()
@@ -261,7 +335,7 @@ impl Planner<'_> {
                 list(transmitting)
             )
         };
-        let on = !transmitting.is_empty() && any_shadow_rays;
+        let on = !self.path && !transmitting.is_empty() && any_shadow_rays;
         self.decide("shadows through transmissive surfaces".into(), on, reason)
     }
 
@@ -296,6 +370,13 @@ impl Planner<'_> {
             )
         } else {
             match s.aa {
+                AaMode::Adaptive if self.path => (
+                    s.spp > 1,
+                    format!(
+                        "the path tracer takes spp = {} samples in every pixel: adaptive anti-aliasing would subdivide its noise everywhere",
+                        s.spp
+                    ),
+                ),
                 AaMode::Adaptive => (
                     true,
                     format!(

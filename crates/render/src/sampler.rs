@@ -19,6 +19,14 @@ impl PixelRng {
         PixelRng(mix64(seed ^ mix64((u64::from(y) << 32) | u64::from(x))))
     }
 
+    /// Skips `n` numbers: the generator is then where `n` calls of [`PixelRng::next_f32`]
+    /// would have left it (a SplitMix64 state is a counter), so samples `A..` of a pixel get
+    /// the offsets they get in a render of all its samples.
+    #[inline]
+    pub fn skip(&mut self, n: u64) {
+        self.0 = self.0.wrapping_add(n.wrapping_mul(0x9e37_79b9_7f4a_7c15));
+    }
+
     /// Uniform in [0, 1).
     #[inline]
     pub fn next_f32(&mut self) -> f32 {
@@ -82,6 +90,17 @@ mod tests {
             seen[(y * 4.0) as usize * 4 + (x * 4.0) as usize] = true;
         }
         assert!(seen.iter().all(|&s| s), "every stratum sampled once");
+        let mut skipped = PixelRng::new(3, 7, 0);
+        skipped.skip(10);
+        let mut walked = PixelRng::new(3, 7, 0);
+        for i in 0..5 {
+            sample_offset(i, 16, &mut walked);
+        }
+        assert_eq!(
+            sample_offset(5, 16, &mut skipped),
+            sample_offset(5, 16, &mut walked),
+            "skipping 2·5 numbers reaches sample 5"
+        );
         let mut c = PixelRng::new(3, 7, 1);
         assert_ne!(
             c.next_f32(),

@@ -14,6 +14,9 @@ pub enum IntegratorKind {
     Local,
     /// Whitted (1980): the local model at every hit plus mirror reflection and refraction.
     Whitted,
+    /// Unidirectional path tracing (Kajiya 1986): every interaction of surfaces and lights,
+    /// the indirect light the ambient term stands in for included (`crate::path`).
+    Path,
 }
 
 impl IntegratorKind {
@@ -21,6 +24,7 @@ impl IntegratorKind {
         match self {
             IntegratorKind::Local => "local",
             IntegratorKind::Whitted => "whitted",
+            IntegratorKind::Path => "path",
         }
     }
 }
@@ -90,6 +94,9 @@ pub struct RenderSettings {
     pub seed: u64,
     /// Render only this window of the frame (tiles for job schedulers); `None` = whole frame.
     pub window: Option<PixelWindow>,
+    /// Fixed AA: trace only samples `A..B` of each pixel's `spp` (a slice of a progressive
+    /// job; slices weighted by their sample counts add up to the full render). `None` = all.
+    pub sample_range: Option<(u32, u32)>,
 }
 
 impl Default for RenderSettings {
@@ -110,6 +117,7 @@ impl Default for RenderSettings {
             min_weight: DEFAULT_MIN_WEIGHT,
             seed: DEFAULT_SEED,
             window: None,
+            sample_range: None,
         }
     }
 }
@@ -119,5 +127,11 @@ impl RenderSettings {
     pub fn window(&self) -> PixelWindow {
         self.window
             .unwrap_or(PixelWindow::full(self.width, self.height))
+    }
+
+    /// The samples of each pixel this render traces: `sample_range`, or `0..spp`.
+    pub fn samples(&self) -> std::ops::Range<u32> {
+        let (a, b) = self.sample_range.unwrap_or((0, self.spp.max(1)));
+        a..b
     }
 }

@@ -6,7 +6,7 @@ use crate::error::nearest;
 use crate::toml_reader::{Result, Table};
 use illum_geometry::MaterialId;
 use illum_math::Rgb;
-use illum_shading::{Checker, Material};
+use illum_shading::{Brdf, Checker, Material};
 
 pub const MATERIAL_KEYS: &[&str] = &[
     "ambient",
@@ -20,7 +20,10 @@ pub const MATERIAL_KEYS: &[&str] = &[
     "fresnel",
     "two_sided",
     "checker",
+    "brdf",
 ];
+/// The words of `brdf`.
+const BRDFS: &[(&str, Brdf)] = &[("lecture", Brdf::Lecture), ("physical", Brdf::Physical)];
 const CHECKER_KEYS: &[&str] = &["color_a", "color_b", "size"];
 
 /// The scene's materials, indexed by [`MaterialId`], with their names.
@@ -92,5 +95,6 @@ pub fn material(t: &Table<'_, '_>) -> Result<Material> {
         fresnel: t.or("fresnel", false, |v| v.bool())?,
         two_sided: t.or("two_sided", true, |v| v.bool())?,
         checker,
+        brdf: t.or("brdf", Brdf::Lecture, |v| v.one_of(BRDFS))?,
     })
 }

@@ -32,6 +32,7 @@ pub const RENDER_KEYS: &[&str] = &[
 const INTEGRATORS: &[(&str, IntegratorKind)] = &[
     ("local", IntegratorKind::Local),
     ("whitted", IntegratorKind::Whitted),
+    ("path", IntegratorKind::Path),
 ];
 const MODELS: &[(&str, ReflectionModel)] = &[
     ("phong", ReflectionModel::Phong),
@@ -84,6 +85,7 @@ pub fn render(t: &Table<'_, '_>, limits: &Limits) -> Result<RenderTable> {
         min_weight: t.or("min_weight", d.min_weight, |v| v.non_negative())?,
         seed: t.or("seed", d.seed, |v| v.u64())?,
         window: None,
+        sample_range: None,
     };
     check_limits(t, &settings, limits)?;
     Ok(RenderTable {

@@ -8,11 +8,16 @@
 //! business, one crate up.
 #![forbid(unsafe_code)]
 
+pub mod brdf;
+pub mod delta;
 pub mod fresnel;
 pub mod light;
 pub mod material;
 pub mod model;
+pub mod warp;
 
+pub use brdf::{Brdf, Lobes, Scatter};
+pub use delta::Delta;
 pub use light::{Incidence, Light, LightKind};
 pub use material::{Checker, Material};
 pub use model::ReflectionModel;

@@ -1,5 +1,6 @@
 //! Materials: the lecture's nine reflection coefficients plus what the Whitted tracer needs.
 
+use crate::brdf::Brdf;
 use illum_math::{Rgb, Vec3A};
 
 /// A 3D checker texture (POV-Ray's `checker` pattern): scales `ka` and `kd` by `color_a` where
@@ -67,6 +68,9 @@ pub struct Material {
     /// back face is shaded with its outward normal, so lights on the far side do not light it.
     pub two_sided: bool,
     pub checker: Option<Checker>,
+    /// How the path tracer reads `kd`, `ks` and the exponents as a BRDF (the local and
+    /// Whitted integrators evaluate the lecture's formulas whatever this says).
+    pub brdf: Brdf,
 }
 
 impl Material {
@@ -84,6 +88,7 @@ impl Material {
             fresnel: false,
             two_sided: true,
             checker: None,
+            brdf: Brdf::Lecture,
         }
     }
 

@@ -290,6 +290,12 @@ fn model_label(s: &RenderSettings) -> String {
     match s.integrator {
         IntegratorKind::Local => format!("local {}", s.model.name()),
         IntegratorKind::Whitted => format!("whitted {}, max depth {}", s.model.name(), s.max_depth),
+        IntegratorKind::Path => format!(
+            "path {}, max depth {}, {} spp",
+            s.model.name(),
+            s.max_depth,
+            s.spp
+        ),
     }
 }
 

@@ -181,6 +181,7 @@ impl Setting {
                 min_weight_label(self.min_weight),
                 self.spp
             ),
+            IntegratorKind::Path => format!("path d{} {}spp", self.max_depth, self.spp),
         }
     }
 

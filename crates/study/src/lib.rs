@@ -12,6 +12,7 @@
 
 pub mod compare;
 pub mod figure;
+pub mod ground_truth;
 pub mod ladder;
 pub mod metrics;
 pub mod plot;

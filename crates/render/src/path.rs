@@ -1,0 +1,237 @@
+//! The path tracer: unidirectional path tracing of the same scene the local and Whitted
+//! integrators shade (Kajiya 1986, "The rendering equation"; the estimator of pbrt-v4's
+//! `PathIntegrator` without area lights).
+//!
+//! At every hit with a diffuse or specular lobe, next-event estimation adds each point and
+//! directional light (delta lights: only a shadow ray can reach them), with the lecture's
+//! units (radiant intensity `π·Ld`, see `illum_shading::brdf`), so at the first hit under the
+//! default BRDF this is the local model without its ambient term, bit for bit. Shadow rays stop
+//! at any surface, transmissive or not: light reaches a point through glass only along paths
+//! (there are no caustics from point lights in a unidirectional tracer; pbrt and Mitsuba
+//! agree). Then one scattering is sampled: a lobe of the BRDF by importance, or the mirror or
+//! glass branch of the Whitted tracer, each chosen by its share of the albedo's luminance.
+//! A path that escapes carries the background radiance: the constant environment is found by
+//! BSDF sampling alone (cosine-weighted sampling already draws what it would, so there is no
+//! light sample to weigh against and no multiple importance sampling). No ambient term.
+//!
+//! `max_depth` counts bounces after the camera ray, as in Whitted: 0 is direct light at the
+//! first hit. After [`ROULETTE_AFTER`] bounces Russian roulette ends a path with probability
+//! `1 − q`, `q` the largest channel of its throughput clamped to `[0.05, 1]`, and divides the
+//! survivors by `q`: unbiased, with the weight of a surviving path bounded by 20.
+
+use crate::integrator::{Oriented, Tracer, orient};
+use crate::stats::RenderStats;
+use crate::stream::SampleStream;
+use illum_geometry::SurfaceHit;
+use illum_math::spawn::{spawn_ray, spawn_ray_to};
+use illum_math::{Ray, Rgb, Vec3A};
+use illum_shading::brdf::luminance;
+use illum_shading::delta::delta_lobes;
+use illum_shading::{LightKind, Lobes};
+
+/// Bounces before Russian roulette may end a path.
+pub const ROULETTE_AFTER: u32 = 3;
+/// The smallest survival probability of Russian roulette (bounds a survivor's weight by 20).
+pub const MIN_SURVIVAL: f32 = 0.05;
+
+/// What the next ray of a path is, for the statistics.
+#[derive(Clone, Copy)]
+enum Bounce {
+    Reflection,
+    Refraction,
+}
+
+impl Tracer<'_> {
+    /// One path's estimate of the radiance arriving along the camera ray `ray`; `stream`
+    /// holds the sample's random numbers. Never recurses, never allocates.
+    pub fn path_radiance(
+        &self,
+        ray: &Ray,
+        stream: &mut SampleStream,
+        stats: &mut RenderStats,
+    ) -> Rgb {
+        let world = self.world;
+        let max_depth = self.settings.max_depth;
+        let mut ray = *ray;
+        let mut throughput = Rgb::ONE;
+        let mut out = Rgb::ZERO;
+        let mut bounces = 0u32;
+        loop {
+            let Some(hit) = world.accel.closest_hit(&ray, f32::INFINITY) else {
+                if self.plan.environment {
+                    out += throughput * world.background;
+                }
+                break;
+            };
+            stats.refine_fallbacks += u64::from(hit.refine_fallback);
+            let m = &world.materials[hit.material as usize];
+            let o = orient(&hit, m);
+            let v = -ray.dir;
+            let (_, kd) = m.ambient_diffuse_at(hit.point);
+            let lobes = Lobes::new(m, kd, self.settings.model);
+            if !lobes.is_black() {
+                out += throughput * self.next_event(&hit, &o, v, &lobes, stats);
+            }
+            if bounces >= max_depth {
+                if !lobes.is_black() || m.reflects() || m.transmits() {
+                    stats.rays_cut_by_max_depth += 1;
+                }
+                break;
+            }
+            let Some((dir, weight, kind)) = self.scatter(&hit, &o, &ray, &lobes, stream, stats)
+            else {
+                break;
+            };
+            throughput *= weight;
+            if throughput == Rgb::ZERO {
+                break;
+            }
+            if bounces >= ROULETTE_AFTER {
+                let q = throughput.max_element().clamp(MIN_SURVIVAL, 1.0);
+                if stream.next_f32() >= q {
+                    break;
+                }
+                throughput /= q;
+            }
+            let Some(next) = spawn_ray(hit.point, hit.point_error, hit.geom_normal, dir) else {
+                break;
+            };
+            match kind {
+                Bounce::Reflection => stats.rays.reflection += 1,
+                Bounce::Refraction => stats.rays.refraction += 1,
+            }
+            ray = next;
+            bounces += 1;
+        }
+        stats.record_tree_depth(bounces);
+        out
+    }
+
+    /// Samples the next direction at `hit` and its weight `f·cos/pdf` (delta branches: their
+    /// coefficient), each branch chosen with probability proportional to the luminance of its
+    /// albedo and divided by it. `None` ends the path: nothing scatters, or the sample went
+    /// below the surface (counted, not redrawn).
+    fn scatter(
+        &self,
+        hit: &SurfaceHit,
+        o: &Oriented,
+        ray: &Ray,
+        lobes: &Lobes<'_>,
+        stream: &mut SampleStream,
+        stats: &mut RenderStats,
+    ) -> Option<(Vec3A, Rgb, Bounce)> {
+        let m = &self.world.materials[hit.material as usize];
+        // The normals facing the incoming ray decide refraction, whatever `two_sided` says.
+        let (n_in, g_in) = if o.entering {
+            (hit.shading_normal, hit.geom_normal)
+        } else {
+            (-hit.shading_normal, -hit.geom_normal)
+        };
+        let delta = delta_lobes(
+            m,
+            ray.dir,
+            n_in,
+            g_in,
+            o.entering,
+            self.plan.reflection,
+            self.plan.refraction,
+        );
+        stats.total_internal_reflections += u64::from(delta.total_internal_reflection);
+        let w_lobes = if self.plan.scatter {
+            lobes.weight()
+        } else {
+            0.0
+        };
+        let w_reflect = luminance(delta.reflect).max(0.0);
+        let w_transmit = luminance(delta.transmit).max(0.0);
+        let total = w_lobes + w_reflect + w_transmit;
+        if !(total > 0.0) {
+            return None;
+        }
+        let u = stream.next_f32() * total;
+        if u < w_lobes {
+            let s = lobes.sample(o.shading, -ray.dir, stream.next_array())?;
+            // A shading normal may tilt a sample under the true surface: it carries nothing.
+            if !(s.dir.dot(o.geom) > 0.0) {
+                return None;
+            }
+            return Some((s.dir, s.weight * (total / w_lobes), Bounce::Reflection));
+        }
+        if u < w_lobes + w_reflect || w_transmit == 0.0 {
+            if w_reflect == 0.0 {
+                return None;
+            }
+            let kind = if m.reflects() {
+                Bounce::Reflection
+            } else {
+                // Total internal reflection of a material that does not reflect belongs to
+                // the refraction branch, as in the Whitted tracer.
+                Bounce::Refraction
+            };
+            return Some((delta.reflect_dir, delta.reflect * (total / w_reflect), kind));
+        }
+        let dir = delta.transmit_dir?;
+        Some((
+            dir,
+            delta.transmit * (total / w_transmit),
+            Bounce::Refraction,
+        ))
+    }
+
+    /// Next-event estimation: every light the plan keeps, through an unblocked shadow ray,
+    /// `att·π·f·(n·l)` with the light's `Ld` and `Ls` (see `Lobes::direct`).
+    fn next_event(
+        &self,
+        hit: &SurfaceHit,
+        o: &Oriented,
+        v: Vec3A,
+        lobes: &Lobes<'_>,
+        stats: &mut RenderStats,
+    ) -> Rgb {
+        let mut out = Rgb::ZERO;
+        for (i, light) in self.world.lights.iter().enumerate() {
+            if !self.plan.direct[i] {
+                continue;
+            }
+            let Some(inc) = light.incidence(hit.point) else {
+                continue;
+            };
+            let direct = lobes.direct(light, o.shading, inc.l, v);
+            if direct == Rgb::ZERO || inc.attenuation == 0.0 {
+                continue;
+            }
+            if self.plan.shadow_rays[i] && self.blocked(hit, o, light.kind, inc.l, stats) {
+                continue;
+            }
+            out += inc.attenuation * direct;
+        }
+        out
+    }
+
+    /// Whether any surface lies between the hit and the light (first-blocker query).
+    fn blocked(
+        &self,
+        hit: &SurfaceHit,
+        o: &Oriented,
+        kind: LightKind,
+        l: Vec3A,
+        stats: &mut RenderStats,
+    ) -> bool {
+        let spawned = match kind {
+            LightKind::Point { position } => {
+                spawn_ray_to(hit.point, hit.point_error, o.geom, position)
+            }
+            LightKind::Directional { .. } => {
+                spawn_ray(hit.point, hit.point_error, o.geom, l).map(|r| (r, f32::INFINITY))
+            }
+        };
+        let Some((ray, t_max)) = spawned else {
+            return false;
+        };
+        stats.rays.shadow += 1;
+        self.world.accel.occluded(&ray, t_max)
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,100 @@
+//! The random numbers of one camera sample: a counter-based stream, number `d` a hash of
+//! (pixel, sample index, `d`, seed) and nothing else (Salmon et al. 2011, "Parallel random
+//! numbers: as easy as 1, 2, 3", with a SplitMix64 finaliser as the hash). No generator state
+//! is shared or carried from sample to sample, so any thread may trace any sample, a tile
+//! renders the same bits alone or in the frame, and samples `A..B` of a pixel are the same
+//! numbers whether or not samples `0..A` were traced.
+
+use crate::sampler::mix64;
+
+/// Golden-ratio increment (SplitMix64's Weyl sequence) between the counters of dimensions.
+const GOLDEN: u64 = 0x9e37_79b9_7f4a_7c15;
+
+#[derive(Clone, Copy, Debug)]
+pub struct SampleStream {
+    key: u64,
+    dim: u64,
+}
+
+impl SampleStream {
+    /// The stream of sample `index` of pixel `(x, y)`.
+    #[inline]
+    pub fn new(x: u32, y: u32, index: u32, seed: u64) -> SampleStream {
+        let pixel = mix64((u64::from(y) << 32) | u64::from(x));
+        // A constant apart from the pixel sampler's key, so the two never coincide.
+        let sample = mix64(u64::from(index) ^ 0x5851_f42d_4c95_7f2d);
+        SampleStream {
+            key: mix64(seed ^ pixel ^ sample.rotate_left(17)),
+            dim: 0,
+        }
+    }
+
+    /// The next dimension's number, uniform in [0, 1) (24 random bits: every value an f32
+    /// below 1).
+    #[inline]
+    pub fn next_f32(&mut self) -> f32 {
+        self.dim += 1;
+        let z = mix64(self.key.wrapping_add(self.dim.wrapping_mul(GOLDEN)));
+        (z >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
+    }
+
+    /// The next `N` dimensions.
+    #[inline]
+    pub fn next_array<const N: usize>(&mut self) -> [f32; N] {
+        std::array::from_fn(|_| self.next_f32())
+    }
+
+    /// Dimensions used so far.
+    pub fn dimensions(&self) -> u64 {
+        self.dim
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_depend_only_on_pixel_index_dimension_and_seed() {
+        let mut a = SampleStream::new(5, 9, 3, 7);
+        let first: [f32; 8] = a.next_array();
+        let mut b = SampleStream::new(5, 9, 3, 7);
+        assert_eq!(b.next_array::<8>(), first, "same key, same numbers");
+        assert_eq!(b.dimensions(), 8);
+        for (x, y, i, s) in [
+            (6, 9, 3, 7),
+            (5, 10, 3, 7),
+            (5, 9, 4, 7),
+            (5, 9, 3, 8),
+            (9, 5, 3, 7),
+        ] {
+            let other: [f32; 8] = SampleStream::new(x, y, i, s).next_array();
+            assert_ne!(other, first, "({x}, {y}) sample {i} seed {s}");
+        }
+        assert!(first.iter().all(|u| (0.0..1.0).contains(u)));
+    }
+
+    /// Mean 1/2 and variance 1/12 over many keys and dimensions, and no correlation between
+    /// neighbouring sample indices' first numbers.
+    #[test]
+    fn uniform_moments_and_no_correlation_between_samples() {
+        let mut sum = 0.0f64;
+        let mut sum2 = 0.0f64;
+        let mut cross = 0.0f64;
+        let n = 200_000u32;
+        for k in 0..n {
+            let mut s = SampleStream::new(k % 640, k / 640, k % 7, 1);
+            let u = f64::from(s.next_f32());
+            let w = f64::from(SampleStream::new(k % 640, k / 640, k % 7 + 1, 1).next_f32());
+            sum += u;
+            sum2 += u * u;
+            cross += (u - 0.5) * (w - 0.5);
+        }
+        let n = f64::from(n);
+        let mean = sum / n;
+        let var = sum2 / n - mean * mean;
+        assert!((mean - 0.5).abs() < 3e-3, "mean {mean}");
+        assert!((var - 1.0 / 12.0).abs() < 2e-3, "variance {var}");
+        assert!((cross / n).abs() < 2e-3, "covariance {}", cross / n);
+    }
+}
