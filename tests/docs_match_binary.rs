@@ -135,7 +135,8 @@ fn readme_lists_every_exr_header_attribute_the_binary_writes() {
     let dir = scratch("docs_exr_keys");
     let scene = write(&dir, "s.toml", SCENE);
     let out = dir.join("h.exr");
-    render(&scene, &out, &["--header-timings"]);
+    // A sample slice (all of the one sample) so that `illum:spp_range` is written too.
+    render(&scene, &out, &["--header-timings", "--spp-range", "0..1"]);
     let mut written = exr_keys(&out);
     assert!(written.contains("illum:seconds") && written.contains("illum:aa_threshold"));
     // `illum:partial` is written only by an interrupted `--partial` render.

@@ -8,8 +8,9 @@
 //! `La* = Σ ka·(P − D) / Σ ka²` over the pixels (`ka` at each pixel's first hit, averaged over
 //! its samples like the images), and the RMS of `P − D − ka·La*` is what no constant can fake.
 
+use crate::compare::short;
 use crate::figure::{self, captioned, side_by_side, srgb_image};
-use crate::metrics::{ErrorMetrics, ImageRef, format_value, json_value, measure};
+use crate::metrics::{ErrorMetrics, ImageRef, json_value, measure};
 use illum_math::{Rgb, Vec3A};
 use illum_render::output::{write_atomic, write_exr, write_png};
 use illum_render::{
@@ -186,7 +187,7 @@ pub fn write_ground_truth(
     for (name, film) in panels {
         let mut lines = vec![name.to_string()];
         if let Some(e) = error_of(name) {
-            lines.push(format!("RMSE {} vs path", format_value(e.rmse)));
+            lines.push(format!("RMSE {} vs path", short(e.rmse)));
         }
         images.push(captioned(&srgb_image(&ImageRef::of_film(film)), &lines));
     }
@@ -244,9 +245,9 @@ pub fn write_ground_truth(
     for (n, e) in &g.errors {
         md += &format!(
             "| {n} | {} | {} | {} | {:.4} |\n",
-            format_value(e.rmse),
-            format_value(e.relmse),
-            format_value(e.psnr),
+            short(e.rmse),
+            short(e.relmse),
+            short(e.psnr),
             e.flip
         );
     }
