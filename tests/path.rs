@@ -433,3 +433,62 @@ fn bad_path_inputs_are_located_errors() {
     }
     assert!(!out.exists(), "nothing written");
 }
+
+/// `illum study --reference path`: the path tracer's own ladder falls as 1/N in relMSE, the
+/// slope printed and in path_ladder.csv.
+#[test]
+fn study_against_a_path_reference_prints_the_one_over_n_slope() {
+    let dir = scratch("path_study");
+    let text = local_scene("phong")
+        .replace(
+            "background = [0.0, 0.0, 0.0]",
+            "background = [0.3, 0.3, 0.4]",
+        )
+        .replace("width = 48\nheight = 32", "width = 32\nheight = 24");
+    let scene = write(&dir, "scene.toml", &text);
+    let out = dir.join("out");
+    let o = run(&[
+        "study",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--quick",
+        "--repeat",
+        "1",
+        "--reference",
+        "path",
+        "--reference-spp",
+        "1024",
+    ]);
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    let csv = std::fs::read_to_string(out.join("path_ladder.csv")).unwrap();
+    let rows: Vec<(f64, f64)> = csv
+        .lines()
+        .skip(1)
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[0].parse().unwrap(), f[1].parse().unwrap())
+        })
+        .collect();
+    assert_eq!(
+        rows.iter().map(|r| r.0).collect::<Vec<_>>(),
+        [1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0]
+    );
+    assert!(
+        rows.windows(2).all(|w| w[1].1 < w[0].1),
+        "relMSE falls with spp: {rows:?}"
+    );
+    let line = err
+        .lines()
+        .find(|l| l.contains("has slope"))
+        .expect("the slope line");
+    let slope: f64 = line
+        .split("slope ")
+        .nth(1)
+        .and_then(|t| t.split_whitespace().next())
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("{line}"));
+    assert!((-1.15..=-0.85).contains(&slope), "slope {slope}: {rows:?}");
+}

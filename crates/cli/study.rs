@@ -29,10 +29,15 @@ pub struct StudyArgs {
     /// A small ladder (depth 0-2, one min_weight, spp 1 and 4) for smoke tests [default: off]
     #[arg(long)]
     pub quick: bool,
-    /// Reference image (linear EXR of the same size) [default: the ladder's most accurate
-    /// setting]
+    /// Reference: a linear EXR of the same size, or `path` for the path tracer's render with
+    /// --reference-spp samples (then also the path tracer's own spp ladder and its slope)
+    /// [default: `path` when the scene's integrator is "path", else the ladder's most
+    /// accurate setting]
     #[arg(long)]
     pub reference: Option<PathBuf>,
+    /// Samples per pixel of `--reference path`
+    #[arg(long, default_value_t = 256, value_parser = positive_u32, allow_negative_numbers = true)]
+    pub reference_spp: u32,
     /// Top of the max_depth sweep (full ladder)
     #[arg(long, conflicts_with = "quick", default_value_t = DEFAULT_TOP_DEPTH,
           value_parser = non_negative_u32, allow_negative_numbers = true)]
@@ -77,8 +82,14 @@ pub fn run(a: &StudyArgs) -> Result<(), Failure> {
     })?;
     job.print_warnings();
     let scene = job.scene();
+    // The literal `path` names the path tracer; a file of that name is `./path`.
+    let path_reference = match &a.reference {
+        Some(p) => p.as_os_str() == "path",
+        None => scene.settings.integrator == illum_render::IntegratorKind::Path,
+    };
     let reference = match &a.reference {
         None => None,
+        Some(_) if path_reference => None,
         Some(path) => {
             let film = illum_study::study::read_reference(path).map_err(Failure::input)?;
             let (w, h) = (scene.settings.width, scene.settings.height);
@@ -111,6 +122,7 @@ pub fn run(a: &StudyArgs) -> Result<(), Failure> {
             MetricArg::Flip => Metric::Flip,
         },
         reference,
+        path_reference: path_reference.then_some(a.reference_spp),
     };
     let pool = job.pool()?;
     let (bar, _) = progress_bar(
@@ -123,7 +135,6 @@ pub fn run(a: &StudyArgs) -> Result<(), Failure> {
         bar.set_message(what.to_string());
     };
     let study = illum_study::study::run(&c.scene, scene, &ladder, &options, &pool, &progress);
-    bar.finish_and_clear();
     let machine = machine_description(study.threads);
     illum_study::write::study(&c.output, &study, &machine).map_err(|e| {
         Failure::render(format!(
@@ -136,7 +147,36 @@ pub fn run(a: &StudyArgs) -> Result<(), Failure> {
     {
         eprintln!("warning: the reference setting: {line}");
     }
+    let ladder = if let illum_study::study::Reference::Path { spp, film } = &study.reference {
+        // The path tracer's own rungs, up to a sixteenth of the reference's samples (its own
+        // noise then adds at most about 1/16 to a rung's relMSE).
+        let top = (spp / 16).max(1);
+        let l = illum_study::convergence::path_ladder(scene, &pool, film, top, &progress);
+        illum_study::convergence::write_csv(&c.output.join("path_ladder.csv"), &l, *spp).map_err(
+            |e| {
+                Failure::render(format!(
+                    "{}: cannot write the path ladder: {e}",
+                    c.output.display()
+                ))
+            },
+        )?;
+        Some(l)
+    } else {
+        None
+    };
+    bar.finish_and_clear();
     if !c.quiet {
+        if let Some(l) = &ladder {
+            for r in &l.rungs {
+                eprintln!("  path {:>5} spp  relMSE {}", r.spp, short(r.relmse));
+            }
+            eprintln!(
+                "path tracer: relMSE against spp has slope {} on log-log axes (1/N gives -1); wrote {}",
+                l.slope
+                    .map_or_else(|| "n/a".to_string(), |s| format!("{s:.3}")),
+                c.output.join("path_ladder.csv").display()
+            );
+        }
         for p in &study.points {
             eprintln!(
                 "{}{:<26} {:>9.4} s  {} {}",

@@ -11,6 +11,7 @@
 #![forbid(unsafe_code)]
 
 pub mod compare;
+pub mod convergence;
 pub mod figure;
 pub mod ground_truth;
 pub mod ladder;

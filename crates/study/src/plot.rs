@@ -167,6 +167,7 @@ fn draw<DB: DrawingBackend>(
     let reference = match &study.reference {
         Reference::Ladder(i) => study.points[*i].step.setting.label(),
         Reference::File { path, .. } => path.display().to_string(),
+        Reference::Path { spp, .. } => format!("path tracer {spp} spp"),
     };
     let title = format!(
         "{}: {} vs time ({}x{}, {} threads, median of {})",

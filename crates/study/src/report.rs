@@ -61,6 +61,9 @@ pub fn html(study: &Study, svg: &str, machine: &str) -> io::Result<String> {
                 escape(&path.display().to_string())
             )
         }
+        Reference::Path { spp, .. } => {
+            format!("the path tracer's render with {spp} samples per pixel")
+        }
     };
     const STYLE: &str = include_str!("report.css");
     h.push_str(&format!(

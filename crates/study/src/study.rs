@@ -42,6 +42,9 @@ pub enum Reference {
     Ladder(usize),
     /// A linear EXR image given by the user.
     File { path: PathBuf, film: Film },
+    /// The path tracer's render with `spp` samples per pixel (and its own seed, so that no
+    /// path-traced setting shares its samples).
+    Path { spp: u32, film: Film },
 }
 
 impl Reference {
@@ -49,7 +52,7 @@ impl Reference {
     pub fn film<'a>(&'a self, points: &'a [Point]) -> &'a Film {
         match self {
             Reference::Ladder(i) => &points[*i].output.film,
-            Reference::File { film, .. } => film,
+            Reference::File { film, .. } | Reference::Path { film, .. } => film,
         }
     }
 }
@@ -60,6 +63,9 @@ pub struct StudyOptions {
     pub metric: Metric,
     /// `--reference FILE.exr`, already read (see [`read_reference`]).
     pub reference: Option<(PathBuf, Film)>,
+    /// `--reference path`: render the reference with the path tracer at this many samples
+    /// per pixel (when no file is given).
+    pub path_reference: Option<u32>,
 }
 
 /// One measured setting.
@@ -109,7 +115,7 @@ impl Study {
     pub fn reference_index(&self) -> Option<usize> {
         match self.reference {
             Reference::Ladder(i) => Some(i),
-            Reference::File { .. } => None,
+            Reference::File { .. } | Reference::Path { .. } => None,
         }
     }
 }
@@ -222,12 +228,22 @@ pub fn run(
         });
     }
     progress(total, total, "measuring errors");
-    let reference = match &options.reference {
-        Some((path, film)) => Reference::File {
+    let reference = match (&options.reference, options.path_reference) {
+        (Some((path, film)), _) => Reference::File {
             path: path.clone(),
             film: film.clone(),
         },
-        None => Reference::Ladder(ladder.reference),
+        (None, Some(spp)) => {
+            let settings = crate::convergence::path_settings(&scene.settings, spp, true);
+            let out = pool.install(|| {
+                illum_render::render(&scene.world, &scene.camera, &settings, Hooks::default())
+            });
+            Reference::Path {
+                spp,
+                film: out.film,
+            }
+        }
+        (None, None) => Reference::Ladder(ladder.reference),
     };
     let ref_film = reference.film(&points).clone();
     for p in &mut points {

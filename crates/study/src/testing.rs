@@ -31,6 +31,7 @@ pub fn tiny_study() -> Study {
         repeat: 1,
         metric: Metric::Relmse,
         reference: None,
+        path_reference: None,
     };
     run(
         Path::new("mirror-glass.toml"),
