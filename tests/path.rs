@@ -492,3 +492,48 @@ fn study_against_a_path_reference_prints_the_one_over_n_slope() {
         .unwrap_or_else(|| panic!("{line}"));
     assert!((-1.15..=-0.85).contains(&slope), "slope {slope}: {rows:?}");
 }
+
+/// The effect plan under the path tracer: what it skips, each with its reason in `illum check`.
+#[test]
+fn the_effect_plan_says_what_the_path_tracer_skips() {
+    let dir = scratch("path_plan");
+    let decision = |text: &str, effect: &str| -> String {
+        let scene = write(&dir, "s.toml", text);
+        let o = run(&["check", scene.to_str().unwrap(), "--integrator", "path"]);
+        let out = String::from_utf8_lossy(&o.stdout).into_owned();
+        assert!(o.status.success(), "{}", stderr(&o));
+        out.lines()
+            .find(|l| l.contains(&format!("] {effect}:")))
+            .unwrap_or_else(|| panic!("no {effect:?} in {out}"))
+            .to_string()
+    };
+    let lit = local_scene("phong");
+    assert!(decision(&lit, "diffuse and specular bounces").starts_with("  [on ]"));
+    let env = decision(&lit, "environment light");
+    assert!(env.starts_with("  [off]") && env.contains("black"), "{env}");
+    let shadows = decision(&lit, "shadows through transmissive surfaces");
+    assert!(shadows.contains("stop at every surface"), "{shadows}");
+    // No light that reaches anything and a black sky: no bounce can gather light.
+    let dark = lit
+        .replace("diffuse = [1.0, 0.9, 0.8]", "diffuse = [0.0, 0.0, 0.0]")
+        .replace("specular = [1.0, 1.0, 1.0]", "specular = [0.0, 0.0, 0.0]")
+        .replace("diffuse = [0.3, 0.35, 0.4]", "diffuse = [0.0, 0.0, 0.0]")
+        .replace("specular = [0.4, 0.4, 0.4]", "specular = [0.0, 0.0, 0.0]");
+    let b = decision(&dark, "diffuse and specular bounces");
+    assert!(
+        b.starts_with("  [off]") && b.contains("nothing emits"),
+        "{b}"
+    );
+    let nee = decision(&dark, "direct light, light 0");
+    assert!(
+        nee.starts_with("  [off]") && nee.contains("no next-event estimation"),
+        "{nee}"
+    );
+    // A sky but only black materials: nothing scatters.
+    let black = furnace_scene(
+        "ambient = [0.0, 0.0, 0.0]\ndiffuse = [0.0, 0.0, 0.0]\nspecular = [0.0, 0.0, 0.0]\nshininess = 1.0",
+    );
+    let b = decision(&black, "diffuse and specular bounces");
+    assert!(b.starts_with("  [off]") && b.contains("kd = ks = 0"), "{b}");
+    assert!(decision(&black, "environment light").starts_with("  [on ]"));
+}
