@@ -9,9 +9,9 @@ use crate::stats::RenderStats;
 use crate::world::World;
 use illum_geometry::SurfaceHit;
 use illum_math::spawn::{spawn_ray, spawn_ray_to};
-use illum_math::vector::{reflect_above, refract};
 use illum_math::{Ray, Rgb, Vec3A};
-use illum_shading::{LightKind, Material, fresnel};
+use illum_shading::delta::delta_lobes;
+use illum_shading::{LightKind, Material};
 use std::ops::ControlFlow;
 
 /// Read-only state shared by every thread during a render: what every integrator reads.
@@ -81,81 +81,59 @@ impl Tracer<'_> {
         let v = -ray.dir;
         let mut color = self.shade_local(&hit, &o, v, m, stats);
         // The plan turns off whole branches: with neither, this is the local integrator.
-        let mut kr = if self.plan.reflection {
-            m.reflect
-        } else {
-            Rgb::ZERO
-        };
-        let mut kt = if self.plan.refraction {
-            m.transmit
-        } else {
-            Rgb::ZERO
-        };
-        if kr == Rgb::ZERO && kt == Rgb::ZERO {
+        let reflects = self.plan.reflection && m.reflect != Rgb::ZERO;
+        let transmits = self.plan.refraction && m.transmit != Rgb::ZERO;
+        if !(reflects || transmits) {
             return color;
         }
         // The side of the shape's own geometric normal the ray arrived on decides entering or
-        // leaving (`o.entering`); `n_in` is the normal facing the incoming ray.
-        let n_in = if o.entering {
-            hit.shading_normal
+        // leaving (`o.entering`); `n_in` faces the incoming ray, and the geometric normal on
+        // the same side keeps mirror rays above the true surface.
+        let (n_in, g_in) = if o.entering {
+            (hit.shading_normal, hit.geom_normal)
         } else {
-            -hit.shading_normal
+            (-hit.shading_normal, -hit.geom_normal)
         };
-        // The geometric normal on the same side, to keep mirror rays above the true surface.
-        let g_in = if o.entering {
-            hit.geom_normal
-        } else {
-            -hit.geom_normal
-        };
-        // Relative index η_incident / η_transmitted (the outside is vacuum, η = 1).
-        let eta = if o.entering { 1.0 / m.ior } else { m.ior };
-        let mut tir = false;
-        let refracted = if kt == Rgb::ZERO {
-            None
-        } else if m.ior == 1.0 {
-            // No bending and no total internal reflection at a matched interface.
-            Some(ray.dir)
-        } else {
-            let t = refract(ray.dir, n_in, eta);
-            tir = t.is_none();
-            t
-        };
-        if m.fresnel {
-            // Exact dielectric Fresnel: kr·F and kt·(1 − F); F = 1 under total internal
-            // reflection, so the transmitted share is already 0 there.
-            let cos_i = -ray.dir.dot(n_in);
-            let f = fresnel::dielectric(cos_i, 1.0 / eta);
-            kr *= f;
-            kt *= 1.0 - f;
-        }
-        if tir {
+        // The mirror and glass branches, Fresnel and total internal reflection included: the
+        // same function the path tracer samples them with.
+        let d = delta_lobes(
+            m,
+            ray.dir,
+            n_in,
+            g_in,
+            o.entering,
+            self.plan.reflection,
+            self.plan.refraction,
+        );
+        if d.total_internal_reflection {
             stats.total_internal_reflections += 1;
-            // Total internal reflection: the transmitted share goes into reflection (never a
-            // zero-vector ray). One ray along the mirror direction carries kr + kt; it is
-            // counted as a refraction ray when the material itself does not reflect (kr = 0),
-            // so a scene without reflective materials traces no reflection rays.
-            let k = kr + kt;
+            // The transmitted share goes into reflection (never a zero-vector ray): one ray
+            // along the mirror direction carries kr + kt. It counts as a refraction ray when
+            // the material itself does not reflect, so a scene without reflective materials
+            // traces no reflection rays.
+            let k = d.reflect;
             if k != Rgb::ZERO {
-                let kind = if kr == Rgb::ZERO {
-                    RayKind::Refraction
-                } else {
+                let kind = if reflects {
                     RayKind::Reflection
+                } else {
+                    RayKind::Refraction
                 };
-                let dir = reflect_above(ray.dir, n_in, g_in);
+                let dir = d.reflect_dir;
                 if let Some(c) = self.secondary(&hit, dir, depth, weight, k, kind, stats, deepest) {
                     color += k * c;
                 }
             }
             return color;
         }
-        if kr != Rgb::ZERO {
-            let dir = reflect_above(ray.dir, n_in, g_in);
+        if d.reflect != Rgb::ZERO {
+            let (dir, kr) = (d.reflect_dir, d.reflect);
             let kind = RayKind::Reflection;
             if let Some(c) = self.secondary(&hit, dir, depth, weight, kr, kind, stats, deepest) {
                 color += kr * c;
             }
         }
-        if let (Some(dir), true) = (refracted, kt != Rgb::ZERO) {
+        if let (Some(dir), true) = (d.transmit_dir, d.transmit != Rgb::ZERO) {
+            let kt = d.transmit;
             let kind = RayKind::Refraction;
             if let Some(c) = self.secondary(&hit, dir, depth, weight, kt, kind, stats, deepest) {
                 color += kt * c;

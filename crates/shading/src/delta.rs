@@ -12,7 +12,8 @@ use illum_math::{Rgb, Vec3A};
 /// The two delta branches at one hit.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Delta {
-    /// Mirror direction (about the shading normal, kept above the geometric surface).
+    /// Mirror direction (about the shading normal, kept above the geometric surface); the
+    /// incoming direction itself when neither branch is wanted.
     pub reflect_dir: Vec3A,
     /// Weight of the mirror branch (`kr`, times F with Fresnel; plus the transmitted share
     /// under total internal reflection).
@@ -42,16 +43,16 @@ pub fn delta_lobes(
 ) -> Delta {
     let mut kr = if reflect { m.reflect } else { Rgb::ZERO };
     let mut kt = if transmit { m.transmit } else { Rgb::ZERO };
-    let reflect_dir = reflect_above(dir, n_in, g_in);
     if kr == Rgb::ZERO && kt == Rgb::ZERO {
         return Delta {
-            reflect_dir,
+            reflect_dir: dir,
             reflect: kr,
             transmit_dir: None,
             transmit: kt,
             total_internal_reflection: false,
         };
     }
+    let reflect_dir = reflect_above(dir, n_in, g_in);
     // Relative index η_incident / η_transmitted (the outside is vacuum, η = 1).
     let eta = if entering { 1.0 / m.ior } else { m.ior };
     let mut tir = false;
