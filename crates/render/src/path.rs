@@ -20,6 +20,7 @@
 //! survivors by `q`: unbiased, with the weight of a surviving path bounded by 20.
 
 use crate::integrator::{Oriented, Tracer, orient};
+use crate::settings::{MIN_SURVIVAL, ROULETTE_AFTER};
 use crate::stats::RenderStats;
 use crate::stream::SampleStream;
 use illum_geometry::SurfaceHit;
@@ -28,11 +29,6 @@ use illum_math::{Ray, Rgb, Vec3A};
 use illum_shading::brdf::luminance;
 use illum_shading::delta::delta_lobes;
 use illum_shading::{LightKind, Lobes};
-
-/// Bounces before Russian roulette may end a path.
-pub const ROULETTE_AFTER: u32 = 3;
-/// The smallest survival probability of Russian roulette (bounds a survivor's weight by 20).
-pub const MIN_SURVIVAL: f32 = 0.05;
 
 /// What the next ray of a path is, for the statistics.
 #[derive(Clone, Copy)]

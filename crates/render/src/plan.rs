@@ -231,7 +231,7 @@ impl Planner<'_> {
                 "kd or ks > 0 in {}: each bounce samples the BRDF, up to max_depth = {}, Russian roulette after {} bounces",
                 list(scattering),
                 self.settings.max_depth,
-                crate::path::ROULETTE_AFTER
+                crate::settings::ROULETTE_AFTER
             )
         } else if scattering.is_empty() {
             "kd = ks = 0 in every material in use: nothing scatters diffusely".into()

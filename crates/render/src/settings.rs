@@ -68,6 +68,12 @@ pub const DEFAULT_MIN_WEIGHT: f32 = 1.0 / 255.0;
 /// Default sampling seed.
 pub const DEFAULT_SEED: u64 = 0;
 
+/// Path tracer: bounces before Russian roulette may end a path (`crate::path`).
+pub const ROULETTE_AFTER: u32 = 3;
+/// Path tracer: the smallest survival probability of Russian roulette (bounds a survivor's
+/// weight by 20).
+pub const MIN_SURVIVAL: f32 = 0.05;
+
 /// How to render: every knob of the accuracy/time trade-off.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderSettings {

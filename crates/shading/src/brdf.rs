@@ -17,36 +17,12 @@
 //! Phong lobe, `8·ks·(v·h)/(β+1)` for its Blinn lobe.
 
 use crate::light::Light;
+pub use crate::material::Brdf;
 use crate::material::Material;
 use crate::model::ReflectionModel;
 use crate::warp::{self, Frame};
 use illum_math::{Rgb, Vec3A};
 use std::f32::consts::{FRAC_1_PI, FRAC_1_SQRT_2};
-
-/// How a material's local-model coefficients are read as a BRDF.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub enum Brdf {
-    /// The local model's diffuse + specular terms, exactly.
-    #[default]
-    Lecture,
-    /// Lambert + energy-conserving modified Phong / normalised Blinn-Phong.
-    Physical,
-}
-
-impl Brdf {
-    pub const ALL: [Brdf; 2] = [Brdf::Lecture, Brdf::Physical];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Brdf::Lecture => "lecture",
-            Brdf::Physical => "physical",
-        }
-    }
-
-    pub fn from_name(name: &str) -> Option<Brdf> {
-        Brdf::ALL.into_iter().find(|b| b.name() == name)
-    }
-}
 
 /// Rec. 709 luminance: how lobes and delta branches are weighed against each other.
 #[inline]

@@ -16,8 +16,8 @@ pub mod material;
 pub mod model;
 pub mod warp;
 
-pub use brdf::{Brdf, Lobes, Scatter};
+pub use brdf::{Lobes, Scatter};
 pub use delta::Delta;
 pub use light::{Incidence, Light, LightKind};
-pub use material::{Checker, Material};
+pub use material::{Brdf, Checker, Material};
 pub use model::ReflectionModel;

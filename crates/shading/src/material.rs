@@ -1,7 +1,31 @@
 //! Materials: the lecture's nine reflection coefficients plus what the Whitted tracer needs.
 
-use crate::brdf::Brdf;
 use illum_math::{Rgb, Vec3A};
+
+/// How a material's local-model coefficients are read as a BRDF.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Brdf {
+    /// The local model's diffuse + specular terms, exactly.
+    #[default]
+    Lecture,
+    /// Lambert + energy-conserving modified Phong / normalised Blinn-Phong.
+    Physical,
+}
+
+impl Brdf {
+    pub const ALL: [Brdf; 2] = [Brdf::Lecture, Brdf::Physical];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Brdf::Lecture => "lecture",
+            Brdf::Physical => "physical",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Brdf> {
+        Brdf::ALL.into_iter().find(|b| b.name() == name)
+    }
+}
 
 /// A 3D checker texture (POV-Ray's `checker` pattern): scales `ka` and `kd` by `color_a` where
 /// `floor(x/s + ε) + floor(y/s + ε) + floor(z/s + ε)` is even, by `color_b` where it is odd.
