@@ -105,6 +105,8 @@ fn path_at_depth_zero_is_the_local_model() {
         }
         assert!(lit > 500, "{model}: {lit} lit pixels");
         assert_eq!(stats["rays"]["reflection"], 0, "no bounce at max_depth = 0");
+        // Every path ends at the cap with its direct light: no ray was cut to black.
+        assert_eq!(stats["samples_cut_by_max_depth"], 0, "{model}");
     }
 }
 

@@ -68,10 +68,9 @@ impl Tracer<'_> {
             if !lobes.is_black() {
                 out += throughput * self.next_event(&hit, &o, v, &lobes, stats);
             }
+            // A path ended by the depth cap keeps its direct light: it is not a ray cut to
+            // black, and the depth-cap statistics (Whitted's) do not count it.
             if bounces >= max_depth {
-                if !lobes.is_black() || m.reflects() || m.transmits() {
-                    stats.rays_cut_by_max_depth += 1;
-                }
                 break;
             }
             let Some((dir, weight, kind)) = self.scatter(&hit, &o, &ray, &lobes, stream, stats)
