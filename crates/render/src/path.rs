@@ -105,7 +105,7 @@ impl Tracer<'_> {
     /// Samples the next direction at `hit` and its weight `f·cos/pdf` (delta branches: their
     /// coefficient), each branch chosen with probability proportional to the luminance of its
     /// albedo and divided by it. `None` ends the path: nothing scatters, or the sample went
-    /// below the surface (counted, not redrawn).
+    /// below the surface (a zero sample, not redrawn).
     fn scatter(
         &self,
         hit: &SurfaceHit,

@@ -228,7 +228,7 @@ impl<'a> Lobes<'a> {
 
     /// Samples a direction from the lobes: `u[0]` chooses the lobe, `u[1..]` the direction.
     /// `None` where the sample carries nothing: the viewer below the surface, a direction
-    /// below it (counted, not redrawn, so the estimate stays unbiased), or black lobes.
+    /// below it (a zero sample, not redrawn, so the estimate stays unbiased), or black lobes.
     pub fn sample(&self, n: Vec3A, v: Vec3A, u: [f32; 3]) -> Option<Scatter> {
         let v_dot_n = v.dot(n);
         if !(v_dot_n > 0.0) || self.is_black() {
