@@ -4,32 +4,12 @@
 mod common;
 use common::*;
 
-const BASE: &str = r#"[render]
-width = 16
-height = 12
+/// The scene every case breaks: a unit sphere under a point light (see `sphere_scene`).
+fn base() -> String {
+    sphere_scene().text()
+}
 
-[camera]
-eye = [0.0, 1.0, 5.0]
-look_at = [0.0, 0.0, 0.0]
-
-[[light]]
-kind = "point"
-position = [1.0, 4.0, 2.0]
-
-[materials.m]
-ambient = [0.1, 0.1, 0.1]
-diffuse = [0.5, 0.5, 0.5]
-specular = [0.5, 0.5, 0.5]
-shininess = 10.0
-
-[[object]]
-kind = "sphere"
-center = [0.0, 0.0, 0.0]
-radius = 1.0
-material = "m"
-"#;
-
-/// A broken scene: `BASE` with `from` replaced by `to`; the error must name `line` and `key`.
+/// A broken scene: `base()` with `from` replaced by `to`; the error must name `line` and `key`.
 struct Case {
     name: &'static str,
     from: &'static str,
@@ -209,11 +189,11 @@ fn every_error_class_names_file_line_and_key() {
     let out = dir.join("never.png");
     for (i, case) in CASES.iter().enumerate() {
         assert!(
-            BASE.contains(case.from),
+            base().contains(case.from),
             "{}: marker missing from the base scene",
             case.name
         );
-        let text = BASE.replacen(case.from, case.to, 1);
+        let text = base().replacen(case.from, case.to, 1);
         let file = format!("case{i}.toml");
         let path = write(&dir, &file, &text);
         let o = run(&[
@@ -254,27 +234,28 @@ fn every_error_class_names_file_line_and_key() {
             let start = text.find(case.to).unwrap();
             start_line(&text, start, marker)
         };
-        let at = format!("{}:{line}:", path.display());
+        assert_names(&err, case.name, &path, line, case.key, case.says);
+    }
+}
+
+/// The message `err` names `path:line:`, the key `` `key` `` (unless `key` is empty) and says
+/// `says`.
+fn assert_names(err: &str, name: &str, path: &std::path::Path, line: usize, key: &str, says: &str) {
+    let at = format!("{}:{line}:", path.display());
+    assert!(
+        err.contains(&at),
+        "{name}: message must name {at}; got: {err}"
+    );
+    if !key.is_empty() {
         assert!(
-            err.contains(&at),
-            "{}: message must name {at}; got: {err}",
-            case.name
-        );
-        if !case.key.is_empty() {
-            assert!(
-                err.contains(&format!("`{}`", case.key)),
-                "{}: message must name key `{}`; got: {err}",
-                case.name,
-                case.key
-            );
-        }
-        assert!(
-            err.contains(case.says),
-            "{}: message must say {:?}; got: {err}",
-            case.name,
-            case.says
+            err.contains(&format!("`{key}`")),
+            "{name}: message must name key `{key}`; got: {err}"
         );
     }
+    assert!(
+        err.contains(says),
+        "{name}: message must say {says:?}; got: {err}"
+    );
 }
 
 /// Line of the first occurrence of `marker` at or after byte `from`, falling back to `from`.
@@ -305,7 +286,7 @@ fn file_level_errors() {
     assert_eq!(o.status.code(), Some(2), "a directory is not a scene");
     assert!(stderr(&o).contains("not a regular file"), "{}", stderr(&o));
 
-    let scene = write(&dir, "ok.toml", BASE);
+    let scene = write(&dir, "ok.toml", &base());
     let o = run(&[
         "render",
         scene.to_str().unwrap(),
@@ -483,8 +464,8 @@ const LOCATED: &[Located] = &[
 fn more_error_classes_name_file_line_and_key() {
     let dir = scratch("bad_input_located");
     for (i, case) in LOCATED.iter().enumerate() {
-        assert!(BASE.contains(case.from), "{}: marker missing", case.name);
-        let text = BASE.replacen(case.from, case.to, 1);
+        assert!(base().contains(case.from), "{}: marker missing", case.name);
+        let text = base().replacen(case.from, case.to, 1);
         let path = write(&dir, &format!("case{i}.toml"), &text);
         // `check` loads and validates exactly as `render` does, without rendering.
         let o = run(&["check", path.to_str().unwrap(), "--max-memory", "1G"]);
@@ -492,26 +473,7 @@ fn more_error_classes_name_file_line_and_key() {
         assert_eq!(o.status.code(), Some(2), "{}: {err}", case.name);
         assert!(!err.contains("panicked"), "{}: {err}", case.name);
         let line = line_of(&text, case.at);
-        let at = format!("{}:{line}:", path.display());
-        assert!(
-            err.contains(&at),
-            "{}: must name {at}; got: {err}",
-            case.name
-        );
-        if !case.key.is_empty() {
-            assert!(
-                err.contains(&format!("`{}`", case.key)),
-                "{}: must name `{}`; got: {err}",
-                case.name,
-                case.key
-            );
-        }
-        assert!(
-            err.contains(case.says),
-            "{}: must say {:?}; got: {err}",
-            case.name,
-            case.says
-        );
+        assert_names(&err, case.name, &path, line, case.key, case.says);
     }
 }
 
@@ -521,7 +483,7 @@ fn limits_are_raised_by_their_flags() {
     let deep = write(
         &dir,
         "deep.toml",
-        &BASE.replacen("width = 16", "width = 16\nmax_depth = 1000", 1),
+        &base().replacen("width = 16", "width = 16\nmax_depth = 1000", 1),
     );
     let o = run(&["check", deep.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
@@ -529,7 +491,7 @@ fn limits_are_raised_by_their_flags() {
     assert!(o.status.success(), "{}", stderr(&o));
     // A flag value beyond a limit names the flag; a flag that replaces the scene's value lifts
     // the scene's own error.
-    let scene = write(&dir, "ok.toml", BASE);
+    let scene = write(&dir, "ok.toml", &base());
     let o = run(&["check", scene.to_str().unwrap(), "--spp", "1000000000"]);
     assert_eq!(o.status.code(), Some(2));
     let err = stderr(&o);
@@ -575,7 +537,7 @@ fn limits_are_raised_by_their_flags() {
 #[test]
 fn bad_job_flags_and_outputs() {
     let dir = scratch("bad_job_flags");
-    let scene = write(&dir, "ok.toml", BASE);
+    let scene = write(&dir, "ok.toml", &base());
     let s = scene.to_str().unwrap();
     let out = dir.join("x.exr");
     let o = out.to_str().unwrap();
@@ -616,7 +578,7 @@ fn bad_job_flags_and_outputs() {
 #[test]
 fn flag_values_below_their_minimum_say_so() {
     let dir = scratch("bad_flag_values");
-    let scene = write(&dir, "ok.toml", BASE);
+    let scene = write(&dir, "ok.toml", &base());
     let s = scene.to_str().unwrap();
     let out = dir.join("x.png");
     let o = out.to_str().unwrap();

@@ -1,6 +1,10 @@
 //! Helpers shared by the integration tests: run the real binary, read its images.
 #![allow(dead_code)]
 
+pub mod scene;
+#[allow(unused_imports)] // not every test binary writes a scene
+pub use scene::{SceneText, sphere_scene};
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
