@@ -7,73 +7,36 @@ use std::path::Path;
 
 /// Two facing mirrors with adaptive depth control off: every camera ray bounces until the
 /// depth cap stops it.
-const MIRRORS: &str = r#"[render]
-width = 16
-height = 12
-integrator = "whitted"
-min_weight = 0.0
-
-[camera]
-eye = [0.0, 0.0, 0.0]
-look_at = [0.0, 0.0, -1.0]
-
-[[light]]
-kind = "point"
-position = [0.0, 0.0, 0.0]
-ambient = [0.1, 0.1, 0.1]
-
-[materials.m]
-ambient = [0.1, 0.1, 0.1]
-diffuse = [0.1, 0.1, 0.1]
-specular = [0.0, 0.0, 0.0]
-shininess = 1.0
-reflect = [0.9, 0.9, 0.9]
-
-[[object]]
-kind = "plane"
-normal = [0.0, 0.0, 1.0]
-offset = -1.0
-material = "m"
-
-[[object]]
-kind = "plane"
-normal = [0.0, 0.0, 1.0]
-offset = 1.0
-material = "m"
-"#;
+fn mirrors() -> String {
+    SceneText::new(16, 12)
+        .key("integrator", "whitted")
+        .key("min_weight", 0.0)
+        .camera([0.0; 3], [0.0, 0.0, -1.0])
+        .point_light([0.0; 3])
+        .key("ambient", [0.1; 3])
+        .phong("m", [0.1; 3], [0.1; 3], [0.0; 3], 1.0)
+        .key("reflect", [0.9; 3])
+        .plane([0.0, 0.0, 1.0], -1.0, "m")
+        .plane([0.0, 0.0, 1.0], 1.0, "m")
+        .text()
+}
 
 /// A glass sphere (refraction only) in front of a grey background.
-const GLASS: &str = r#"[render]
-width = 16
-height = 12
-integrator = "whitted"
-max_depth = 1
-background = [0.5, 0.5, 0.5]
-
-[camera]
-eye = [0.0, 0.0, 5.0]
-look_at = [0.0, 0.0, 0.0]
-fov_y = 40.0
-
-[[light]]
-kind = "point"
-position = [2.0, 4.0, 5.0]
-ambient = [0.1, 0.1, 0.1]
-
-[materials.glass]
-ambient = [0.0, 0.0, 0.0]
-diffuse = [0.05, 0.05, 0.05]
-specular = [0.5, 0.5, 0.5]
-shininess = 50.0
-transmit = [0.9, 0.9, 0.9]
-ior = 1.5
-
-[[object]]
-kind = "sphere"
-center = [0.0, 0.0, 0.0]
-radius = 1.2
-material = "glass"
-"#;
+fn glass() -> String {
+    SceneText::new(16, 12)
+        .key("integrator", "whitted")
+        .key("max_depth", 1)
+        .key("background", [0.5; 3])
+        .camera([0.0, 0.0, 5.0], [0.0; 3])
+        .key("fov_y", 40.0)
+        .point_light([2.0, 4.0, 5.0])
+        .key("ambient", [0.1; 3])
+        .phong("glass", [0.0; 3], [0.05; 3], [0.5; 3], 50.0)
+        .key("transmit", [0.9; 3])
+        .key("ior", 1.5)
+        .sphere([0.0; 3], 1.2, "glass")
+        .text()
+}
 
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
@@ -82,7 +45,7 @@ fn s(p: &Path) -> &str {
 #[test]
 fn compare_and_study_check_the_depth_limit_and_never_overflow_the_stack() {
     let dir = scratch("job_depth_limit");
-    let scene = write(&dir, "mirrors.toml", MIRRORS);
+    let scene = write(&dir, "mirrors.toml", &mirrors());
     for cmd in ["compare", "study"] {
         let out = dir.join(cmd);
         let o = run(&[cmd, s(&scene), "-o", s(&out), "--max-depth", "100000"]);
@@ -112,7 +75,7 @@ fn compare_and_study_check_the_depth_limit_and_never_overflow_the_stack() {
 #[test]
 fn a_scene_without_lights_is_warned_about() {
     let dir = scratch("job_no_lights");
-    let text = GLASS.replace(
+    let text = glass().replace(
         "[[light]]\nkind = \"point\"\nposition = [2.0, 4.0, 5.0]\nambient = [0.1, 0.1, 0.1]\n",
         "",
     );
@@ -135,7 +98,7 @@ fn a_scene_without_lights_is_warned_about() {
         out.contains("  warnings: 1\n") && out.contains("the scene has no [[light]]"),
         "{out}"
     );
-    let lit = write(&dir, "lit.toml", GLASS);
+    let lit = write(&dir, "lit.toml", &glass());
     let o = run(&["check", s(&lit)]);
     let out = String::from_utf8_lossy(&o.stdout).into_owned();
     assert!(out.contains("  warnings: none\n"), "{out}");
@@ -144,7 +107,7 @@ fn a_scene_without_lights_is_warned_about() {
 #[test]
 fn the_depth_cap_is_reported_when_it_blackens_samples() {
     let dir = scratch("job_depth_cap");
-    let scene = write(&dir, "glass.toml", GLASS);
+    let scene = write(&dir, "glass.toml", &glass());
     let (_, _, _, stats) = render_exr_stats(&dir, &scene, "d1", &[]);
     // At max_depth 1 a refracted ray reaches the inside of the sphere and its way out is cut:
     // exactly the samples whose tree reached level 1, one cut ray each.
@@ -193,7 +156,7 @@ fn the_depth_cap_is_reported_when_it_blackens_samples() {
 #[test]
 fn check_counts_in_words() {
     let dir = scratch("job_plural");
-    let scene = write(&dir, "glass.toml", GLASS);
+    let scene = write(&dir, "glass.toml", &glass());
     let o = run(&["check", s(&scene)]);
     let out = String::from_utf8_lossy(&o.stdout).into_owned();
     assert!(out.contains("  objects: 1 sphere (1 primitive)\n"), "{out}");
@@ -201,7 +164,8 @@ fn check_counts_in_words() {
         &dir,
         "two.toml",
         &format!(
-            "{GLASS}\n[[object]]\nkind = \"sphere\"\ncenter = [3.0, 0.0, 0.0]\nradius = 1.0\nmaterial = \"glass\"\n"
+            "{}\n[[object]]\nkind = \"sphere\"\ncenter = [3.0, 0.0, 0.0]\nradius = 1.0\nmaterial = \"glass\"\n",
+            glass()
         ),
     );
     let o = run(&["check", s(&two)]);
@@ -225,7 +189,7 @@ fn significant_digits(v: &str) -> usize {
 #[test]
 fn compare_summarises_errors_with_four_significant_digits() {
     let dir = scratch("job_compare_summary");
-    let scene = write(&dir, "mirrors.toml", MIRRORS);
+    let scene = write(&dir, "mirrors.toml", &mirrors());
     let o = run(&["compare", s(&scene), "-o", s(&dir.join("out"))]);
     let err = stderr(&o);
     assert!(o.status.success(), "{err}");
@@ -260,7 +224,7 @@ fn compare_summarises_errors_with_four_significant_digits() {
 fn the_scene_loader_defaults_are_render_settings_default() {
     // `--help` prints `[scene default: …]` from RenderSettings::default(); a scene without a
     // [render] table must get exactly those.
-    let text = GLASS
+    let text = glass()
         .split("[camera]")
         .nth(1)
         .map(|rest| format!("[camera]{rest}"))
@@ -308,7 +272,7 @@ fn run_as_nobody(args: &[&str]) -> Option<std::process::Output> {
 #[test]
 fn unwritable_outputs_are_refused_before_rendering() {
     let dir = scratch("job_unwritable");
-    let scene = write(&dir, "glass.toml", GLASS);
+    let scene = write(&dir, "glass.toml", &glass());
     // /proc takes no new files, even from root.
     let o = run(&["render", s(&scene), "-o", "/proc/x.png"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));

@@ -12,39 +12,20 @@ const W: usize = 96;
 const H: usize = 72;
 const VIEW_HEIGHT: f64 = 2.4;
 
-const SCENE: &str = r#"
-[render]
-width = 96
-height = 72
-background = [0.0, 0.0, 0.0]
-
-[camera]
-kind = "orthographic"
-eye = [0.0, 0.0, 5.0]
-look_at = [0.0, 0.0, 0.0]
-up = [0.0, 1.0, 0.0]
-view_height = 2.4
-
-[[light]]
-kind = "directional"
-direction = [-0.4, -0.5, -0.7]
-ambient = [0.1, 0.2, 0.3]
-diffuse = [0.9, 0.8, 0.7]
-specular = [1.0, 0.9, 0.8]
-
-[materials.m]
-ambient = [0.3, 0.2, 0.1]
-diffuse = [0.5, 0.6, 0.7]
-specular = [0.4, 0.5, 0.6]
-shininess = 12.0
-blinn_exponent = 30.0
-
-[[object]]
-kind = "sphere"
-center = [0.0, 0.0, 0.0]
-radius = 1.0
-material = "m"
-"#;
+fn scene_text() -> String {
+    SceneText::new(W as u32, H as u32)
+        .key("background", [0.0; 3])
+        .orthographic_camera([0.0, 0.0, 5.0], [0.0; 3], VIEW_HEIGHT)
+        .key("up", [0.0, 1.0, 0.0])
+        .directional_light([-0.4, -0.5, -0.7])
+        .key("ambient", [0.1, 0.2, 0.3])
+        .key("diffuse", [0.9, 0.8, 0.7])
+        .key("specular", [1.0, 0.9, 0.8])
+        .phong("m", [0.3, 0.2, 0.1], [0.5, 0.6, 0.7], [0.4, 0.5, 0.6], 12.0)
+        .key("blinn_exponent", 30.0)
+        .sphere([0.0; 3], 1.0, "m")
+        .text()
+}
 
 fn norm(v: [f64; 3]) -> [f64; 3] {
     let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
@@ -89,7 +70,7 @@ fn expected(col: usize, row: usize, blinn: bool) -> Option<[f64; 3]> {
 
 fn check(model: &str) {
     let dir = scratch(&format!("closed_form_{model}"));
-    let scene = write(&dir, "sphere.toml", SCENE);
+    let scene = write(&dir, "sphere.toml", &scene_text());
     let out = dir.join("sphere.exr");
     render(&scene, &out, &["--model", model]);
     let (w, h, px) = read_exr(&out);

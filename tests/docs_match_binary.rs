@@ -7,46 +7,20 @@ use common::*;
 use std::collections::BTreeSet;
 use std::path::Path;
 
-const SCENE: &str = r#"[render]
-width = 24
-height = 20
-integrator = "whitted"
-spp = 2
-
-[camera]
-eye = [0.0, 1.0, 4.0]
-look_at = [0.0, 0.5, 0.0]
-
-[[light]]
-kind = "point"
-position = [2.0, 4.0, 3.0]
-ambient = [0.1, 0.1, 0.1]
-
-[materials.red]
-ambient = [0.8, 0.1, 0.1]
-diffuse = [0.8, 0.1, 0.1]
-specular = [0.6, 0.6, 0.6]
-shininess = 40.0
-
-[materials.floor]
-ambient = [0.5, 0.5, 0.5]
-diffuse = [0.6, 0.6, 0.6]
-specular = [0.0, 0.0, 0.0]
-shininess = 1.0
-reflect = [0.3, 0.3, 0.3]
-
-[[object]]
-kind = "sphere"
-center = [0.0, 0.6, 0.0]
-radius = 0.6
-material = "red"
-
-[[object]]
-kind = "plane"
-normal = [0.0, 1.0, 0.0]
-offset = 0.0
-material = "floor"
-"#;
+fn scene_text() -> String {
+    SceneText::new(24, 20)
+        .key("integrator", "whitted")
+        .key("spp", 2)
+        .camera([0.0, 1.0, 4.0], [0.0, 0.5, 0.0])
+        .point_light([2.0, 4.0, 3.0])
+        .key("ambient", [0.1; 3])
+        .phong("red", [0.8, 0.1, 0.1], [0.8, 0.1, 0.1], [0.6; 3], 40.0)
+        .phong("floor", [0.5; 3], [0.6; 3], [0.0; 3], 1.0)
+        .key("reflect", [0.3; 3])
+        .sphere([0.0, 0.6, 0.0], 0.6, "red")
+        .plane([0.0, 1.0, 0.0], 0.0, "floor")
+        .text()
+}
 
 fn readme() -> String {
     std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md"))
@@ -89,7 +63,7 @@ fn json_keys(v: &serde_json::Value, out: &mut BTreeSet<String>) {
 #[test]
 fn readme_lists_every_stats_key_the_binary_writes() {
     let dir = scratch("docs_stats_keys");
-    let scene = write(&dir, "s.toml", SCENE);
+    let scene = write(&dir, "s.toml", &scene_text());
     let (_, _, _, stats) = render_exr_stats(&dir, &scene, "s", &[]);
     let mut written = BTreeSet::new();
     json_keys(&stats, &mut written);
@@ -133,7 +107,7 @@ fn exr_keys(p: &Path) -> BTreeSet<String> {
 #[test]
 fn readme_lists_every_exr_header_attribute_the_binary_writes() {
     let dir = scratch("docs_exr_keys");
-    let scene = write(&dir, "s.toml", SCENE);
+    let scene = write(&dir, "s.toml", &scene_text());
     let out = dir.join("h.exr");
     render(&scene, &out, &["--header-timings"]);
     let mut written = exr_keys(&out);
@@ -191,7 +165,7 @@ fn the_readme_gnu_parallel_example_merges_into_the_full_render() {
         return;
     }
     let dir = scratch("docs_gnu_parallel");
-    write(&dir, "scene.toml", SCENE);
+    write(&dir, "scene.toml", &scene_text());
     let bin = Path::new(env!("CARGO_BIN_EXE_illum")).parent().unwrap();
     let path = format!(
         "{}:{}",

@@ -5,75 +5,36 @@ mod common;
 use common::*;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Stdio};
+use std::process::{Child, Command, Stdio};
 
 /// A small scene with every effect the Whitted tracer has (mirror, glass, checker, two lights),
 /// so byte equality covers secondary rays too.
-const SCENE: &str = r#"[render]
-width = 37
-height = 23
-integrator = "whitted"
-spp = 3
-max_depth = 4
-background = [0.05, 0.06, 0.09]
-
-[camera]
-eye = [0.0, 1.5, 5.0]
-look_at = [0.0, 0.5, 0.0]
-fov_y = 45.0
-
-[[light]]
-kind = "point"
-position = [-3.0, 5.0, 4.0]
-ambient = [0.1, 0.1, 0.1]
-attenuation = [1.0, 0.0, 0.01]
-
-[[light]]
-kind = "directional"
-direction = [0.5, -1.0, -0.3]
-diffuse = [0.3, 0.3, 0.4]
-
-[materials.floor]
-ambient = [0.5, 0.5, 0.5]
-diffuse = [0.7, 0.7, 0.7]
-specular = [0.0, 0.0, 0.0]
-shininess = 1.0
-checker = { color_a = [0.9, 0.9, 0.9], color_b = [0.3, 0.3, 0.3], size = 0.5 }
-
-[materials.mirror]
-ambient = [0.05, 0.05, 0.05]
-diffuse = [0.1, 0.1, 0.1]
-specular = [0.8, 0.8, 0.8]
-shininess = 80.0
-reflect = [0.7, 0.7, 0.7]
-
-[materials.glass]
-ambient = [0.0, 0.0, 0.0]
-diffuse = [0.05, 0.05, 0.05]
-specular = [0.9, 0.9, 0.9]
-shininess = 120.0
-transmit = [0.9, 0.9, 0.9]
-ior = 1.5
-fresnel = true
-
-[[object]]
-kind = "plane"
-normal = [0.0, 1.0, 0.0]
-offset = 0.0
-material = "floor"
-
-[[object]]
-kind = "sphere"
-center = [-0.8, 0.6, 0.0]
-radius = 0.6
-material = "mirror"
-
-[[object]]
-kind = "sphere"
-center = [0.8, 0.6, 0.3]
-radius = 0.6
-material = "glass"
-"#;
+fn scene_text() -> String {
+    SceneText::new(37, 23)
+        .key("integrator", "whitted")
+        .key("spp", 3)
+        .key("max_depth", 4)
+        .key("background", [0.05, 0.06, 0.09])
+        .camera([0.0, 1.5, 5.0], [0.0, 0.5, 0.0])
+        .key("fov_y", 45.0)
+        .point_light([-3.0, 5.0, 4.0])
+        .key("ambient", [0.1; 3])
+        .key("attenuation", [1.0, 0.0, 0.01])
+        .directional_light([0.5, -1.0, -0.3])
+        .key("diffuse", [0.3, 0.3, 0.4])
+        .phong("floor", [0.5; 3], [0.7; 3], [0.0; 3], 1.0)
+        .line("checker = { color_a = [0.9, 0.9, 0.9], color_b = [0.3, 0.3, 0.3], size = 0.5 }")
+        .phong("mirror", [0.05; 3], [0.1; 3], [0.8; 3], 80.0)
+        .key("reflect", [0.7; 3])
+        .phong("glass", [0.0; 3], [0.05; 3], [0.9; 3], 120.0)
+        .key("transmit", [0.9; 3])
+        .key("ior", 1.5)
+        .key("fresnel", true)
+        .plane([0.0, 1.0, 0.0], 0.0, "floor")
+        .sphere([-0.8, 0.6, 0.0], 0.6, "mirror")
+        .sphere([0.8, 0.6, 0.3], 0.6, "glass")
+        .text()
+}
 
 fn bytes(p: &Path) -> Vec<u8> {
     std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
@@ -111,7 +72,7 @@ fn temp_files(dir: &Path) -> Vec<PathBuf> {
 #[test]
 fn same_bytes_whatever_the_thread_count_or_run() {
     let dir = scratch("determinism");
-    let scene = write(&dir, "s.toml", SCENE);
+    let scene = write(&dir, "s.toml", &scene_text());
     for ext in ["png", "exr"] {
         let one = dir.join(format!("t1.{ext}"));
         let two = dir.join(format!("t2.{ext}"));
@@ -146,7 +107,7 @@ fn same_bytes_whatever_the_thread_count_or_run() {
 #[test]
 fn exr_header_carries_settings_and_statistics() {
     let dir = scratch("exr_header");
-    let scene = write(&dir, "s.toml", SCENE);
+    let scene = write(&dir, "s.toml", &scene_text());
     let out = dir.join("h.exr");
     render(&scene, &out, &["--model", "blinn", "--seed", "9"]);
     let h = exr_header(&out);
@@ -193,7 +154,7 @@ fn merge(tiles: &[PathBuf], out: &Path) -> std::process::Output {
 #[test]
 fn four_tiles_merge_into_the_full_render_byte_for_byte() {
     let dir = scratch("tiles");
-    let scene = write(&dir, "s.toml", SCENE);
+    let scene = write(&dir, "s.toml", &scene_text());
     let full_exr = dir.join("full.exr");
     let full_png = dir.join("full.png");
     render(&scene, &full_exr, &[]);
@@ -268,7 +229,7 @@ fn four_tiles_merge_into_the_full_render_byte_for_byte() {
 #[test]
 fn merge_refuses_tiles_that_do_not_fit() {
     let dir = scratch("merge_errors");
-    let scene = write(&dir, "s.toml", SCENE);
+    let scene = write(&dir, "s.toml", &scene_text());
     let bands: Vec<Vec<String>> = (0..4)
         .map(|i| vec!["--tile".into(), format!("{i}/4")])
         .collect();
@@ -312,7 +273,7 @@ fn merge_refuses_tiles_that_do_not_fit() {
     let scene2 = write(
         &dir2,
         "s.toml",
-        &SCENE.replace("[0.05, 0.06, 0.09]", "[0.0, 0.0, 0.0]"),
+        &scene_text().replace("[0.05, 0.06, 0.09]", "[0.0, 0.0, 0.0]"),
     );
     let foreign = dir2.join("t0.exr");
     render(&scene2, &foreign, &["--tile", "0/4"]);
@@ -340,17 +301,24 @@ fn merge_refuses_tiles_that_do_not_fit() {
     expect(std::slice::from_ref(&dir), "not a regular file");
 }
 
+/// `illum render scenes/default.toml -o OUT --spp 4096 -v`: long enough to interrupt.
+fn slow_render(out: &Path) -> Command {
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/default.toml");
+    let mut cmd = illum();
+    cmd.args([
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ])
+    .args(["--spp", "4096", "-v"]);
+    cmd
+}
+
 /// Starts a slow render of the default scene writing `out`, and waits until it is rendering.
 fn start_slow_render(out: &Path, extra: &[&str]) -> Child {
-    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/default.toml");
-    let mut child = illum()
-        .args([
-            "render",
-            scene.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-        ])
-        .args(["--spp", "4096", "-v", "--threads", "2"])
+    let mut child = slow_render(out)
+        .args(["--threads", "2"])
         .args(extra)
         .stderr(Stdio::piped())
         .stdout(Stdio::null())
@@ -388,7 +356,7 @@ fn signal(child: &Child, name: &str) {
 #[test]
 fn an_interrupted_render_leaves_the_earlier_output_intact() {
     let dir = scratch("interrupt");
-    let scene = write(&dir, "s.toml", SCENE);
+    let scene = write(&dir, "s.toml", &scene_text());
     for ext in ["png", "exr"] {
         let out = dir.join(format!("out.{ext}"));
         render(&scene, &out, &[]);
@@ -462,18 +430,7 @@ fn an_interrupted_render_leaves_the_earlier_output_intact() {
 fn interrupt_messages_say_what_happened() {
     let dir = scratch("interrupt_message");
     let out = dir.join("out.png");
-    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/default.toml");
-    let mut child = illum()
-        .args([
-            "render",
-            scene.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-        ])
-        .args(["--spp", "4096", "-v"])
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = slow_render(&out).stderr(Stdio::piped()).spawn().unwrap();
     let mut reader = BufReader::new(child.stderr.take().unwrap());
     let mut all = String::new();
     let mut line = String::new();
@@ -494,7 +451,7 @@ fn interrupt_messages_say_what_happened() {
 #[test]
 fn verbose_logs_phases_and_quiet_pipes_stay_silent() {
     let dir = scratch("verbose");
-    let scene = write(&dir, "s.toml", SCENE);
+    let scene = write(&dir, "s.toml", &scene_text());
     let out = dir.join("v.png");
     let o = run(&[
         "render",

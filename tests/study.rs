@@ -16,33 +16,16 @@ fn mirror_glass(width: u32, height: u32) -> String {
 }
 
 /// Diffuse and glossy only: nothing reflects or transmits.
-const DIFFUSE: &str = r#"
-[render]
-width = 40
-height = 30
-[camera]
-eye = [0.0, 1.0, 4.0]
-look_at = [0.0, 0.5, 0.0]
-[[light]]
-kind = "point"
-position = [2.0, 4.0, 3.0]
-ambient = [0.1, 0.1, 0.1]
-[materials.m]
-ambient = [0.3, 0.2, 0.1]
-diffuse = [0.6, 0.3, 0.2]
-specular = [0.5, 0.5, 0.5]
-shininess = 20.0
-[[object]]
-kind = "sphere"
-center = [0.0, 0.6, 0.0]
-radius = 0.6
-material = "m"
-[[object]]
-kind = "plane"
-normal = [0.0, 1.0, 0.0]
-offset = 0.0
-material = "m"
-"#;
+fn diffuse() -> String {
+    SceneText::new(40, 30)
+        .camera([0.0, 1.0, 4.0], [0.0, 0.5, 0.0])
+        .point_light([2.0, 4.0, 3.0])
+        .key("ambient", [0.1; 3])
+        .phong("m", [0.3, 0.2, 0.1], [0.6, 0.3, 0.2], [0.5; 3], 20.0)
+        .sphere([0.0, 0.6, 0.0], 0.6, "m")
+        .plane([0.0, 1.0, 0.0], 0.0, "m")
+        .text()
+}
 
 struct Csv {
     header: Vec<String>,
@@ -376,7 +359,7 @@ fn compare_writes_every_output_with_consistent_numbers() {
 #[test]
 fn compare_of_a_scene_without_global_effects_changes_nothing() {
     let dir = scratch("compare_diffuse");
-    let scene = write(&dir, "scene.toml", DIFFUSE);
+    let scene = write(&dir, "scene.toml", &diffuse());
     let json = compare(&scene, &dir.join("out"), &[]);
     // The local Phong render is the Whitted render bit for bit.
     let phong = &json["renders"][0]["error_vs_whitted"];
@@ -402,7 +385,7 @@ fn compare_of_a_scene_without_global_effects_changes_nothing() {
 #[test]
 fn compare_and_study_reject_bad_output_and_scenes() {
     let dir = scratch("compare_bad");
-    let scene = write(&dir, "scene.toml", DIFFUSE);
+    let scene = write(&dir, "scene.toml", &diffuse());
     let file = write(&dir, "afile", "x");
     let (scene, file) = (scene.to_str().unwrap(), file.to_str().unwrap());
     let missing = dir.join("missing.toml");

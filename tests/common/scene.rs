@@ -29,6 +29,12 @@ impl SceneText {
         self
     }
 
+    /// `name = value` in the table last started, the value written as `{:?}` writes it (a
+    /// string in quotes, `[f64; 3]` as a TOML array).
+    pub fn key(self, name: &str, value: impl std::fmt::Debug) -> Self {
+        self.line(format!("{name} = {value:?}"))
+    }
+
     /// A raw table (or several), written as given.
     pub fn table(mut self, text: impl Display) -> Self {
         let mut text = text.to_string();
@@ -39,9 +45,17 @@ impl SceneText {
         self
     }
 
-    /// A `[camera]` (pinhole unless a `kind` line follows) at `eye` looking at `look_at`.
+    /// A pinhole `[camera]` at `eye` looking at `look_at`.
     pub fn camera(self, eye: V, look_at: V) -> Self {
         self.table(format!("[camera]\neye = {eye:?}\nlook_at = {look_at:?}"))
+    }
+
+    /// An orthographic `[camera]` at `eye` looking at `look_at`, `view_height` world units tall.
+    pub fn orthographic_camera(self, eye: V, look_at: V, view_height: f64) -> Self {
+        self.table(format!(
+            "[camera]\nkind = \"orthographic\"\neye = {eye:?}\nlook_at = {look_at:?}\n\
+             view_height = {view_height:?}"
+        ))
     }
 
     /// A point `[[light]]` at `position`.
