@@ -196,13 +196,7 @@ fn every_error_class_names_file_line_and_key() {
         let text = base().replacen(case.from, case.to, 1);
         let file = format!("case{i}.toml");
         let path = write(&dir, &file, &text);
-        let o = run(&[
-            "render",
-            path.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--quiet",
-        ]);
+        let o = try_render(&path, &out, &["--quiet"]);
         let err = stderr(&o);
         assert_eq!(
             o.status.code(),
@@ -269,12 +263,7 @@ fn file_level_errors() {
     let dir = scratch("bad_files");
     let out = dir.join("x.png");
     let missing = dir.join("missing.toml");
-    let o = run(&[
-        "render",
-        missing.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let o = try_render(&missing, &out, &[]);
     assert_eq!(o.status.code(), Some(2), "missing scene file");
     assert!(
         stderr(&o).contains("missing.toml") && stderr(&o).contains("cannot read"),
@@ -282,55 +271,26 @@ fn file_level_errors() {
         stderr(&o)
     );
 
-    let o = run(&["render", dir.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    let o = try_render(&dir, &out, &[]);
     assert_eq!(o.status.code(), Some(2), "a directory is not a scene");
     assert!(stderr(&o).contains("not a regular file"), "{}", stderr(&o));
 
     let scene = write(&dir, "ok.toml", &base());
-    let o = run(&[
-        "render",
-        scene.to_str().unwrap(),
-        "-o",
-        dir.join("x.jpg").to_str().unwrap(),
-    ]);
+    let o = try_render(&scene, &dir.join("x.jpg"), &[]);
     assert_eq!(o.status.code(), Some(2), "unknown output extension");
     assert!(stderr(&o).contains(".png or .exr"), "{}", stderr(&o));
 
-    let o = run(&[
-        "render",
-        scene.to_str().unwrap(),
-        "-o",
-        dir.join("no/such/dir/x.png").to_str().unwrap(),
-    ]);
+    let o = try_render(&scene, &dir.join("no/such/dir/x.png"), &[]);
     assert_eq!(o.status.code(), Some(2), "output directory missing");
 
-    let o = run(&[
-        "render",
-        scene.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--spp",
-        "0",
-    ]);
+    let o = try_render(&scene, &out, &["--spp", "0"]);
     assert_eq!(o.status.code(), Some(2), "bad flag value");
-    let o = run(&[
-        "render",
-        scene.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--min-weight",
-        "nan",
-    ]);
+    let o = try_render(&scene, &out, &["--min-weight", "nan"]);
     assert_eq!(o.status.code(), Some(2), "non-finite flag value");
     assert!(!out.exists(), "no image is written on bad input");
 
     std::fs::write(dir.join("bin.toml"), [0xffu8, 0xfe, 0x00]).unwrap();
-    let o = run(&[
-        "render",
-        dir.join("bin.toml").to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let o = try_render(&dir.join("bin.toml"), &out, &[]);
     assert_eq!(o.status.code(), Some(2), "binary file");
     assert!(stderr(&o).contains("bin.toml:1:1"), "{}", stderr(&o));
 }

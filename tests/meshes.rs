@@ -5,35 +5,17 @@ mod common;
 use common::*;
 use std::path::Path;
 
-fn scene(object: &str, extra_materials: &str) -> String {
-    format!(
-        r#"
-[render]
-width = 48
-height = 36
-integrator = "whitted"
-
-[camera]
-eye = [0.0, 1.5, 5.0]
-look_at = [0.0, 0.5, 0.0]
-fov_y = 45.0
-
-[[light]]
-kind = "point"
-position = [2.0, 5.0, 4.0]
-ambient = [0.1, 0.1, 0.1]
-
-[materials.grey]
-ambient = [0.3, 0.3, 0.3]
-diffuse = [0.6, 0.6, 0.6]
-specular = [0.4, 0.4, 0.4]
-shininess = 20.0
-{extra_materials}
-
-[[object]]
-{object}
-"#
-    )
+/// The mesh tests' scene: the material `grey` and one `[[object]]` with the keys `object`.
+fn scene(object: &str) -> String {
+    SceneText::new(48, 36)
+        .key("integrator", "whitted")
+        .camera([0.0, 1.5, 5.0], [0.0, 0.5, 0.0])
+        .key("fov_y", 45.0)
+        .point_light([2.0, 5.0, 4.0])
+        .key("ambient", [0.1; 3])
+        .phong("grey", [0.3; 3], [0.6; 3], [0.4; 3], 20.0)
+        .table(format!("[[object]]\n{object}"))
+        .text()
 }
 
 const CUBE_OBJ: &str = "mtllib cube.mtl\nv -0.5 0 -0.5\nv 0.5 0 -0.5\nv 0.5 1 -0.5\nv -0.5 1 -0.5\nv -0.5 0 0.5\nv 0.5 0 0.5\nv 0.5 1 0.5\nv -0.5 1 0.5\nusemtl mirror\nf 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 3 4 8 7\nf 2 3 7 6\nf 1 5 8 4\n";
@@ -52,7 +34,7 @@ fn mtl_materials_map_onto_the_model_and_meshes_render() {
     let s = write(
         &dir,
         "s.toml",
-        &scene("kind = \"mesh\"\npath = \"cube.obj\"", ""),
+        &scene("kind = \"mesh\"\npath = \"cube.obj\""),
     );
     let json = dir.join("s.json");
     render(&s, &dir.join("s.exr"), &["--stats", json.to_str().unwrap()]);
@@ -70,10 +52,7 @@ fn mtl_materials_map_onto_the_model_and_meshes_render() {
     let s = write(
         &dir,
         "o.toml",
-        &scene(
-            "kind = \"mesh\"\npath = \"cube.obj\"\nmaterial = \"grey\"",
-            "",
-        ),
+        &scene("kind = \"mesh\"\npath = \"cube.obj\"\nmaterial = \"grey\""),
     );
     render(&s, &dir.join("o.exr"), &["--stats", json.to_str().unwrap()]);
     assert_eq!(
@@ -105,15 +84,12 @@ fn translating_a_mesh_equals_moving_its_vertices() {
     let a = write(
         &dir,
         "a.toml",
-        &scene(
-            "kind = \"mesh\"\npath = \"cube.obj\"\ntranslate = [1.0, -2.0, 0.5]",
-            "",
-        ),
+        &scene("kind = \"mesh\"\npath = \"cube.obj\"\ntranslate = [1.0, -2.0, 0.5]"),
     );
     let b = write(
         &dir,
         "b.toml",
-        &scene("kind = \"mesh\"\npath = \"moved.obj\"", ""),
+        &scene("kind = \"mesh\"\npath = \"moved.obj\""),
     );
     render(&a, &dir.join("a.exr"), &[]);
     render(&b, &dir.join("b.exr"), &[]);
@@ -135,7 +111,7 @@ fn parametric_kinds_and_the_teapot_render_finite_images() {
     .iter()
     .enumerate()
     {
-        let s = write(&dir, &format!("p{i}.toml"), &scene(obj, ""));
+        let s = write(&dir, &format!("p{i}.toml"), &scene(obj));
         let json = dir.join(format!("p{i}.json"));
         render(&s, &dir.join(format!("p{i}.exr")), &["--stats", json.to_str().unwrap()]);
         let st = stats(&json);
@@ -169,18 +145,11 @@ fn bad_meshes_are_located_errors() {
         let s = write(
             &dir,
             "s.toml",
-            &scene(
-                &format!("kind = \"mesh\"\npath = \"{file}\"\nmaterial = \"grey\""),
-                "",
-            ),
+            &scene(&format!(
+                "kind = \"mesh\"\npath = \"{file}\"\nmaterial = \"grey\""
+            )),
         );
-        let o = run(&[
-            "render",
-            s.to_str().unwrap(),
-            "-o",
-            dir.join("x.png").to_str().unwrap(),
-            "--quiet",
-        ]);
+        let o = try_render(&s, &dir.join("x.png"), &["--quiet"]);
         let err = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{file}: exit 2; {err}");
         assert!(!err.contains("panicked"), "{file}: {err}");
@@ -195,17 +164,9 @@ fn bad_meshes_are_located_errors() {
     let s = write(
         &dir,
         "m.toml",
-        &scene(
-            "kind = \"mesh\"\npath = \"nowhere.obj\"\nmaterial = \"grey\"",
-            "",
-        ),
+        &scene("kind = \"mesh\"\npath = \"nowhere.obj\"\nmaterial = \"grey\""),
     );
-    let o = run(&[
-        "render",
-        s.to_str().unwrap(),
-        "-o",
-        dir.join("x.png").to_str().unwrap(),
-    ]);
+    let o = try_render(&s, &dir.join("x.png"), &[]);
     assert_eq!(o.status.code(), Some(2));
     assert!(
         stderr(&o).contains("nowhere.obj") && stderr(&o).contains("m.toml:"),
@@ -225,10 +186,7 @@ fn duplicated_faces_are_dropped_with_a_counted_warning() {
     let s = write(
         &dir,
         "s.toml",
-        &scene(
-            "kind = \"mesh\"\npath = \"dup.obj\"\nmaterial = \"grey\"",
-            "",
-        ),
+        &scene("kind = \"mesh\"\npath = \"dup.obj\"\nmaterial = \"grey\""),
     );
     let json = dir.join("s.json");
     let o = render(&s, &dir.join("s.png"), &["--stats", json.to_str().unwrap()]);
@@ -276,13 +234,8 @@ fn bad_parametric_and_transform_keys_are_located() {
         ),
     ];
     for (i, (obj, key, says)) in cases.iter().enumerate() {
-        let s = write(&dir, &format!("c{i}.toml"), &scene(obj, ""));
-        let o = run(&[
-            "render",
-            s.to_str().unwrap(),
-            "-o",
-            dir.join("x.png").to_str().unwrap(),
-        ]);
+        let s = write(&dir, &format!("c{i}.toml"), &scene(obj));
+        let o = try_render(&s, &dir.join("x.png"), &[]);
         let err = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{obj}: {err}");
         assert!(
@@ -304,7 +257,7 @@ fn load_data_mesh(
         Some(m) => format!("kind = \"mesh\"\npath = \"{data}{obj}\"\nmaterial = \"{m}\""),
         None => format!("kind = \"mesh\"\npath = \"{data}{obj}\""),
     };
-    let s = write(dir, "s.toml", &scene(&object, ""));
+    let s = write(dir, "s.toml", &scene(&object));
     illum_scene::load_file(&s)
 }
 
@@ -436,7 +389,8 @@ fn an_empty_obj_loads_with_a_warning() {
     let loaded = loads("empty_obj", "empty.obj", Some("grey"));
     assert_eq!(loaded.warnings.len(), 1, "{:?}", loaded.warnings);
     let w = &loaded.warnings[0];
-    let line = 26; // `path = …` in `scene()`
+    // `path = …` in `scene()`: the line after the object's kind.
+    let line = scene("kind = \"mesh\"").lines().count() + 1;
     assert!(
         w.starts_with(&format!(
             "{}:{line}: `object[0].path`: ",
@@ -466,10 +420,9 @@ fn binary_obj_and_scene_files_are_quoted_with_escapes() {
     let s = write(
         &dir,
         "s.toml",
-        &scene(
-            &format!("kind = \"mesh\"\npath = \"{obj}\"\nmaterial = \"grey\""),
-            "",
-        ),
+        &scene(&format!(
+            "kind = \"mesh\"\npath = \"{obj}\"\nmaterial = \"grey\""
+        )),
     );
     let o = run(&["check", s.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
@@ -481,7 +434,7 @@ fn binary_obj_and_scene_files_are_quoted_with_escapes() {
         "{err}"
     );
     // A scene that is not UTF-8, and one whose valid UTF-8 holds a terminal escape.
-    let mut bytes = scene("kind = \"sphere\"", "").into_bytes();
+    let mut bytes = scene("kind = \"sphere\"").into_bytes();
     bytes.extend_from_slice(b"name = \"\xff\x1b]0;pwned\x07\"\n");
     std::fs::write(dir.join("b.toml"), &bytes).unwrap();
     let o = run(&["check", dir.join("b.toml").to_str().unwrap()]);
@@ -492,7 +445,7 @@ fn binary_obj_and_scene_files_are_quoted_with_escapes() {
         "{}",
         stderr(&o)
     );
-    let text = scene("kind = \"sphere\"\nnamé\u{1b}[31m = 1", "");
+    let text = scene("kind = \"sphere\"\nnamé\u{1b}[31m = 1");
     let c = write(&dir, "c.toml", &text);
     let o = run(&["check", c.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
@@ -507,7 +460,7 @@ fn a_transform_that_collapses_triangles_adds_one_warning_at_its_key() {
     // At x = 1e9 the f32 spacing is 64: the unit quad's corners x = 0 and x = 1 land on one
     // value, so the fan's two good triangles lose their area too.
     let object = format!("kind = \"mesh\"\npath = \"{data}\"\ntranslate = [1e9, 0.0, 0.0]");
-    let s = write(&dir, "s.toml", &scene(&object, ""));
+    let s = write(&dir, "s.toml", &scene(&object));
     let loaded = illum_scene::load_file(&s).unwrap_or_else(|e| panic!("{e}"));
     let b = loaded.scene.world.accel.stats();
     assert_eq!((b.mesh_triangles, b.mesh_degenerate_skipped), (0, 5));
@@ -527,9 +480,9 @@ fn the_commands_print_each_skipped_triangle_warning_once() {
         "kind = \"mesh\"\npath = \"{}\"",
         data_file("degenerate_fan.obj")
     );
-    let s = write(&dir, "s.toml", &scene(&object, ""));
+    let s = write(&dir, "s.toml", &scene(&object));
     let out = dir.join("fan.png");
-    let o = run(&["render", s.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    let o = try_render(&s, &out, &[]);
     assert!(o.status.success(), "{}", stderr(&o));
     let err = stderr(&o);
     assert_eq!(err.matches("without area").count(), 1, "{err}");

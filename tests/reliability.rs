@@ -453,13 +453,7 @@ fn verbose_logs_phases_and_quiet_pipes_stay_silent() {
     let dir = scratch("verbose");
     let scene = write(&dir, "s.toml", &scene_text());
     let out = dir.join("v.png");
-    let o = run(&[
-        "render",
-        scene.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "-v",
-    ]);
+    let o = try_render(&scene, &out, &["-v"]);
     assert!(o.status.success());
     let err = stderr(&o);
     for phase in ["load: ", "BVH build", "render: ", "write: "] {
@@ -467,12 +461,7 @@ fn verbose_logs_phases_and_quiet_pipes_stay_silent() {
     }
     // stderr is a pipe here, not a terminal: no progress bar even without --quiet, only the
     // one closing line (output path, time, rays).
-    let o = run(&[
-        "render",
-        scene.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let o = try_render(&scene, &out, &[]);
     assert!(o.status.success());
     let err = stderr(&o);
     let lines: Vec<&str> = err.lines().collect();
@@ -482,13 +471,7 @@ fn verbose_logs_phases_and_quiet_pipes_stay_silent() {
             && lines[0].ends_with(" rays"),
         "{err}"
     );
-    let o = run(&[
-        "render",
-        scene.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--quiet",
-    ]);
+    let o = try_render(&scene, &out, &["--quiet"]);
     assert_eq!(stderr(&o), "");
 }
 

@@ -34,17 +34,23 @@ pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-/// Renders `scene` to `out` with extra flags, asserting success.
-pub fn render(scene: &Path, out: &Path, extra: &[&str]) -> Output {
+/// `illum render SCENE -o OUT EXTRA…`, successful or not.
+pub fn try_render(scene: &Path, out: &Path, extra: &[&str]) -> Output {
     let mut args = vec![
         "render",
         scene.to_str().unwrap(),
         "-o",
         out.to_str().unwrap(),
-        "--quiet",
     ];
     args.extend_from_slice(extra);
-    let o = run(&args);
+    run(&args)
+}
+
+/// Renders `scene` to `out` with extra flags, asserting success.
+pub fn render(scene: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec!["--quiet"];
+    args.extend_from_slice(extra);
+    let o = try_render(scene, out, &args);
     assert!(
         o.status.success(),
         "render of {} failed: {}",

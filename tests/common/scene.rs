@@ -88,6 +88,13 @@ impl SceneText {
         ))
     }
 
+    /// A triangle `[[object]]`.
+    pub fn triangle(self, vertices: [V; 3], material: &str) -> Self {
+        self.table(format!(
+            "[[object]]\nkind = \"triangle\"\nvertices = {vertices:?}\nmaterial = \"{material}\""
+        ))
+    }
+
     /// A plane `[[object]]` in its normal-and-offset form.
     pub fn plane(self, normal: V, offset: f64, material: &str) -> Self {
         self.table(format!(
