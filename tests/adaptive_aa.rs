@@ -9,42 +9,26 @@ const H: usize = 48;
 
 /// An orthographic view (8/3 × 2 world units) of a white rectangle `x ≤ edge_x` on black; the rectangle is two triangles, so its only edge in view is the vertical `x = edge_x`.
 fn edge_scene(edge_x: f64) -> String {
-    format!(
-        r#"
-[render]
-width = {W}
-height = {H}
-
-[camera]
-kind = "orthographic"
-eye = [0.0, 0.0, 5.0]
-look_at = [0.0, 0.0, 0.0]
-view_height = 2.0
-
-[[light]]
-kind = "directional"
-direction = [0.0, 0.0, -1.0]
-ambient = [1.0, 1.0, 1.0]
-diffuse = [0.0, 0.0, 0.0]
-specular = [0.0, 0.0, 0.0]
-
-[materials.white]
-ambient = [1.0, 1.0, 1.0]
-diffuse = [0.0, 0.0, 0.0]
-specular = [0.0, 0.0, 0.0]
-shininess = 1.0
-
-[[object]]
-kind = "triangle"
-vertices = [[-10.0, -10.0, 0.0], [{edge_x}, -10.0, 0.0], [{edge_x}, 10.0, 0.0]]
-material = "white"
-
-[[object]]
-kind = "triangle"
-vertices = [[-10.0, -10.0, 0.0], [{edge_x}, 10.0, 0.0], [-10.0, 10.0, 0.0]]
-material = "white"
-"#
-    )
+    SceneText::new(W as u32, H as u32)
+        .orthographic_camera([0.0, 0.0, 5.0], [0.0; 3], 2.0)
+        .directional_light([0.0, 0.0, -1.0])
+        .key("ambient", [1.0; 3])
+        .key("diffuse", [0.0; 3])
+        .key("specular", [0.0; 3])
+        .phong("white", [1.0; 3], [0.0; 3], [0.0; 3], 1.0)
+        .triangle(
+            [
+                [-10.0, -10.0, 0.0],
+                [edge_x, -10.0, 0.0],
+                [edge_x, 10.0, 0.0],
+            ],
+            "white",
+        )
+        .triangle(
+            [[-10.0, -10.0, 0.0], [edge_x, 10.0, 0.0], [-10.0, 10.0, 0.0]],
+            "white",
+        )
+        .text()
 }
 
 /// World x of film column position `fx` (README "Camera": half height 1, aspect W/H).

@@ -115,48 +115,22 @@ fn scenes_without_reflection_or_refraction_render_identically_under_both_integra
     );
 }
 
-/// A small scene: a floor and a sphere, with `lights` and `extra` objects appended.
+/// A small scene: a floor and a sphere, with the raw tables `lights` and `extra` (objects,
+/// materials) appended.
 fn scene(lights: &str, extra: &str) -> String {
-    format!(
-        r#"
-[render]
-width = 48
-height = 36
-integrator = "whitted"
-
-[camera]
-eye = [0.0, 2.0, 6.0]
-look_at = [0.0, 0.5, 0.0]
-fov_y = 50.0
-
-{lights}
-
-[materials.floor]
-ambient = [0.2, 0.2, 0.2]
-diffuse = [0.6, 0.6, 0.6]
-specular = [0.0, 0.0, 0.0]
-shininess = 1.0
-
-[materials.ball]
-ambient = [0.1, 0.1, 0.1]
-diffuse = [0.3, 0.5, 0.7]
-specular = [0.5, 0.5, 0.5]
-shininess = 30.0
-
-[[object]]
-kind = "plane"
-normal = [0.0, 1.0, 0.0]
-offset = 0.0
-material = "floor"
-
-[[object]]
-kind = "sphere"
-center = [0.0, 0.8, 0.0]
-radius = 0.8
-material = "ball"
-{extra}
-"#
-    )
+    let mut text = SceneText::new(48, 36)
+        .key("integrator", "whitted")
+        .camera([0.0, 2.0, 6.0], [0.0, 0.5, 0.0])
+        .key("fov_y", 50.0)
+        .table(lights.trim_start())
+        .phong("floor", [0.2; 3], [0.6; 3], [0.0; 3], 1.0)
+        .phong("ball", [0.1; 3], [0.3, 0.5, 0.7], [0.5; 3], 30.0)
+        .plane([0.0, 1.0, 0.0], 0.0, "floor")
+        .sphere([0.0, 0.8, 0.0], 0.8, "ball");
+    if !extra.is_empty() {
+        text = text.table(extra.trim_start());
+    }
+    text.text()
 }
 
 const POINT: &str = r#"
@@ -188,42 +162,20 @@ fn no_shadow_rays_for_lights_that_do_not_cast_them() {
 fn a_directional_light_parallel_to_every_surface_traces_no_shadow_rays() {
     // Only planes and triangles, all vertical; the light travels along −x: l·n = 0 everywhere.
     let dir = scratch("plan_parallel");
-    let text = |light_dir: &str| {
-        format!(
-            r#"
-[render]
-width = 32
-height = 24
-
-[camera]
-eye = [0.3, 0.2, 5.0]
-look_at = [0.0, 0.0, 0.0]
-
-[[light]]
-kind = "directional"
-direction = {light_dir}
-ambient = [0.25, 0.25, 0.25]
-
-[materials.wall]
-ambient = [0.5, 0.5, 0.5]
-diffuse = [0.8, 0.8, 0.8]
-specular = [0.5, 0.5, 0.5]
-shininess = 10.0
-
-[[object]]
-kind = "plane"
-normal = [0.0, 0.0, 1.0]
-offset = -1.0
-material = "wall"
-
-[[object]]
-kind = "triangle"
-vertices = [[-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [0.0, 1.0, 0.0]]
-material = "wall"
-"#
-        )
+    let text = |light_dir: [f64; 3]| {
+        SceneText::new(32, 24)
+            .camera([0.3, 0.2, 5.0], [0.0; 3])
+            .directional_light(light_dir)
+            .key("ambient", [0.25; 3])
+            .phong("wall", [0.5; 3], [0.8; 3], [0.5; 3], 10.0)
+            .plane([0.0, 0.0, 1.0], -1.0, "wall")
+            .triangle(
+                [[-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [0.0, 1.0, 0.0]],
+                "wall",
+            )
+            .text()
     };
-    let parallel = write(&dir, "parallel.toml", &text("[-1.0, 0.0, 0.0]"));
+    let parallel = write(&dir, "parallel.toml", &text([-1.0, 0.0, 0.0]));
     let (_, _, px, st) = render_exr_stats(&dir, &parallel, "parallel", &[]);
     assert_eq!(st["rays"]["shadow"], 0);
     assert_eq!(decision(&st, "direct light, light 0")["enabled"], false);
@@ -232,7 +184,7 @@ material = "wall"
         "only ka·La = 0.5·0.25 everywhere"
     );
     // Tilt the light a little and the walls are lit: shadow rays come back.
-    let tilted = write(&dir, "tilted.toml", &text("[-1.0, 0.0, -0.1]"));
+    let tilted = write(&dir, "tilted.toml", &text([-1.0, 0.0, -0.1]));
     let (_, _, _, st) = render_exr_stats(&dir, &tilted, "tilted", &[]);
     assert!(st["rays"]["shadow"].as_u64().unwrap() > 0);
     assert_eq!(decision(&st, "direct light, light 0")["enabled"], true);
@@ -355,7 +307,10 @@ fn an_empty_scene_is_not_supersampled() {
     let path = write(
         &dir,
         "empty.toml",
-        "[render]\nwidth = 8\nheight = 6\nbackground = [0.2, 0.4, 0.6]\n\n[camera]\neye = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\n",
+        &SceneText::new(8, 6)
+            .key("background", [0.2, 0.4, 0.6])
+            .camera([0.0, 0.0, 5.0], [0.0; 3])
+            .text(),
     );
     for aa in ["fixed", "adaptive"] {
         let (_, _, px, st) = render_exr_stats(&dir, &path, aa, &["--spp", "16", "--aa", aa]);

@@ -3,50 +3,23 @@
 mod common;
 use common::*;
 
+/// A floor whose plane form is `plane` (keys) and a sphere on it.
 fn scene(plane: &str) -> String {
-    format!(
-        r#"
-[render]
-width = 64
-height = 48
-spp = 2
-
-[camera]
-eye = [0.5, 3.0, 6.0]
-look_at = [0.0, 0.0, 0.0]
-fov_y = 50.0
-
-[[light]]
-kind = "point"
-position = [2.0, 5.0, 3.0]
-ambient = [0.1, 0.1, 0.1]
-attenuation = [1.0, 0.05, 0.01]
-
-[materials.floor]
-ambient = [0.5, 0.5, 0.5]
-diffuse = [0.7, 0.7, 0.7]
-specular = [0.3, 0.3, 0.3]
-shininess = 8.0
-checker = {{ color_a = [1.0, 0.2, 0.2], color_b = [0.2, 0.2, 1.0], size = 0.5 }}
-
-[materials.ball]
-ambient = [0.2, 0.2, 0.2]
-diffuse = [0.2, 0.8, 0.2]
-specular = [0.5, 0.5, 0.5]
-shininess = 30.0
-
-[[object]]
-kind = "sphere"
-center = [0.0, 0.8, 0.0]
-radius = 0.8
-material = "ball"
-
-[[object]]
-kind = "plane"
-{plane}
-material = "floor"
-"#
-    )
+    SceneText::new(64, 48)
+        .key("spp", 2)
+        .camera([0.5, 3.0, 6.0], [0.0; 3])
+        .key("fov_y", 50.0)
+        .point_light([2.0, 5.0, 3.0])
+        .key("ambient", [0.1; 3])
+        .key("attenuation", [1.0, 0.05, 0.01])
+        .phong("floor", [0.5; 3], [0.7; 3], [0.3; 3], 8.0)
+        .line("checker = { color_a = [1.0, 0.2, 0.2], color_b = [0.2, 0.2, 1.0], size = 0.5 }")
+        .phong("ball", [0.2; 3], [0.2, 0.8, 0.2], [0.5; 3], 30.0)
+        .sphere([0.0, 0.8, 0.0], 0.8, "ball")
+        .table(format!(
+            "[[object]]\nkind = \"plane\"\n{plane}\nmaterial = \"floor\""
+        ))
+        .text()
 }
 
 #[test]

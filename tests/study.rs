@@ -407,30 +407,17 @@ fn study_sweeps_tessellation_for_parametric_scenes() {
     let scene = write(
         &dir,
         "torus.toml",
-        r#"
-[render]
-width = 40
-height = 30
-[camera]
-eye = [0.0, 2.0, 4.0]
-look_at = [0.0, 0.0, 0.0]
-fov_y = 40.0
-[[light]]
-kind = "directional"
-direction = [-0.3, -1.0, -0.4]
-ambient = [0.1, 0.1, 0.1]
-[materials.m]
-ambient = [0.2, 0.2, 0.2]
-diffuse = [0.7, 0.5, 0.2]
-specular = [0.6, 0.6, 0.6]
-shininess = 40.0
-[[object]]
-kind = "torus"
-center = [0.0, 0.0, 0.0]
-major_radius = 1.0
-minor_radius = 0.4
-material = "m"
-"#,
+        &SceneText::new(40, 30)
+            .camera([0.0, 2.0, 4.0], [0.0; 3])
+            .key("fov_y", 40.0)
+            .directional_light([-0.3, -1.0, -0.4])
+            .key("ambient", [0.1; 3])
+            .phong("m", [0.2; 3], [0.7, 0.5, 0.2], [0.6; 3], 40.0)
+            .table(
+                "[[object]]\nkind = \"torus\"\ncenter = [0.0, 0.0, 0.0]\nmajor_radius = 1.0\n\
+                 minor_radius = 0.4\nmaterial = \"m\"",
+            )
+            .text(),
     );
     let csv = study(&scene, &dir.join("out"), &["--max-depth", "1"]);
     let err = |label: &str| csv.num(csv.row_of(label), "rmse");

@@ -21,54 +21,36 @@ const RADIUS: f64 = 0.7;
 fn mirror_scene(with_mirror: bool) -> String {
     // Scene B mirrors the sphere and the light through y = 0 and drops the plane.
     let s = if with_mirror { 1.0 } else { -1.0 };
-    let mut text = format!(
-        r#"
-[render]
-width = {MW}
-height = {MH}
-integrator = "whitted"
-background = [0.1, 0.2, 0.3]
-
-[camera]
-eye = {EYE:?}
-look_at = {LOOK:?}
-fov_y = {FOV_Y}
-
-[[light]]
-kind = "point"
-position = [2.0, {ly}, 3.0]
-ambient = [0.1, 0.1, 0.1]
-attenuation = [1.0, 0.1, 0.02]
-
-[materials.ball]
-ambient = [0.2, 0.2, 0.2]
-diffuse = [0.7, 0.3, 0.2]
-specular = [0.5, 0.5, 0.5]
-shininess = 20.0
-
-{mirror}
-[[object]]
-kind = "sphere"
-center = [0.0, {cy}, 0.0]
-radius = {RADIUS}
-material = "ball"
-"#,
-        ly = 4.0 * s,
-        cy = CENTER_Y * s,
-        mirror = ambient_only("mirror", [0.0; 3], "reflect = [1.0, 1.0, 1.0]"),
+    let text = SceneText::new(MW as u32, MH as u32)
+        .key("integrator", "whitted")
+        .key("background", [0.1, 0.2, 0.3])
+        .camera(EYE, LOOK)
+        .key("fov_y", FOV_Y)
+        .point_light([2.0, 4.0 * s, 3.0])
+        .key("ambient", [0.1; 3])
+        .key("attenuation", [1.0, 0.1, 0.02])
+        .phong("ball", [0.2; 3], [0.7, 0.3, 0.2], [0.5; 3], 20.0);
+    let text = ambient_only(text, "mirror", [0.0; 3], "reflect = [1.0, 1.0, 1.0]").sphere(
+        [0.0, CENTER_Y * s, 0.0],
+        RADIUS,
+        "ball",
     );
     if with_mirror {
-        text += "\n[[object]]\nkind = \"plane\"\nnormal = [0.0, 1.0, 0.0]\noffset = 0.0\nmaterial = \"mirror\"\n";
+        text.plane([0.0, 1.0, 0.0], 0.0, "mirror").text()
+    } else {
+        text.text()
     }
-    text
 }
 
-/// A `[materials.NAME]` table with only an ambient term (kd = ks = 0, so no shadow ray and no
+/// `scene` and a `[materials.NAME]` table with only an ambient term (kd = ks = 0, so no shadow ray and no
 /// highlight), then the `extra` keys (`reflect`, `transmit`, ...).
-fn ambient_only(name: &str, ambient: [f64; 3], extra: &str) -> String {
-    format!(
-        "[materials.{name}]\nambient = {ambient:?}\ndiffuse = [0.0, 0.0, 0.0]\nspecular = [0.0, 0.0, 0.0]\nshininess = 1.0\n{extra}\n"
-    )
+fn ambient_only(scene: SceneText, name: &str, ambient: [f64; 3], extra: &str) -> SceneText {
+    let scene = scene.phong(name, ambient, [0.0; 3], [0.0; 3], 1.0);
+    if extra.is_empty() {
+        scene
+    } else {
+        scene.line(extra)
+    }
 }
 
 type V = [f64; 3];
@@ -172,43 +154,23 @@ fn perfect_mirror_equals_the_mirrored_sphere_seen_directly() {
 // pixel is exactly Σ_{k=0..D} ρ^k·ka·La. With ρ = 1/2 and dyadic ka the sum is exact in f32.
 
 fn facing_mirrors(rho: f32) -> String {
-    format!(
-        r#"
-[render]
-width = 8
-height = 6
-integrator = "whitted"
-background = [0.9, 0.9, 0.9]   # never seen: a forbidden ray is black, not background
-
-[camera]
-kind = "orthographic"
-eye = [0.3, -0.2, 2.0]
-look_at = [0.3, -0.2, 0.0]
-view_height = 2.0
-
-[[light]]
-kind = "point"
-position = [0.0, 0.0, 1.0]
-ambient = [1.0, 1.0, 1.0]
-
-{mirror}
-[[object]]
-kind = "plane"
-normal = [0.0, 0.0, 1.0]
-offset = 0.0
-material = "mirror"
-
-[[object]]
-kind = "plane"
-equation = [0.0, 0.0, -1.0, 4.0]
-material = "mirror"
-"#,
-        mirror = ambient_only(
-            "mirror",
-            [0.25, 0.5, 0.125],
-            &format!("reflect = [{rho}, {rho}, {rho}]")
-        ),
+    let text = SceneText::new(8, 6)
+        .key("integrator", "whitted")
+        .line(
+            "background = [0.9, 0.9, 0.9]   # never seen: a forbidden ray is black, not background",
+        )
+        .orthographic_camera([0.3, -0.2, 2.0], [0.3, -0.2, 0.0], 2.0)
+        .point_light([0.0, 0.0, 1.0])
+        .key("ambient", [1.0; 3]);
+    ambient_only(
+        text,
+        "mirror",
+        [0.25, 0.5, 0.125],
+        &format!("reflect = [{rho}, {rho}, {rho}]"),
     )
+    .plane([0.0, 0.0, 1.0], 0.0, "mirror")
+    .table("[[object]]\nkind = \"plane\"\nequation = [0.0, 0.0, -1.0, 4.0]\nmaterial = \"mirror\"")
+    .text()
 }
 
 fn series(ka: f64, rho: f64, levels: u32) -> f64 {
@@ -287,33 +249,16 @@ fn adaptive_depth_control_stops_at_the_weight_threshold() {
 #[test]
 fn a_ray_the_cap_forbids_is_black_a_ray_that_misses_is_background() {
     let dir = scratch("whitted_cap_black");
-    let half_mirror = ambient_only("half_mirror", [0.0; 3], "reflect = [0.5, 0.5, 0.5]");
-    let scene = write(
-        &dir,
-        "sky_mirror.toml",
-        &format!(
-            r#"
-[render]
-width = 4
-height = 4
-integrator = "whitted"
-background = [0.6, 0.4, 0.2]
-
-[camera]
-kind = "orthographic"
-eye = [0.0, 3.0, 0.0]
-look_at = [0.0, 0.0, 0.0]
-up = [0.0, 0.0, -1.0]
-
-{half_mirror}
-[[object]]
-kind = "plane"
-normal = [0.0, 1.0, 0.0]
-offset = 0.0
-material = "half_mirror"
-"#
-        ),
-    );
+    let text = SceneText::new(4, 4)
+        .key("integrator", "whitted")
+        .key("background", [0.6, 0.4, 0.2])
+        .camera([0.0, 3.0, 0.0], [0.0; 3])
+        .key("kind", "orthographic")
+        .key("up", [0.0, 0.0, -1.0]);
+    let text = ambient_only(text, "half_mirror", [0.0; 3], "reflect = [0.5, 0.5, 0.5]")
+        .plane([0.0, 1.0, 0.0], 0.0, "half_mirror")
+        .text();
+    let scene = write(&dir, "sky_mirror.toml", &text);
     let (_, _, capped, st) = render_exr_stats(&dir, &scene, "d0", &["--max-depth", "0"]);
     assert!(capped.iter().all(|p| *p == [0.0; 3]), "forbidden: black");
     assert_eq!(st["rays"]["reflection"], 0);
@@ -335,54 +280,21 @@ fn glass_scene(material: &str, eye_y: f64, theta_deg: f64) -> String {
     let th = theta_deg.to_radians();
     let down = if eye_y > 0.0 { -1.0 } else { 1.0 };
     let look = [th.sin(), eye_y + down * th.cos(), 0.0];
-    format!(
-        r#"
-[render]
-width = 4
-height = 4
-integrator = "whitted"
-max_depth = 2
-min_weight = 0.0
-
-[camera]
-kind = "orthographic"
-eye = [0.0, {eye_y}, 0.0]
-look_at = [{lx}, {ly}, 0.0]
-up = [0.0, 0.0, 1.0]
-view_height = 0.1
-
-[[light]]
-kind = "directional"
-direction = [0.0, -1.0, 0.0]
-ambient = [1.0, 1.0, 1.0]
-
-{glass}
-{sky}
-{ground}
-[[object]]
-kind = "plane"
-normal = [0.0, 1.0, 0.0]
-offset = 0.0
-material = "glass"
-
-[[object]]
-kind = "plane"
-normal = [0.0, 1.0, 0.0]
-offset = 10.0
-material = "sky"
-
-[[object]]
-kind = "plane"
-normal = [0.0, 1.0, 0.0]
-offset = -10.0
-material = "ground"
-"#,
-        lx = look[0],
-        ly = look[1],
-        glass = ambient_only("glass", [0.0; 3], material),
-        sky = ambient_only("sky", [1.0, 0.0, 0.0], ""),
-        ground = ambient_only("ground", [0.0, 1.0, 0.0], ""),
-    )
+    let text = SceneText::new(4, 4)
+        .key("integrator", "whitted")
+        .key("max_depth", 2)
+        .key("min_weight", 0.0)
+        .orthographic_camera([0.0, eye_y, 0.0], look, 0.1)
+        .key("up", [0.0, 0.0, 1.0])
+        .directional_light([0.0, -1.0, 0.0])
+        .key("ambient", [1.0; 3]);
+    let text = ambient_only(text, "glass", [0.0; 3], material);
+    let text = ambient_only(text, "sky", [1.0, 0.0, 0.0], "");
+    ambient_only(text, "ground", [0.0, 1.0, 0.0], "")
+        .plane([0.0, 1.0, 0.0], 0.0, "glass")
+        .plane([0.0, 1.0, 0.0], 10.0, "sky")
+        .plane([0.0, 1.0, 0.0], -10.0, "ground")
+        .text()
 }
 
 /// The glass materials' keys after [`ambient_only`]'s.
