@@ -498,9 +498,7 @@ fn limits_are_raised_by_their_flags() {
 fn bad_job_flags_and_outputs() {
     let dir = scratch("bad_job_flags");
     let scene = write(&dir, "ok.toml", &base());
-    let s = scene.to_str().unwrap();
     let out = dir.join("x.exr");
-    let o = out.to_str().unwrap();
     for (flags, says) in [
         (&["--tile", "4/4"][..], "0 to 3"),
         (&["--tile", "1/0"][..], "at least 1"),
@@ -513,9 +511,7 @@ fn bad_job_flags_and_outputs() {
             "cannot be used with",
         ),
     ] {
-        let mut args = vec!["render", s, "-o", o];
-        args.extend_from_slice(flags);
-        let r = run(&args);
+        let r = try_render(&scene, &out, flags);
         assert_eq!(r.status.code(), Some(2), "{flags:?}: {}", stderr(&r));
         assert!(stderr(&r).contains(says), "{flags:?}: {}", stderr(&r));
         assert!(!out.exists());
@@ -527,7 +523,7 @@ fn bad_job_flags_and_outputs() {
         .status()
         .is_ok_and(|st| st.success())
     {
-        let r = run(&["render", s, "-o", fifo.to_str().unwrap()]);
+        let r = try_render(&scene, &fifo, &[]);
         assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
         assert!(stderr(&r).contains("not a regular file"), "{}", stderr(&r));
         let r = run(&["check", fifo.to_str().unwrap()]);
@@ -541,7 +537,6 @@ fn flag_values_below_their_minimum_say_so() {
     let scene = write(&dir, "ok.toml", &base());
     let s = scene.to_str().unwrap();
     let out = dir.join("x.png");
-    let o = out.to_str().unwrap();
     for (flags, says) in [
         (&["--width", "-5"][..], "must be ≥ 1, found -5"),
         (&["--height", "0"][..], "must be ≥ 1, found 0"),
@@ -556,9 +551,7 @@ fn flag_values_below_their_minimum_say_so() {
         ),
         (&["--width", "abc"][..], "is not a whole number"),
     ] {
-        let mut args = vec!["render", s, "-o", o];
-        args.extend_from_slice(flags);
-        let r = run(&args);
+        let r = try_render(&scene, &out, flags);
         let err = stderr(&r);
         assert_eq!(r.status.code(), Some(2), "{flags:?}: {err}");
         assert!(err.contains(says), "{flags:?}: {err}");

@@ -200,42 +200,28 @@ fn a_point_light_enclosed_by_an_opaque_sphere_traces_no_shadow_rays() {
     };
     let enclosed_light =
         "[[light]]\nkind = \"point\"\nposition = [2.0, 3.0, 0.0]\nambient = [0.1, 0.1, 0.1]\n";
-    let enclosed = write(
-        &dir,
-        "enclosed.toml",
-        &scene(
-            &format!("{POINT}{enclosed_light}"),
-            &shell("[2.0, 3.1, 0.0]"),
-        ),
-    );
+    // The scene with both lights (the enclosed one's `light_keys` added) and the shell at `center`.
+    let shelled = |file: &str, light_keys: &str, center: &str| {
+        let lights = format!("{POINT}{enclosed_light}{light_keys}");
+        write(&dir, file, &scene(&lights, &shell(center)))
+    };
+    let enclosed = shelled("enclosed.toml", "", "[2.0, 3.1, 0.0]");
     let (_, _, px, st) = render_exr_stats(&dir, &enclosed, "enclosed", &[]);
     assert_eq!(decision(&st, "shadow rays, light 1")["enabled"], false);
     assert_eq!(decision(&st, "direct light, light 1")["enabled"], false);
     assert_eq!(decision(&st, "shadow rays, light 0")["enabled"], true);
     // The same scene with the enclosed light's diffuse and specular off: the same bits, so the
     // enclosed light really lit nothing visible, and the shadow rays are those of light 0 only.
-    let dark = write(
-        &dir,
+    let dark = shelled(
         "dark.toml",
-        &scene(
-            &format!(
-                "{POINT}{enclosed_light}diffuse = [0.0, 0.0, 0.0]\nspecular = [0.0, 0.0, 0.0]\n"
-            ),
-            &shell("[2.0, 3.1, 0.0]"),
-        ),
+        "diffuse = [0.0, 0.0, 0.0]\nspecular = [0.0, 0.0, 0.0]\n",
+        "[2.0, 3.1, 0.0]",
     );
     let (_, _, px_dark, st_dark) = render_exr_stats(&dir, &dark, "dark", &[]);
     assert_eq!(bits(&px), bits(&px_dark));
     assert_eq!(st["rays"]["shadow"], st_dark["rays"]["shadow"]);
     // Move the shell off the light: it is no longer enclosed and casts shadow rays again.
-    let open = write(
-        &dir,
-        "open.toml",
-        &scene(
-            &format!("{POINT}{enclosed_light}"),
-            &shell("[2.0, 2.0, 0.0]"),
-        ),
-    );
+    let open = shelled("open.toml", "", "[2.0, 2.0, 0.0]");
     let (_, _, _, st_open) = render_exr_stats(&dir, &open, "open", &[]);
     assert_eq!(decision(&st_open, "shadow rays, light 1")["enabled"], true);
     assert!(st_open["rays"]["shadow"].as_u64().unwrap() > st["rays"]["shadow"].as_u64().unwrap());

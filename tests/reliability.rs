@@ -248,25 +248,17 @@ fn merge_refuses_tiles_that_do_not_fit() {
         &[tiles[0].clone(), tiles[1].clone(), tiles[3].clone()],
         "is in no tile",
     );
+    // The four tiles with the first one replaced by `first`.
+    let first_replaced =
+        |first: PathBuf| [first, tiles[1].clone(), tiles[2].clone(), tiles[3].clone()];
     // An overlap.
     let over = dir.join("over.exr");
     render(&scene, &over, &["--crop", "0,0,37,6"]);
-    expect(
-        &[
-            over.clone(),
-            tiles[1].clone(),
-            tiles[2].clone(),
-            tiles[3].clone(),
-        ],
-        "overlap",
-    );
+    expect(&first_replaced(over), "overlap");
     // Other settings.
     let other = dir.join("other.exr");
     render(&scene, &other, &["--tile", "0/4", "--spp", "2"]);
-    expect(
-        &[other, tiles[1].clone(), tiles[2].clone(), tiles[3].clone()],
-        "illum:spp",
-    );
+    expect(&first_replaced(other), "illum:spp");
     // Another scene (one colour changed): same name, different hash.
     let dir2 = dir.join("b");
     std::fs::create_dir_all(&dir2).unwrap();
@@ -277,22 +269,11 @@ fn merge_refuses_tiles_that_do_not_fit() {
     );
     let foreign = dir2.join("t0.exr");
     render(&scene2, &foreign, &["--tile", "0/4"]);
-    expect(
-        &[
-            foreign,
-            tiles[1].clone(),
-            tiles[2].clone(),
-            tiles[3].clone(),
-        ],
-        "illum:scene_hash",
-    );
+    expect(&first_replaced(foreign), "illum:scene_hash");
     // Another frame size.
     let small = dir.join("small.exr");
     render(&scene, &small, &["--tile", "0/4", "--width", "36"]);
-    expect(
-        &[small, tiles[1].clone(), tiles[2].clone(), tiles[3].clone()],
-        "frame",
-    );
+    expect(&first_replaced(small), "frame");
     // Not an EXR, not an illum EXR, missing, given twice.
     let png = write(&dir, "fake.exr", "not an image");
     expect(&[png, tiles[1].clone()], "not a readable RGB EXR");
