@@ -459,27 +459,17 @@ fn limits_are_raised_by_their_flags() {
         err.contains("--spp") && err.contains("--max-samples"),
         "{err}"
     );
-    let o = run(&[
-        "check",
-        scene.to_str().unwrap(),
-        "--spp",
-        "1000000000",
-        "--max-samples",
-        "1e15",
-    ]);
+    let spp_under_limit = |limit: &str| {
+        let s = scene.to_str().unwrap();
+        run(&["check", s, "--spp", "1000000000", "--max-samples", limit])
+    };
+    let o = spp_under_limit("1e15");
     assert_eq!(
         o.status.code(),
         Some(2),
         "a malformed limit is a usage error"
     );
-    let o = run(&[
-        "check",
-        scene.to_str().unwrap(),
-        "--spp",
-        "1000000000",
-        "--max-samples",
-        "200000000000",
-    ]);
+    let o = spp_under_limit("200000000000");
     assert!(o.status.success(), "{}", stderr(&o));
     let o = run(&["check", deep.to_str().unwrap(), "--max-depth", "3"]);
     assert!(

@@ -1,6 +1,7 @@
 //! Scene text for the integration tests: the TOML preamble most tests share ([render] size,
-//! camera, a light, Phong materials, spheres and planes) from a few calls. Each call starts a
-//! table; `line` adds a raw key to the table last started, `table` a raw table of its own.
+//! camera, lights, Phong materials, spheres, planes, triangles) from a few calls. Each call
+//! starts a table but `key` and `line`, which add keys to the table last started; `table` adds a
+//! raw table of the test's own.
 //! Numbers are written as Rust's `{:?}` writes them (`1.0`, `[0.0, 1.0, 5.0]`), so tests that
 //! replace a key's text or locate an error's line find the text they expect.
 
