@@ -4,32 +4,12 @@
 mod common;
 use common::*;
 
-const BASE: &str = r#"[render]
-width = 16
-height = 12
+/// The scene every case breaks: a unit sphere under a point light (see `sphere_scene`).
+fn base() -> String {
+    sphere_scene().text()
+}
 
-[camera]
-eye = [0.0, 1.0, 5.0]
-look_at = [0.0, 0.0, 0.0]
-
-[[light]]
-kind = "point"
-position = [1.0, 4.0, 2.0]
-
-[materials.m]
-ambient = [0.1, 0.1, 0.1]
-diffuse = [0.5, 0.5, 0.5]
-specular = [0.5, 0.5, 0.5]
-shininess = 10.0
-
-[[object]]
-kind = "sphere"
-center = [0.0, 0.0, 0.0]
-radius = 1.0
-material = "m"
-"#;
-
-/// A broken scene: `BASE` with `from` replaced by `to`; the error must name `line` and `key`.
+/// A broken scene: `base()` with `from` replaced by `to`; the error must name `line` and `key`.
 struct Case {
     name: &'static str,
     from: &'static str,
@@ -209,20 +189,14 @@ fn every_error_class_names_file_line_and_key() {
     let out = dir.join("never.png");
     for (i, case) in CASES.iter().enumerate() {
         assert!(
-            BASE.contains(case.from),
+            base().contains(case.from),
             "{}: marker missing from the base scene",
             case.name
         );
-        let text = BASE.replacen(case.from, case.to, 1);
+        let text = base().replacen(case.from, case.to, 1);
         let file = format!("case{i}.toml");
         let path = write(&dir, &file, &text);
-        let o = run(&[
-            "render",
-            path.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--quiet",
-        ]);
+        let o = try_render(&path, &out, &["--quiet"]);
         let err = stderr(&o);
         assert_eq!(
             o.status.code(),
@@ -254,27 +228,28 @@ fn every_error_class_names_file_line_and_key() {
             let start = text.find(case.to).unwrap();
             start_line(&text, start, marker)
         };
-        let at = format!("{}:{line}:", path.display());
+        assert_names(&err, case.name, &path, line, case.key, case.says);
+    }
+}
+
+/// The message `err` names `path:line:`, the key `` `key` `` (unless `key` is empty) and says
+/// `says`.
+fn assert_names(err: &str, name: &str, path: &std::path::Path, line: usize, key: &str, says: &str) {
+    let at = format!("{}:{line}:", path.display());
+    assert!(
+        err.contains(&at),
+        "{name}: message must name {at}; got: {err}"
+    );
+    if !key.is_empty() {
         assert!(
-            err.contains(&at),
-            "{}: message must name {at}; got: {err}",
-            case.name
-        );
-        if !case.key.is_empty() {
-            assert!(
-                err.contains(&format!("`{}`", case.key)),
-                "{}: message must name key `{}`; got: {err}",
-                case.name,
-                case.key
-            );
-        }
-        assert!(
-            err.contains(case.says),
-            "{}: message must say {:?}; got: {err}",
-            case.name,
-            case.says
+            err.contains(&format!("`{key}`")),
+            "{name}: message must name key `{key}`; got: {err}"
         );
     }
+    assert!(
+        err.contains(says),
+        "{name}: message must say {says:?}; got: {err}"
+    );
 }
 
 /// Line of the first occurrence of `marker` at or after byte `from`, falling back to `from`.
@@ -288,12 +263,7 @@ fn file_level_errors() {
     let dir = scratch("bad_files");
     let out = dir.join("x.png");
     let missing = dir.join("missing.toml");
-    let o = run(&[
-        "render",
-        missing.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let o = try_render(&missing, &out, &[]);
     assert_eq!(o.status.code(), Some(2), "missing scene file");
     assert!(
         stderr(&o).contains("missing.toml") && stderr(&o).contains("cannot read"),
@@ -301,55 +271,26 @@ fn file_level_errors() {
         stderr(&o)
     );
 
-    let o = run(&["render", dir.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    let o = try_render(&dir, &out, &[]);
     assert_eq!(o.status.code(), Some(2), "a directory is not a scene");
     assert!(stderr(&o).contains("not a regular file"), "{}", stderr(&o));
 
-    let scene = write(&dir, "ok.toml", BASE);
-    let o = run(&[
-        "render",
-        scene.to_str().unwrap(),
-        "-o",
-        dir.join("x.jpg").to_str().unwrap(),
-    ]);
+    let scene = write(&dir, "ok.toml", &base());
+    let o = try_render(&scene, &dir.join("x.jpg"), &[]);
     assert_eq!(o.status.code(), Some(2), "unknown output extension");
     assert!(stderr(&o).contains(".png or .exr"), "{}", stderr(&o));
 
-    let o = run(&[
-        "render",
-        scene.to_str().unwrap(),
-        "-o",
-        dir.join("no/such/dir/x.png").to_str().unwrap(),
-    ]);
+    let o = try_render(&scene, &dir.join("no/such/dir/x.png"), &[]);
     assert_eq!(o.status.code(), Some(2), "output directory missing");
 
-    let o = run(&[
-        "render",
-        scene.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--spp",
-        "0",
-    ]);
+    let o = try_render(&scene, &out, &["--spp", "0"]);
     assert_eq!(o.status.code(), Some(2), "bad flag value");
-    let o = run(&[
-        "render",
-        scene.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--min-weight",
-        "nan",
-    ]);
+    let o = try_render(&scene, &out, &["--min-weight", "nan"]);
     assert_eq!(o.status.code(), Some(2), "non-finite flag value");
     assert!(!out.exists(), "no image is written on bad input");
 
     std::fs::write(dir.join("bin.toml"), [0xffu8, 0xfe, 0x00]).unwrap();
-    let o = run(&[
-        "render",
-        dir.join("bin.toml").to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let o = try_render(&dir.join("bin.toml"), &out, &[]);
     assert_eq!(o.status.code(), Some(2), "binary file");
     assert!(stderr(&o).contains("bin.toml:1:1"), "{}", stderr(&o));
 }
@@ -483,8 +424,8 @@ const LOCATED: &[Located] = &[
 fn more_error_classes_name_file_line_and_key() {
     let dir = scratch("bad_input_located");
     for (i, case) in LOCATED.iter().enumerate() {
-        assert!(BASE.contains(case.from), "{}: marker missing", case.name);
-        let text = BASE.replacen(case.from, case.to, 1);
+        assert!(base().contains(case.from), "{}: marker missing", case.name);
+        let text = base().replacen(case.from, case.to, 1);
         let path = write(&dir, &format!("case{i}.toml"), &text);
         // `check` loads and validates exactly as `render` does, without rendering.
         let o = run(&["check", path.to_str().unwrap(), "--max-memory", "1G"]);
@@ -492,26 +433,7 @@ fn more_error_classes_name_file_line_and_key() {
         assert_eq!(o.status.code(), Some(2), "{}: {err}", case.name);
         assert!(!err.contains("panicked"), "{}: {err}", case.name);
         let line = line_of(&text, case.at);
-        let at = format!("{}:{line}:", path.display());
-        assert!(
-            err.contains(&at),
-            "{}: must name {at}; got: {err}",
-            case.name
-        );
-        if !case.key.is_empty() {
-            assert!(
-                err.contains(&format!("`{}`", case.key)),
-                "{}: must name `{}`; got: {err}",
-                case.name,
-                case.key
-            );
-        }
-        assert!(
-            err.contains(case.says),
-            "{}: must say {:?}; got: {err}",
-            case.name,
-            case.says
-        );
+        assert_names(&err, case.name, &path, line, case.key, case.says);
     }
 }
 
@@ -521,7 +443,7 @@ fn limits_are_raised_by_their_flags() {
     let deep = write(
         &dir,
         "deep.toml",
-        &BASE.replacen("width = 16", "width = 16\nmax_depth = 1000", 1),
+        &base().replacen("width = 16", "width = 16\nmax_depth = 1000", 1),
     );
     let o = run(&["check", deep.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
@@ -529,7 +451,7 @@ fn limits_are_raised_by_their_flags() {
     assert!(o.status.success(), "{}", stderr(&o));
     // A flag value beyond a limit names the flag; a flag that replaces the scene's value lifts
     // the scene's own error.
-    let scene = write(&dir, "ok.toml", BASE);
+    let scene = write(&dir, "ok.toml", &base());
     let o = run(&["check", scene.to_str().unwrap(), "--spp", "1000000000"]);
     assert_eq!(o.status.code(), Some(2));
     let err = stderr(&o);
@@ -537,27 +459,17 @@ fn limits_are_raised_by_their_flags() {
         err.contains("--spp") && err.contains("--max-samples"),
         "{err}"
     );
-    let o = run(&[
-        "check",
-        scene.to_str().unwrap(),
-        "--spp",
-        "1000000000",
-        "--max-samples",
-        "1e15",
-    ]);
+    let spp_under_limit = |limit: &str| {
+        let s = scene.to_str().unwrap();
+        run(&["check", s, "--spp", "1000000000", "--max-samples", limit])
+    };
+    let o = spp_under_limit("1e15");
     assert_eq!(
         o.status.code(),
         Some(2),
         "a malformed limit is a usage error"
     );
-    let o = run(&[
-        "check",
-        scene.to_str().unwrap(),
-        "--spp",
-        "1000000000",
-        "--max-samples",
-        "200000000000",
-    ]);
+    let o = spp_under_limit("200000000000");
     assert!(o.status.success(), "{}", stderr(&o));
     let o = run(&["check", deep.to_str().unwrap(), "--max-depth", "3"]);
     assert!(
@@ -575,10 +487,8 @@ fn limits_are_raised_by_their_flags() {
 #[test]
 fn bad_job_flags_and_outputs() {
     let dir = scratch("bad_job_flags");
-    let scene = write(&dir, "ok.toml", BASE);
-    let s = scene.to_str().unwrap();
+    let scene = write(&dir, "ok.toml", &base());
     let out = dir.join("x.exr");
-    let o = out.to_str().unwrap();
     for (flags, says) in [
         (&["--tile", "4/4"][..], "0 to 3"),
         (&["--tile", "1/0"][..], "at least 1"),
@@ -591,9 +501,7 @@ fn bad_job_flags_and_outputs() {
             "cannot be used with",
         ),
     ] {
-        let mut args = vec!["render", s, "-o", o];
-        args.extend_from_slice(flags);
-        let r = run(&args);
+        let r = try_render(&scene, &out, flags);
         assert_eq!(r.status.code(), Some(2), "{flags:?}: {}", stderr(&r));
         assert!(stderr(&r).contains(says), "{flags:?}: {}", stderr(&r));
         assert!(!out.exists());
@@ -605,7 +513,7 @@ fn bad_job_flags_and_outputs() {
         .status()
         .is_ok_and(|st| st.success())
     {
-        let r = run(&["render", s, "-o", fifo.to_str().unwrap()]);
+        let r = try_render(&scene, &fifo, &[]);
         assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
         assert!(stderr(&r).contains("not a regular file"), "{}", stderr(&r));
         let r = run(&["check", fifo.to_str().unwrap()]);
@@ -616,10 +524,9 @@ fn bad_job_flags_and_outputs() {
 #[test]
 fn flag_values_below_their_minimum_say_so() {
     let dir = scratch("bad_flag_values");
-    let scene = write(&dir, "ok.toml", BASE);
+    let scene = write(&dir, "ok.toml", &base());
     let s = scene.to_str().unwrap();
     let out = dir.join("x.png");
-    let o = out.to_str().unwrap();
     for (flags, says) in [
         (&["--width", "-5"][..], "must be ≥ 1, found -5"),
         (&["--height", "0"][..], "must be ≥ 1, found 0"),
@@ -634,9 +541,7 @@ fn flag_values_below_their_minimum_say_so() {
         ),
         (&["--width", "abc"][..], "is not a whole number"),
     ] {
-        let mut args = vec!["render", s, "-o", o];
-        args.extend_from_slice(flags);
-        let r = run(&args);
+        let r = try_render(&scene, &out, flags);
         let err = stderr(&r);
         assert_eq!(r.status.code(), Some(2), "{flags:?}: {err}");
         assert!(err.contains(says), "{flags:?}: {err}");

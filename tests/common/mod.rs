@@ -1,6 +1,10 @@
 //! Helpers shared by the integration tests: run the real binary, read its images.
 #![allow(dead_code)]
 
+pub mod scene;
+#[allow(unused_imports)] // not every test binary writes a scene
+pub use scene::{SceneText, sphere_scene};
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -30,17 +34,23 @@ pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-/// Renders `scene` to `out` with extra flags, asserting success.
-pub fn render(scene: &Path, out: &Path, extra: &[&str]) -> Output {
+/// `illum render SCENE -o OUT EXTRA…`, successful or not.
+pub fn try_render(scene: &Path, out: &Path, extra: &[&str]) -> Output {
     let mut args = vec![
         "render",
         scene.to_str().unwrap(),
         "-o",
         out.to_str().unwrap(),
-        "--quiet",
     ];
     args.extend_from_slice(extra);
-    let o = run(&args);
+    run(&args)
+}
+
+/// Renders `scene` to `out` with extra flags, asserting success.
+pub fn render(scene: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec!["--quiet"];
+    args.extend_from_slice(extra);
+    let o = try_render(scene, out, &args);
     assert!(
         o.status.success(),
         "render of {} failed: {}",
