@@ -2,7 +2,7 @@
 
 use crate::args::{MeasureArgs, non_negative_u32, positive_u32, scene_default};
 use crate::failure::Failure;
-use crate::job::{Job, Request, Target, depth_cap_warning, progress_bar};
+use crate::job::{Job, depth_cap_warning, progress_bar};
 use clap::Args;
 use illum_render::RenderSettings;
 use illum_study::compare::short;
@@ -35,14 +35,7 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
     settings.max_depth = a.max_depth;
     settings.min_weight = a.min_weight;
     // Anti-aliasing stays as the scene sets it (the study ladder sweeps it explicitly).
-    let job = Job::build(Request {
-        scene: &c.scene,
-        settings,
-        limits: &c.limits,
-        window: Default::default(),
-        target: Target::Dir(&c.output),
-    })?;
-    job.print_warnings();
+    let job = Job::for_measurement(c, settings)?;
     let pool = job.pool()?;
     let (bar, _) = progress_bar(c.quiet, "{spinner} compare [{bar:30}] {pos}/{len} {msg}");
     let progress = |done: usize, total: usize, what: &str| {

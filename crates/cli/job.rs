@@ -4,7 +4,9 @@
 //! scene's material names, and handed to the render and to the report), and the thread pool
 //! whose stacks hold a ray tree `max_depth` levels deep.
 
-use crate::args::{AaArg, IntegratorArg, LimitArgs, ModelArg, SettingsArgs, WindowArgs};
+use crate::args::{
+    AaArg, IntegratorArg, LimitArgs, MeasureArgs, ModelArg, SettingsArgs, WindowArgs,
+};
 use crate::failure::Failure;
 use illum_render::output::ImageFormat;
 use illum_render::{
@@ -48,6 +50,20 @@ pub struct Job {
 }
 
 impl Job {
+    /// The job of a command that writes a directory of measurements (`compare`, `study`):
+    /// `settings` over its scene, the whole frame, its warnings printed.
+    pub fn for_measurement(c: &MeasureArgs, settings: SettingsArgs) -> Result<Job, Failure> {
+        let job = Job::build(Request {
+            scene: &c.scene,
+            settings,
+            limits: &c.limits,
+            window: Default::default(),
+            target: Target::Dir(&c.output),
+        })?;
+        job.print_warnings();
+        Ok(job)
+    }
+
     pub fn build(req: Request<'_>) -> Result<Job, Failure> {
         let format = match req.target {
             Target::Nothing => None,

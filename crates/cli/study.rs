@@ -2,7 +2,7 @@
 
 use crate::args::{MeasureArgs, non_negative_u32, positive_u32};
 use crate::failure::Failure;
-use crate::job::{Job, Request, Target, depth_cap_warning, progress_bar};
+use crate::job::{Job, depth_cap_warning, progress_bar};
 use clap::{Args, ValueEnum};
 use illum_study::compare::short;
 use illum_study::ladder::DEFAULT_TOP_DEPTH;
@@ -73,14 +73,7 @@ pub fn run(a: &StudyArgs) -> Result<(), Failure> {
     // The ladder replaces max_depth in every row: the job checks (and sizes the render
     // threads' stacks for) the deepest it will render, the sweep's top.
     settings.max_depth = Some(top);
-    let job = Job::build(Request {
-        scene: &c.scene,
-        settings,
-        limits: &c.limits,
-        window: Default::default(),
-        target: Target::Dir(&c.output),
-    })?;
-    job.print_warnings();
+    let job = Job::for_measurement(c, settings)?;
     let scene = job.scene();
     // The literal `path` names the path tracer; a file of that name is `./path`.
     let path_reference = match &a.reference {
