@@ -2,7 +2,7 @@
      mirror.toml (same coordinates). Parameters: spp, width, height, max_depth (illum's D is
      D + 2 here: Mitsuba counts path vertices), rr_depth (4 = illum's roulette after 3 bounces). -->
 <scene version="3.0.0">
-    <default name="spp" value="256"/>
+    <default name="spp" value="512"/>
     <default name="width" value="320"/>
     <default name="height" value="240"/>
     <default name="max_depth" value="8"/>
