@@ -164,6 +164,35 @@ fn white_furnace_renders_kd_times_the_background() {
     );
 }
 
+/// The depth cap keeps each vertex's direct light from the environment, as it keeps the point
+/// lights': the white furnace gives kd·background at every `max_depth`, 0 included (there the
+/// first hit's one sampled direction is its direct-light sample of the sky; Mitsuba's
+/// `max_depth = 2`, direct light only, renders the same).
+#[test]
+fn the_white_furnace_holds_at_every_depth_cap() {
+    let dir = scratch("path_furnace_depths");
+    let scene = write(
+        &dir,
+        "furnace.toml",
+        &furnace_scene(
+            "ambient = [0.0, 0.0, 0.0]\ndiffuse = [0.5, 0.5, 0.5]\nspecular = [0.0, 0.0, 0.0]\nshininess = 1.0",
+        ),
+    );
+    for depth in ["0", "1", "3"] {
+        let (_, _, px, _) =
+            render_exr_stats(&dir, &scene, &format!("d{depth}"), &["--max-depth", depth]);
+        let on_sphere = px.iter().filter(|p| (p[0] - 0.5).abs() < 1e-6).count();
+        assert!(
+            on_sphere > 100,
+            "max_depth {depth}: {on_sphere} sphere pixels"
+        );
+        assert!(
+            px.iter().all(|p| (p[0] - 0.5).abs() < 1e-6 || p[0] == 1.0),
+            "max_depth {depth}: 0.5 or the sky"
+        );
+    }
+}
+
 /// Lambert + modified Phong with kd + ks = 1 reflects at most what arrives: across eight
 /// seeds no pixel's mean exceeds the background by three standard errors.
 #[test]

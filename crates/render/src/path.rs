@@ -37,6 +37,13 @@ enum Bounce {
     Refraction,
 }
 
+fn count(kind: Bounce, stats: &mut RenderStats) {
+    match kind {
+        Bounce::Reflection => stats.rays.reflection += 1,
+        Bounce::Refraction => stats.rays.refraction += 1,
+    }
+}
+
 impl Tracer<'_> {
     /// One path's estimate of the radiance arriving along the camera ray `ray`; `stream`
     /// holds the sample's random numbers. Never recurses, never allocates.
@@ -68,9 +75,8 @@ impl Tracer<'_> {
             if !lobes.is_black() {
                 out += throughput * self.next_event(&hit, &o, v, &lobes, stats);
             }
-            // A path ended by the depth cap keeps its direct light: it is not a ray cut to
-            // black, and the depth-cap statistics (Whitted's) do not count it.
-            if bounces >= max_depth {
+            let at_cap = bounces >= max_depth;
+            if at_cap && !self.plan.environment {
                 break;
             }
             let Some((dir, weight, kind)) = self.scatter(&hit, &o, &ray, &lobes, stream, stats)
@@ -79,6 +85,21 @@ impl Tracer<'_> {
             };
             throughput *= weight;
             if throughput == Rgb::ZERO {
+                break;
+            }
+            // At the depth cap the vertex still gets its direct light from the environment,
+            // as it got the point lights' above: the sampled direction is traced once more and
+            // adds the background if it escapes (the environment is found by BSDF sampling
+            // only, so this ray is its direct-light sample; Mitsuba's `max_depth = D + 2`
+            // counts it the same way). A path ended here is not a ray cut to black, and the
+            // depth-cap statistics (Whitted's) do not count it.
+            if at_cap {
+                if let Some(last) = spawn_ray(hit.point, hit.point_error, hit.geom_normal, dir) {
+                    count(kind, stats);
+                    if !world.accel.occluded(&last, f32::INFINITY) {
+                        out += throughput * world.background;
+                    }
+                }
                 break;
             }
             if bounces >= ROULETTE_AFTER {
@@ -91,10 +112,7 @@ impl Tracer<'_> {
             let Some(next) = spawn_ray(hit.point, hit.point_error, hit.geom_normal, dir) else {
                 break;
             };
-            match kind {
-                Bounce::Reflection => stats.rays.reflection += 1,
-                Bounce::Refraction => stats.rays.refraction += 1,
-            }
+            count(kind, stats);
             ray = next;
             bounces += 1;
         }

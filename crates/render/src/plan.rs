@@ -182,7 +182,11 @@ impl Planner<'_> {
     /// or the path tracer, bounces allowed and something emitting for them to find.
     fn secondary(&self) -> bool {
         let whitted = self.settings.integrator == IntegratorKind::Whitted;
-        (whitted || (self.path && self.emits)) && self.settings.max_depth > 0
+        let deeper = self.settings.max_depth > 0;
+        // The path tracer's last vertex still samples one direction: the environment's direct
+        // light (see `path.rs`), so under a sky it scatters even at max_depth = 0.
+        let path_depth = deeper || self.world.background != Rgb::ZERO;
+        (whitted && deeper) || (self.path && self.emits && path_depth)
     }
 
     /// Why secondary rays of the kind that materials `mats` (with `what > 0`) need are traced
@@ -228,7 +232,7 @@ impl Planner<'_> {
         let on = self.secondary() && !scattering.is_empty();
         let reason = if on {
             format!(
-                "kd or ks > 0 in {}: each bounce samples the BRDF, up to max_depth = {}, Russian roulette after {} bounces",
+                "kd or ks > 0 in {}: each bounce samples the BRDF, up to max_depth = {} (the last sample only finds the environment), Russian roulette after {} bounces",
                 list(scattering),
                 self.settings.max_depth,
                 crate::settings::ROULETTE_AFTER

@@ -306,8 +306,10 @@ fn transmissive_surfaces_block_shadow_rays() {
     );
 }
 
-/// A mirror (kd = ks = 0, kr = 1) under the sky with max_depth = 1 shows the sky: the delta
-/// branch carries kr exactly; at max_depth = 0 it is black (no direct light, no bounce).
+/// A mirror (kd = ks = 0, kr < 1) under the sky shows the sky times kr: the delta branch
+/// carries kr exactly. At max_depth = 0 too: the last vertex's sampled direction is its direct
+/// light from the environment (as in Mitsuba at max_depth = 2), and a mirror's is the mirror
+/// direction.
 #[test]
 fn mirror_bounce_is_the_delta_branch() {
     let mut mirror = Material::local(Rgb::ZERO, Rgb::ZERO, Rgb::ZERO, 1.0);
@@ -324,7 +326,7 @@ fn mirror_bounce_is_the_delta_branch() {
         Vec3A::new(0.0, -1.0, -1.0).normalize(),
     )
     .unwrap();
-    for (depth, want) in [(0, Rgb::ZERO), (1, Rgb::new(0.9, 1.0, 0.4))] {
+    for (depth, want) in [(0, Rgb::new(0.9, 1.0, 0.4)), (1, Rgb::new(0.9, 1.0, 0.4))] {
         let s = settings(IntegratorKind::Path, depth, ReflectionModel::Phong);
         let plan = EffectPlan::new(&w, &cam, &s);
         let t = Tracer {
