@@ -101,7 +101,11 @@ fn study_quick_writes_an_ordered_csv_with_a_zero_error_reference() {
     let dir = scratch("study_quick");
     let scene = write(&dir, "scene.toml", &mirror_glass(48, 32));
     let out = dir.join("out");
-    let csv = study(&scene, &out, &["--quick", "--threads", "2"]);
+    let csv = study(
+        &scene,
+        &out,
+        &["--quick", "--threads", "2", "--reference", "ladder"],
+    );
     for knob in ["integrator", "max_depth", "min_weight", "spp"] {
         csv.col(knob);
     }
@@ -234,7 +238,7 @@ fn study_against_a_given_reference_and_bad_references() {
 fn study_shape_on_the_mirror_glass_scene() {
     let dir = scratch("study_shape");
     let scene = write(&dir, "scene.toml", &mirror_glass(64, 36));
-    let csv = study(&scene, &dir.join("out"), &[]);
+    let csv = study(&scene, &dir.join("out"), &["--reference", "ladder"]);
     assert_eq!(csv.rows.len(), 21, "8 + 13 rows (the ladder's docs)");
     let depth = |d: u32| csv.num(csv.row_of(&format!("whitted d{d} w0 1spp")), "rmse");
     // Falls while specular chains are cut: d0 → d1 (mirror, glass surface), d1 → d2 (through
@@ -432,5 +436,36 @@ fn study_sweeps_tessellation_for_parametric_scenes() {
     assert!(
         err("whitted d1 w0 1spp tess32 grid") < err("whitted d1 w0 1spp tess4 grid"),
         "a finer grid is closer"
+    );
+}
+
+/// With light bouncing between diffuse surfaces (the mirror-glass scene's floor and spheres),
+/// the study measures against the path tracer unless told otherwise: no ladder row is the
+/// reference, and the path tracer's own spp ladder is written beside the study.
+#[test]
+fn diffuse_interreflection_makes_the_path_tracer_the_default_reference() {
+    let dir = scratch("study_default_path_reference");
+    let scene = write(&dir, "scene.toml", &mirror_glass(32, 24));
+    let out = dir.join("out");
+    let csv = study(&scene, &out, &["--quick", "--reference-spp", "16"]);
+    let refs = (0..csv.rows.len())
+        .filter(|&i| csv.get(i, "reference") == "true")
+        .count();
+    assert_eq!(refs, 0, "a path-traced reference is no ladder row");
+    assert!(
+        out.join("path_ladder.csv").is_file(),
+        "the path tracer's own ladder"
+    );
+    let ladder = study(
+        &scene,
+        &dir.join("ladder"),
+        &["--quick", "--reference", "ladder"],
+    );
+    let refs = (0..ladder.rows.len())
+        .filter(|&i| ladder.get(i, "reference") == "true")
+        .count();
+    assert_eq!(
+        refs, 1,
+        "--reference ladder keeps the ladder's most accurate row"
     );
 }

@@ -29,10 +29,12 @@ pub struct StudyArgs {
     /// A small ladder (depth 0-2, one min_weight, spp 1 and 4) for smoke tests [default: off]
     #[arg(long)]
     pub quick: bool,
-    /// Reference: a linear EXR of the same size, or `path` for the path tracer's render with
-    /// --reference-spp samples (then also the path tracer's own spp ladder and its slope)
-    /// [default: `path` when the scene's integrator is "path", else the ladder's most
-    /// accurate setting]
+    /// Reference: a linear EXR of the same size, `ladder` for the ladder's most accurate
+    /// setting, or `path` for the path tracer's render with --reference-spp samples (then also
+    /// the path tracer's own spp ladder and its slope)
+    /// [default: `path` when the scene's integrator is "path" or light can bounce between its
+    /// diffuse surfaces (two that scatter, or a mesh or parametric surface), else the ladder's
+    /// most accurate setting]
     #[arg(long)]
     pub reference: Option<PathBuf>,
     /// Samples per pixel of `--reference path`
@@ -75,14 +77,22 @@ pub fn run(a: &StudyArgs) -> Result<(), Failure> {
     settings.max_depth = Some(top);
     let job = Job::for_measurement(c, settings)?;
     let scene = job.scene();
-    // The literal `path` names the path tracer; a file of that name is `./path`.
+    // The literals `path` and `ladder` name the path tracer and the ladder's most accurate
+    // setting; files of those names are `./path`, `./ladder`.
+    let ladder_reference = a
+        .reference
+        .as_ref()
+        .is_some_and(|p| p.as_os_str() == "ladder");
     let path_reference = match &a.reference {
         Some(p) => p.as_os_str() == "path",
-        None => scene.settings.integrator == illum_render::IntegratorKind::Path,
+        None => {
+            scene.settings.integrator == illum_render::IntegratorKind::Path
+                || illum_render::reach::diffuse_interreflection(&scene.world)
+        }
     };
     let reference = match &a.reference {
         None => None,
-        Some(_) if path_reference => None,
+        Some(_) if path_reference || ladder_reference => None,
         Some(path) => {
             let film = illum_study::study::read_reference(path).map_err(Failure::input)?;
             let (w, h) = (scene.settings.width, scene.settings.height);

@@ -41,6 +41,42 @@ pub(crate) fn used_materials(world: &World) -> Vec<bool> {
     used
 }
 
+/// Whether light can bounce between surfaces that scatter it diffusely or glossily (`kd` or
+/// `ks` > 0): two such primitives, or one that can see itself (a mesh or a parametric surface:
+/// not convex). Without it the path tracer's indirect light is the environment's alone, and
+/// Whitted's converged image is as good a reference as any; with it only the path tracer is
+/// ground truth (`illum study` then defaults to `--reference path`).
+pub fn diffuse_interreflection(world: &World) -> bool {
+    let used = used_materials(world);
+    let scatters = |i: usize| {
+        used.get(i) == Some(&true)
+            && world
+                .materials
+                .get(i)
+                .is_some_and(|m| m.diffuse != Rgb::ZERO || m.specular != Rgb::ZERO)
+    };
+    let mut scattering = 0;
+    for p in &world.primitives {
+        let this = match &p.shape {
+            Shape::Plane(_) | Shape::Sphere(_) | Shape::Triangle(_) => {
+                scatters(p.material as usize)
+            }
+            // Not convex, and a mesh's faces may carry materials of their own.
+            Shape::Parametric(_) | Shape::Mesh(_) => {
+                if (0..world.materials.len()).any(scatters) {
+                    return true;
+                }
+                false
+            }
+        };
+        scattering += usize::from(this);
+        if scattering >= 2 {
+            return true;
+        }
+    }
+    false
+}
+
 /// Relative margin of the geometric tests below: a point light must sit this far inside its
 /// enclosing sphere (and every camera ray origin this far outside), so that rounding in the
 /// shading of a hit can never make the test's answer wrong.
@@ -189,6 +225,39 @@ mod tests {
             attenuation: [1.0, 0.0, 0.0],
             cast_shadows: true,
         }
+    }
+
+    #[test]
+    fn interreflection_needs_two_scattering_surfaces_or_one_that_sees_itself() {
+        let diffuse = Material::local(Rgb::ZERO, Rgb::splat(0.5), Rgb::ZERO, 1.0);
+        let mut mirror = Material::local(Rgb::ZERO, Rgb::ZERO, Rgb::ZERO, 1.0);
+        mirror.reflect = Rgb::ONE;
+        let sphere = |x: f32, material| Primitive {
+            shape: Shape::Sphere(Sphere::new(Vec3A::new(x, 0.0, 0.0), 1.0).unwrap()),
+            material,
+        };
+        let world = |prims: Vec<Primitive>| {
+            World::new(
+                prims,
+                vec![diffuse.clone(), mirror.clone()],
+                vec![],
+                Rgb::ONE,
+            )
+        };
+        assert!(
+            !diffuse_interreflection(&world(vec![sphere(0.0, 0)])),
+            "one convex sphere"
+        );
+        assert!(
+            !diffuse_interreflection(&world(vec![sphere(0.0, 0), sphere(3.0, 1)])),
+            "a diffuse sphere beside a mirror: no diffuse-to-diffuse light"
+        );
+        assert!(diffuse_interreflection(&world(vec![
+            sphere(0.0, 0),
+            sphere(3.0, 0)
+        ])));
+        // The shell world: a diffuse sphere over a diffuse floor.
+        assert!(diffuse_interreflection(&shell_world(light_at(Vec3A::ZERO))));
     }
 
     fn shell_world(light: Light) -> World {
