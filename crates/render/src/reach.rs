@@ -236,14 +236,8 @@ mod tests {
             shape: Shape::Sphere(Sphere::new(Vec3A::new(x, 0.0, 0.0), 1.0).unwrap()),
             material,
         };
-        let world = |prims: Vec<Primitive>| {
-            World::new(
-                prims,
-                vec![diffuse.clone(), mirror.clone()],
-                vec![],
-                Rgb::ONE,
-            )
-        };
+        let world =
+            |prims: Vec<Primitive>| World::new(prims, vec![diffuse, mirror], vec![], Rgb::ONE);
         assert!(
             !diffuse_interreflection(&world(vec![sphere(0.0, 0)])),
             "one convex sphere"
