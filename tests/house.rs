@@ -588,7 +588,9 @@ fn nothing_refers_to_notes_outside_the_repository_or_to_tracker_issue_numbers() 
         for (i, line) in text.lines().enumerate() {
             let lower = line.to_lowercase();
             let mut why = None;
-            if lower.contains("../shared") || lower.contains("shared/notes") {
+            // Spelled in two pieces so that this file does not match its own check.
+            let outside = [["..", "/shared"].concat(), ["shared", "/notes"].concat()];
+            if outside.iter().any(|o| lower.contains(o.as_str())) {
                 why = Some("a path outside the repository");
             }
             for note in OUTSIDE_NOTES {
