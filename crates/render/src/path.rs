@@ -30,6 +30,9 @@ use illum_shading::brdf::luminance;
 use illum_shading::delta::delta_lobes;
 use illum_shading::{LightKind, Lobes};
 
+/// The largest f32 below 1.
+const ONE_MINUS_EPSILON: f32 = 1.0 - f32::EPSILON / 2.0;
+
 /// What the next ray of a path is, for the statistics.
 #[derive(Clone, Copy)]
 enum Bounce {
@@ -73,7 +76,10 @@ impl Tracer<'_> {
             if bounces >= max_depth {
                 break;
             }
-            let Some((dir, weight, kind)) = self.scatter(&hit, &o, &ray, &lobes, stream, stats)
+            // A bounce's four numbers at once, two per hash: the branch choice (reused for
+            // the lobe), the direction, and Russian roulette.
+            let u: [f32; 4] = stream.next_array();
+            let Some((dir, weight, kind)) = self.scatter(&hit, &o, &ray, &lobes, u, stats)
             else {
                 break;
             };
@@ -83,7 +89,7 @@ impl Tracer<'_> {
             }
             if bounces >= ROULETTE_AFTER {
                 let q = throughput.max_element().clamp(MIN_SURVIVAL, 1.0);
-                if stream.next_f32() >= q {
+                if u[3] >= q {
                     break;
                 }
                 throughput /= q;
@@ -112,47 +118,47 @@ impl Tracer<'_> {
         o: &Oriented,
         ray: &Ray,
         lobes: &Lobes<'_>,
-        stream: &mut SampleStream,
+        u: [f32; 4],
         stats: &mut RenderStats,
     ) -> Option<(Vec3A, Rgb, Bounce)> {
         let m = &self.world.materials[hit.material as usize];
+        let w_lobes = if self.plan.scatter {
+            lobes.weight()
+        } else {
+            0.0
+        };
+        let reflect = self.plan.reflection && m.reflect != Rgb::ZERO;
+        let transmit = self.plan.refraction && m.transmit != Rgb::ZERO;
+        if !reflect && !transmit {
+            // No delta branch (the common diffuse hit): the lobes are chosen with probability
+            // 1, and the choice number picks the lobe.
+            if !(w_lobes > 0.0) {
+                return None;
+            }
+            return Self::sample_lobes(o, ray, lobes, [u[0], u[1], u[2]], 1.0);
+        }
         // The normals facing the incoming ray decide refraction, whatever `two_sided` says.
         let (n_in, g_in) = if o.entering {
             (hit.shading_normal, hit.geom_normal)
         } else {
             (-hit.shading_normal, -hit.geom_normal)
         };
-        let delta = delta_lobes(
-            m,
-            ray.dir,
-            n_in,
-            g_in,
-            o.entering,
-            self.plan.reflection,
-            self.plan.refraction,
-        );
+        let delta = delta_lobes(m, ray.dir, n_in, g_in, o.entering, reflect, transmit);
         stats.total_internal_reflections += u64::from(delta.total_internal_reflection);
-        let w_lobes = if self.plan.scatter {
-            lobes.weight()
-        } else {
-            0.0
-        };
         let w_reflect = luminance(delta.reflect).max(0.0);
         let w_transmit = luminance(delta.transmit).max(0.0);
         let total = w_lobes + w_reflect + w_transmit;
         if !(total > 0.0) {
             return None;
         }
-        let u = stream.next_f32() * total;
-        if u < w_lobes {
-            let s = lobes.sample(o.shading, -ray.dir, stream.next_array())?;
-            // A shading normal may tilt a sample under the true surface: it carries nothing.
-            if !(s.dir.dot(o.geom) > 0.0) {
-                return None;
-            }
-            return Some((s.dir, s.weight * (total / w_lobes), Bounce::Reflection));
+        let choice = u[0] * total;
+        if choice < w_lobes {
+            // The choice number rescaled to [0, 1) is uniform given the choice, so it also
+            // picks the lobe (pbrt-v4 reuses sample dimensions the same way).
+            let u0 = (choice / w_lobes).min(ONE_MINUS_EPSILON);
+            return Self::sample_lobes(o, ray, lobes, [u0, u[1], u[2]], total / w_lobes);
         }
-        if u < w_lobes + w_reflect || w_transmit == 0.0 {
+        if choice < w_lobes + w_reflect || w_transmit == 0.0 {
             if w_reflect == 0.0 {
                 return None;
             }
@@ -171,6 +177,24 @@ impl Tracer<'_> {
             delta.transmit * (total / w_transmit),
             Bounce::Refraction,
         ))
+    }
+
+    /// A direction from the lobes for the numbers `u`, its weight times `inv_choice`, the
+    /// reciprocal of the probability the lobes were chosen with.
+    #[inline]
+    fn sample_lobes(
+        o: &Oriented,
+        ray: &Ray,
+        lobes: &Lobes<'_>,
+        u: [f32; 3],
+        inv_choice: f32,
+    ) -> Option<(Vec3A, Rgb, Bounce)> {
+        let s = lobes.sample(o.shading, -ray.dir, u)?;
+        // A shading normal may tilt a sample under the true surface: it carries nothing.
+        if !(s.dir.dot(o.geom) > 0.0) {
+            return None;
+        }
+        Some((s.dir, s.weight * inv_choice, Bounce::Reflection))
     }
 
     /// Next-event estimation: every light the plan keeps, through an unblocked shadow ray,

@@ -1,19 +1,28 @@
-//! The random numbers of one camera sample: a counter-based stream, number `d` a hash of
+//! The random numbers of one camera sample: a counter-based stream, hash `d` a function of
 //! (pixel, sample index, `d`, seed) and nothing else (Salmon et al. 2011, "Parallel random
-//! numbers: as easy as 1, 2, 3", with a SplitMix64 finaliser as the hash). No generator state
+//! numbers: as easy as 1, 2, 3", with a SplitMix64 finaliser as the hash). One 64-bit hash
+//! gives two numbers (its high and low halves, 24 bits of each) when they are drawn together,
+//! so a path's bounce costs two hashes for its four numbers. No generator state
 //! is shared or carried from sample to sample, so any thread may trace any sample, a tile
 //! renders the same bits alone or in the frame, and samples `A..B` of a pixel are the same
 //! numbers whether or not samples `0..A` were traced.
 
 use crate::sampler::mix64;
 
-/// Golden-ratio increment (SplitMix64's Weyl sequence) between the counters of dimensions.
+/// Golden-ratio increment (SplitMix64's Weyl sequence) between the counters of hashes.
 const GOLDEN: u64 = 0x9e37_79b9_7f4a_7c15;
 
 #[derive(Clone, Copy, Debug)]
 pub struct SampleStream {
     key: u64,
-    dim: u64,
+    /// Hashes drawn so far (the counter of the last one).
+    counter: u64,
+}
+
+/// The top 24 of 32 random bits as a number in [0, 1): every value an f32 below 1.
+#[inline]
+fn unit(bits: u32) -> f32 {
+    (bits >> 8) as f32 * (1.0 / (1u32 << 24) as f32)
 }
 
 impl SampleStream {
@@ -25,28 +34,42 @@ impl SampleStream {
         let sample = mix64(u64::from(index) ^ 0x5851_f42d_4c95_7f2d);
         SampleStream {
             key: mix64(seed ^ pixel ^ sample.rotate_left(17)),
-            dim: 0,
+            counter: 0,
         }
     }
 
-    /// The next dimension's number, uniform in [0, 1) (24 random bits: every value an f32
-    /// below 1).
+    /// The next hash of the stream.
+    #[inline]
+    fn next_hash(&mut self) -> u64 {
+        self.counter += 1;
+        mix64(self.key.wrapping_add(self.counter.wrapping_mul(GOLDEN)))
+    }
+
+    /// The next number, uniform in [0, 1) (24 random bits: every value an f32 below 1), from
+    /// a hash of its own.
     #[inline]
     pub fn next_f32(&mut self) -> f32 {
-        self.dim += 1;
-        let z = mix64(self.key.wrapping_add(self.dim.wrapping_mul(GOLDEN)));
-        (z >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
+        unit((self.next_hash() >> 32) as u32)
     }
 
-    /// The next `N` dimensions.
+    /// The next `N` numbers, two from each hash (the last one's low half unused when `N` is
+    /// odd).
     #[inline]
     pub fn next_array<const N: usize>(&mut self) -> [f32; N] {
-        std::array::from_fn(|_| self.next_f32())
+        let mut out = [0.0; N];
+        for pair in out.chunks_mut(2) {
+            let z = self.next_hash();
+            pair[0] = unit((z >> 32) as u32);
+            if let Some(second) = pair.get_mut(1) {
+                *second = unit(z as u32);
+            }
+        }
+        out
     }
 
-    /// Dimensions used so far.
-    pub fn dimensions(&self) -> u64 {
-        self.dim
+    /// Hashes drawn so far.
+    pub fn hashes(&self) -> u64 {
+        self.counter
     }
 }
 
@@ -60,7 +83,11 @@ mod tests {
         let first: [f32; 8] = a.next_array();
         let mut b = SampleStream::new(5, 9, 3, 7);
         assert_eq!(b.next_array::<8>(), first, "same key, same numbers");
-        assert_eq!(b.dimensions(), 8);
+        assert_eq!(b.hashes(), 4, "two numbers per hash");
+        let mut c = SampleStream::new(5, 9, 3, 7);
+        assert_eq!(c.next_f32(), first[0], "a lone number is a pair's first");
+        assert_eq!(c.next_array::<3>(), [first[2], first[3], first[4]]);
+        assert_eq!(c.hashes(), 3);
         for (x, y, i, s) in [
             (6, 9, 3, 7),
             (5, 10, 3, 7),
@@ -74,27 +101,30 @@ mod tests {
         assert!(first.iter().all(|u| (0.0..1.0).contains(u)));
     }
 
-    /// Mean 1/2 and variance 1/12 over many keys and dimensions, and no correlation between
-    /// neighbouring sample indices' first numbers.
+    /// Mean 1/2 and variance 1/12 over many keys and both halves of a hash, and no
+    /// correlation between neighbouring sample indices' first numbers nor between the halves.
     #[test]
     fn uniform_moments_and_no_correlation_between_samples() {
         let mut sum = 0.0f64;
         let mut sum2 = 0.0f64;
         let mut cross = 0.0f64;
+        let mut halves = 0.0f64;
         let n = 200_000u32;
         for k in 0..n {
             let mut s = SampleStream::new(k % 640, k / 640, k % 7, 1);
-            let u = f64::from(s.next_f32());
+            let [u, low] = s.next_array().map(f64::from);
             let w = f64::from(SampleStream::new(k % 640, k / 640, k % 7 + 1, 1).next_f32());
-            sum += u;
-            sum2 += u * u;
+            sum += u + low;
+            sum2 += u * u + low * low;
             cross += (u - 0.5) * (w - 0.5);
+            halves += (u - 0.5) * (low - 0.5);
         }
         let n = f64::from(n);
-        let mean = sum / n;
-        let var = sum2 / n - mean * mean;
+        let mean = sum / (2.0 * n);
+        let var = sum2 / (2.0 * n) - mean * mean;
         assert!((mean - 0.5).abs() < 3e-3, "mean {mean}");
         assert!((var - 1.0 / 12.0).abs() < 2e-3, "variance {var}");
         assert!((cross / n).abs() < 2e-3, "covariance {}", cross / n);
+        assert!((halves / n).abs() < 2e-3, "halves' covariance {}", halves / n);
     }
 }

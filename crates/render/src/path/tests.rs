@@ -244,8 +244,10 @@ fn inside_a_closed_sphere_the_light_sums_to_the_geometric_series() {
             err < 0.01 * want && err < 3.0 * se.x,
             "ρ = {rho}: {mean} ± {se}, closed form {want}"
         );
+        // At ρ = 0.5 a path passes 1/16 of the first roulette and half of each later one:
+        // about 8 of 4000 reach depth 9 (none with probability e^-8).
         assert!(
-            stats.deepest_level > 10,
+            stats.deepest_level >= 9,
             "roulette lets some paths run long"
         );
         assert!(
