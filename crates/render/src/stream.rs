@@ -29,11 +29,13 @@ impl SampleStream {
     /// The stream of sample `index` of pixel `(x, y)`.
     #[inline]
     pub fn new(x: u32, y: u32, index: u32, seed: u64) -> SampleStream {
-        let pixel = mix64((u64::from(y) << 32) | u64::from(x));
         // A constant apart from the pixel sampler's key, so the two never coincide.
-        let sample = mix64(u64::from(index) ^ 0x5851_f42d_4c95_7f2d);
+        let pixel = mix64(((u64::from(y) << 32) | u64::from(x)) ^ 0x5851_f42d_4c95_7f2d);
+        // The index spread by an odd constant (distinct indices, distinct words) and one more
+        // hash: two per sample.
+        let index = u64::from(index).wrapping_mul(0xd6e8_feb8_6659_fd93);
         SampleStream {
-            key: mix64(seed ^ pixel ^ sample.rotate_left(17)),
+            key: mix64(seed ^ pixel ^ index),
             counter: 0,
         }
     }

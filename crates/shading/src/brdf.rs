@@ -109,7 +109,14 @@ impl<'a> Lobes<'a> {
             (luminance(m.specular) * specular_albedo(m.brdf, model, m)).max(0.0)
         };
         let total = w_diffuse + w_specular;
-        let p_diffuse = if total > 0.0 { w_diffuse / total } else { 0.0 };
+        // Without a specular lobe the quotient is exactly 1: no division for it.
+        let p_diffuse = if !(total > 0.0) {
+            0.0
+        } else if w_specular == 0.0 {
+            1.0
+        } else {
+            w_diffuse / total
+        };
         Lobes {
             m,
             kd,
@@ -229,6 +236,7 @@ impl<'a> Lobes<'a> {
     /// Samples a direction from the lobes: `u[0]` chooses the lobe, `u[1..]` the direction.
     /// `None` where the sample carries nothing: the viewer below the surface, a direction
     /// below it (a zero sample, not redrawn, so the estimate stays unbiased), or black lobes.
+    #[inline]
     pub fn sample(&self, n: Vec3A, v: Vec3A, u: [f32; 3]) -> Option<Scatter> {
         let v_dot_n = v.dot(n);
         if !(v_dot_n > 0.0) || self.is_black() {
