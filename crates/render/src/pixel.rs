@@ -4,7 +4,7 @@
 
 use crate::camera::Camera;
 use crate::integrator::Tracer;
-use crate::sampler::{PixelRng, sample_offset};
+use crate::sampler::{PixelRng, grid_offset, strata};
 use crate::settings::IntegratorKind;
 use crate::stats::RenderStats;
 use crate::stream::SampleStream;
@@ -74,14 +74,16 @@ pub(crate) fn fixed_pixel(
     stats: &mut RenderStats,
 ) -> Rgb {
     let mut rng = PixelRng::new(x, y, tracer.settings.seed);
-    // `sample_offset` draws two numbers per sample when there is more than one.
+    // `grid_offset` draws two numbers per sample when there is more than one.
     if spp > 1 {
         rng.skip(2 * u64::from(range.start));
     }
     let inv_count = 1.0 / range.len().max(1) as f32;
+    // The stratification grid once per pixel, not per sample.
+    let grid = strata(spp);
     let mut sum = Rgb::ZERO;
     for index in range {
-        let (dx, dy) = sample_offset(index, spp, &mut rng);
+        let (dx, dy) = grid_offset(index, grid, &mut rng);
         let key = SampleKey { x, y, index };
         sum += sample(tracer, camera, x as f32 + dx, y as f32 + dy, key, stats);
     }

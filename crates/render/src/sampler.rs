@@ -49,10 +49,16 @@ pub fn strata(spp: u32) -> (u32, u32) {
 /// Offset within the pixel of sample `i` of `spp`, in [0,1)². With one sample: the centre.
 #[inline]
 pub fn sample_offset(i: u32, spp: u32, rng: &mut PixelRng) -> (f32, f32) {
-    if spp <= 1 {
+    grid_offset(i, strata(spp), rng)
+}
+
+/// [`sample_offset`] on the grid `(nx, ny)` of [`strata`], which a pixel's loop computes once
+/// (it takes a square root and divisions).
+#[inline]
+pub fn grid_offset(i: u32, (nx, ny): (u32, u32), rng: &mut PixelRng) -> (f32, f32) {
+    if nx * ny <= 1 {
         return (0.5, 0.5);
     }
-    let (nx, ny) = strata(spp);
     let (sx, sy) = (i % nx, i / nx);
     let jx = rng.next_f32();
     let jy = rng.next_f32();
