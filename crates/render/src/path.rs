@@ -79,8 +79,7 @@ impl Tracer<'_> {
             // A bounce's four numbers at once, two per hash: the branch choice (reused for
             // the lobe), the direction, and Russian roulette.
             let u: [f32; 4] = stream.next_array();
-            let Some((dir, weight, kind)) = self.scatter(&hit, &o, &ray, &lobes, u, stats)
-            else {
+            let Some((dir, weight, kind)) = self.scatter(&hit, &o, &ray, &lobes, u, stats) else {
                 break;
             };
             throughput *= weight;

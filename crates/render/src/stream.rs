@@ -127,6 +127,10 @@ mod tests {
         assert!((mean - 0.5).abs() < 3e-3, "mean {mean}");
         assert!((var - 1.0 / 12.0).abs() < 2e-3, "variance {var}");
         assert!((cross / n).abs() < 2e-3, "covariance {}", cross / n);
-        assert!((halves / n).abs() < 2e-3, "halves' covariance {}", halves / n);
+        assert!(
+            (halves / n).abs() < 2e-3,
+            "halves' covariance {}",
+            halves / n
+        );
     }
 }
