@@ -31,21 +31,21 @@ pub fn offset_ray_origin(p: Vec3A, p_error: Vec3A, n_geom: Vec3A, w: Vec3A) -> V
         n_geom * d
     };
     let po = p + offset;
-    // Round each component away from p so the offset survives the addition.
-    let up = Vec3A::new(
-        next_float_up(po.x),
-        next_float_up(po.y),
-        next_float_up(po.z),
-    );
-    let down = Vec3A::new(
-        next_float_down(po.x),
-        next_float_down(po.y),
-        next_float_down(po.z),
-    );
-    Vec3A::select(
-        offset.cmpgt(Vec3A::ZERO),
-        up,
-        Vec3A::select(offset.cmplt(Vec3A::ZERO), down, po),
+    // Round each component away from p so the offset survives the addition: one ulp step,
+    // the one the offset's sign asks for (pbrt-v4's loop), not both then a select.
+    let away = |v: f32, o: f32| {
+        if o > 0.0 {
+            next_float_up(v)
+        } else if o < 0.0 {
+            next_float_down(v)
+        } else {
+            v
+        }
+    };
+    Vec3A::new(
+        away(po.x, offset.x),
+        away(po.y, offset.y),
+        away(po.z, offset.z),
     )
 }
 
