@@ -224,15 +224,7 @@ impl Tracer<'_> {
         l: Vec3A,
         stats: &mut RenderStats,
     ) -> Rgb {
-        let spawned = match kind {
-            LightKind::Point { position } => {
-                spawn_ray_to(hit.point, hit.point_error, o.geom, position)
-            }
-            LightKind::Directional { .. } => {
-                spawn_ray(hit.point, hit.point_error, o.geom, l).map(|r| (r, f32::INFINITY))
-            }
-        };
-        let Some((ray, t_max)) = spawned else {
+        let Some((ray, t_max)) = shadow_ray(hit, o, kind, l) else {
             return Rgb::ONE;
         };
         stats.rays.shadow += 1;
@@ -260,6 +252,24 @@ impl Tracer<'_> {
             }
         });
         if t.max_element() > 0.0 { t } else { Rgb::ZERO }
+    }
+}
+
+/// The shadow ray from a hit toward a light (on the side the normal `o.geom` faces) and how far
+/// it may go: to `illum_math::spawn::SHADOW_EPSILON` short of a point light, without end toward a directional one.
+/// `None` when no valid ray leaves the surface (the light then counts as unblocked). Shared by
+/// the Whitted tracer and the path tracer's next-event estimation.
+pub(crate) fn shadow_ray(
+    hit: &SurfaceHit,
+    o: &Oriented,
+    kind: LightKind,
+    l: Vec3A,
+) -> Option<(Ray, f32)> {
+    match kind {
+        LightKind::Point { position } => spawn_ray_to(hit.point, hit.point_error, o.geom, position),
+        LightKind::Directional { .. } => {
+            spawn_ray(hit.point, hit.point_error, o.geom, l).map(|r| (r, f32::INFINITY))
+        }
     }
 }
 

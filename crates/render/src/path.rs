@@ -19,12 +19,12 @@
 //! `1 − q`, `q` the largest channel of its throughput clamped to `[0.05, 1]`, and divides the
 //! survivors by `q`: unbiased, with the weight of a surviving path bounded by 20.
 
-use crate::integrator::{Oriented, Tracer, orient};
+use crate::integrator::{Oriented, Tracer, orient, shadow_ray};
 use crate::settings::{MIN_SURVIVAL, ROULETTE_AFTER};
 use crate::stats::RenderStats;
 use crate::stream::SampleStream;
 use illum_geometry::SurfaceHit;
-use illum_math::spawn::{spawn_ray, spawn_ray_to};
+use illum_math::spawn::spawn_ray;
 use illum_math::{Ray, Rgb, Vec3A};
 use illum_shading::brdf::luminance;
 use illum_shading::delta::delta_lobes;
@@ -253,15 +253,7 @@ impl Tracer<'_> {
         l: Vec3A,
         stats: &mut RenderStats,
     ) -> bool {
-        let spawned = match kind {
-            LightKind::Point { position } => {
-                spawn_ray_to(hit.point, hit.point_error, o.geom, position)
-            }
-            LightKind::Directional { .. } => {
-                spawn_ray(hit.point, hit.point_error, o.geom, l).map(|r| (r, f32::INFINITY))
-            }
-        };
-        let Some((ray, t_max)) = spawned else {
+        let Some((ray, t_max)) = shadow_ray(hit, o, kind, l) else {
             return false;
         };
         stats.rays.shadow += 1;
