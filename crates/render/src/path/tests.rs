@@ -20,6 +20,18 @@ fn floor(material: u32) -> Primitive {
     }
 }
 
+/// A white point light (Ld = Ls = 1) with no ambient term and the given falloff.
+fn white_light(position: Vec3A, attenuation: [f32; 3]) -> Light {
+    Light {
+        kind: LightKind::Point { position },
+        ambient: Rgb::ZERO,
+        diffuse: Rgb::ONE,
+        specular: Rgb::ONE,
+        attenuation,
+        cast_shadows: true,
+    }
+}
+
 fn settings(integrator: IntegratorKind, max_depth: u32, model: ReflectionModel) -> RenderSettings {
     RenderSettings {
         width: 16,
@@ -207,16 +219,7 @@ fn first_bounce_of_the_lecture_brdf_is_the_local_model() {
 fn inside_a_closed_sphere_the_light_sums_to_the_geometric_series() {
     for (rho, samples) in [(0.5f32, 4000u32), (0.8, 30000)] {
         let m = Material::local(Rgb::ZERO, Rgb::splat(rho), Rgb::ZERO, 1.0);
-        let light = Light {
-            kind: LightKind::Point {
-                position: Vec3A::ZERO,
-            },
-            ambient: Rgb::ZERO,
-            diffuse: Rgb::ONE,
-            specular: Rgb::ONE,
-            attenuation: [0.0, 0.0, 1.0],
-            cast_shadows: true,
-        };
+        let light = white_light(Vec3A::ZERO, [0.0, 0.0, 1.0]);
         let w = World::new(
             vec![sphere(Vec3A::ZERO, 2.0, 0)],
             vec![m],
@@ -264,16 +267,7 @@ fn transmissive_surfaces_block_shadow_rays() {
     let floor_m = Material::local(Rgb::ZERO, Rgb::splat(0.8), Rgb::ZERO, 1.0);
     let mut glass = Material::local(Rgb::ZERO, Rgb::ZERO, Rgb::ZERO, 1.0);
     glass.transmit = Rgb::ONE;
-    let light = Light {
-        kind: LightKind::Point {
-            position: Vec3A::new(0.0, 4.0, 0.0),
-        },
-        ambient: Rgb::ZERO,
-        diffuse: Rgb::ONE,
-        specular: Rgb::ONE,
-        attenuation: [1.0, 0.0, 0.0],
-        cast_shadows: true,
-    };
+    let light = white_light(Vec3A::new(0.0, 4.0, 0.0), [1.0, 0.0, 0.0]);
     let w = World::new(
         vec![floor(0), sphere(Vec3A::new(0.0, 2.0, 0.0), 0.5, 1)],
         vec![floor_m, glass],
@@ -351,16 +345,7 @@ fn mirror_bounce_is_the_delta_branch() {
 #[test]
 fn sample_slices_merge_to_the_full_render() {
     let m = Material::local(Rgb::ZERO, Rgb::new(0.7, 0.5, 0.3), Rgb::splat(0.2), 10.0);
-    let light = Light {
-        kind: LightKind::Point {
-            position: Vec3A::new(1.0, 3.0, 2.0),
-        },
-        ambient: Rgb::ZERO,
-        diffuse: Rgb::ONE,
-        specular: Rgb::ONE,
-        attenuation: [1.0, 0.0, 0.0],
-        cast_shadows: true,
-    };
+    let light = white_light(Vec3A::new(1.0, 3.0, 2.0), [1.0, 0.0, 0.0]);
     let w = World::new(
         vec![floor(0), sphere(Vec3A::new(0.0, 1.0, 0.0), 1.0, 0)],
         vec![m],
