@@ -9,72 +9,28 @@ use common::*;
 /// A floor and two spheres, diffuse and specular, a point light with attenuation and a
 /// directional light, no ambient light (La = 0), nothing transmissive.
 fn local_scene(model: &str) -> String {
-    format!(
-        r#"
-[render]
-width = 48
-height = 32
-model = "{model}"
-background = [0.0, 0.0, 0.0]
-
-[camera]
-eye = [0.0, 2.0, 6.0]
-look_at = [0.0, 0.7, 0.0]
-fov_y = 40.0
-
-[[light]]
-kind = "point"
-position = [-3.0, 5.0, 4.0]
-ambient = [0.0, 0.0, 0.0]
-diffuse = [1.0, 0.9, 0.8]
-specular = [1.0, 1.0, 1.0]
-attenuation = [1.0, 0.05, 0.01]
-
-[[light]]
-kind = "directional"
-direction = [0.5, -1.0, -0.3]
-ambient = [0.0, 0.0, 0.0]
-diffuse = [0.3, 0.35, 0.4]
-specular = [0.4, 0.4, 0.4]
-
-[materials.floor]
-ambient = [0.3, 0.3, 0.3]
-diffuse = [0.7, 0.7, 0.7]
-specular = [0.1, 0.1, 0.1]
-shininess = 4.0
-checker = {{ color_a = [0.9, 0.9, 0.9], color_b = [0.3, 0.3, 0.35], size = 1.0 }}
-
-[materials.red]
-ambient = [0.8, 0.1, 0.1]
-diffuse = [0.8, 0.1, 0.1]
-specular = [0.6, 0.6, 0.6]
-shininess = 20.0
-
-[materials.metal]
-ambient = [0.2, 0.2, 0.2]
-diffuse = [0.2, 0.2, 0.3]
-specular = [0.9, 0.9, 0.9]
-shininess = 120.0
-
-[[object]]
-kind = "plane"
-normal = [0.0, 1.0, 0.0]
-offset = 0.0
-material = "floor"
-
-[[object]]
-kind = "sphere"
-center = [-0.8, 0.7, 0.0]
-radius = 0.7
-material = "red"
-
-[[object]]
-kind = "sphere"
-center = [0.9, 0.6, 0.5]
-radius = 0.6
-material = "metal"
-"#
-    )
+    SceneText::new(48, 32)
+        .key("model", model)
+        .key("background", [0.0; 3])
+        .camera([0.0, 2.0, 6.0], [0.0, 0.7, 0.0])
+        .key("fov_y", 40.0)
+        .point_light([-3.0, 5.0, 4.0])
+        .key("ambient", [0.0; 3])
+        .key("diffuse", [1.0, 0.9, 0.8])
+        .key("specular", [1.0; 3])
+        .key("attenuation", [1.0, 0.05, 0.01])
+        .directional_light([0.5, -1.0, -0.3])
+        .key("ambient", [0.0; 3])
+        .key("diffuse", [0.3, 0.35, 0.4])
+        .key("specular", [0.4; 3])
+        .phong("floor", [0.3; 3], [0.7; 3], [0.1; 3], 4.0)
+        .line("checker = { color_a = [0.9, 0.9, 0.9], color_b = [0.3, 0.3, 0.35], size = 1.0 }")
+        .phong("red", [0.8, 0.1, 0.1], [0.8, 0.1, 0.1], [0.6; 3], 20.0)
+        .phong("metal", [0.2; 3], [0.2, 0.2, 0.3], [0.9; 3], 120.0)
+        .plane([0.0, 1.0, 0.0], 0.0, "floor")
+        .sphere([-0.8, 0.7, 0.0], 0.7, "red")
+        .sphere([0.9, 0.6, 0.5], 0.6, "metal")
+        .text()
 }
 
 #[test]
@@ -111,30 +67,15 @@ fn path_at_depth_zero_is_the_local_model() {
 }
 
 fn furnace_scene(material: &str) -> String {
-    format!(
-        r#"
-[render]
-width = 24
-height = 24
-integrator = "path"
-max_depth = 8
-background = [1.0, 1.0, 1.0]
-
-[camera]
-eye = [0.0, 0.0, 4.0]
-look_at = [0.0, 0.0, 0.0]
-fov_y = 35.0
-
-[materials.ball]
-{material}
-
-[[object]]
-kind = "sphere"
-center = [0.0, 0.0, 0.0]
-radius = 1.0
-material = "ball"
-"#
-    )
+    SceneText::new(24, 24)
+        .key("integrator", "path")
+        .key("max_depth", 8)
+        .key("background", [1.0; 3])
+        .camera([0.0, 0.0, 4.0], [0.0; 3])
+        .key("fov_y", 35.0)
+        .table(format!("[materials.ball]\n{material}"))
+        .sphere([0.0; 3], 1.0, "ball")
+        .text()
 }
 
 /// kd = 0.5 under a white sky, no lights: 0.5 wherever the sphere is (each cosine-weighted
