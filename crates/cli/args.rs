@@ -111,7 +111,7 @@ pub struct SettingsArgs {
     pub min_weight: Option<f32>,
 }
 
-/// The settings every rendering command lets a flag override: model, size, seed, threads.
+/// The settings every rendering command lets a flag override: model, size, seed, threads, lens.
 #[derive(Args, Clone, Default)]
 pub struct FrameArgs {
     #[arg(long, value_enum, help = scene_default("Reflection model of the local terms (also at every Whitted hit)", d().model.name()))]
@@ -128,6 +128,13 @@ pub struct FrameArgs {
     /// Render threads [default: all cores]
     #[arg(long, value_parser = positive_u32, allow_negative_numbers = true)]
     pub threads: Option<u32>,
+    /// Thin-lens aperture radius in scene units; 0 = pinhole [default: the scene's, else 0]
+    #[arg(long, value_name = "R", allow_negative_numbers = true)]
+    pub aperture_radius: Option<f32>,
+    /// Thin lens: distance along the view direction that stays sharp (needed when the aperture
+    /// is > 0) [default: the scene's]
+    #[arg(long, value_name = "D", allow_negative_numbers = true)]
+    pub focus_distance: Option<f32>,
 }
 
 /// Resource limits, checked before any work starts (see docs/reliability.md).

@@ -5,9 +5,10 @@
 //! whose stacks hold a ray tree `max_depth` levels deep.
 
 use crate::args::{
-    AaArg, IntegratorArg, LimitArgs, MeasureArgs, ModelArg, SettingsArgs, WindowArgs,
+    AaArg, FrameArgs, IntegratorArg, LimitArgs, MeasureArgs, ModelArg, SettingsArgs, WindowArgs,
 };
 use crate::failure::Failure;
+use illum_render::camera::CameraError;
 use illum_render::output::ImageFormat;
 use illum_render::{
     AaMode, EffectPlan, Hooks, IntegratorKind, RenderOutput, RenderStats, Scene, render_with_plan,
@@ -286,6 +287,38 @@ pub fn apply_overrides(scene: &mut Scene, a: &SettingsArgs) -> Result<(), Failur
     if let Some(l) = a.aa_max_level {
         s.aa_max_level = l;
     }
+    apply_lens(scene, &a.frame)
+}
+
+/// `--aperture-radius` and `--focus-distance` over the scene camera's lens.
+fn apply_lens(scene: &mut Scene, a: &FrameArgs) -> Result<(), Failure> {
+    if a.aperture_radius.is_none() && a.focus_distance.is_none() {
+        return Ok(());
+    }
+    if let Some(f) = a.focus_distance
+        && !(f > 0.0 && f.is_finite())
+    {
+        return Err(Failure::input(format!(
+            "--focus-distance must be a finite number > 0, found {f}"
+        )));
+    }
+    let lens = scene.camera.lens();
+    let aperture = a
+        .aperture_radius
+        .unwrap_or(lens.map_or(0.0, |l| l.aperture_radius));
+    let focus = a.focus_distance.or(lens.map(|l| l.focus_distance));
+    scene.camera = scene
+        .camera
+        .with_lens(aperture, focus)
+        .map_err(|e| match e {
+            CameraError::BadAperture => Failure::input(format!(
+                "--aperture-radius must be a finite number ≥ 0, found {aperture}"
+            )),
+            _ => Failure::input(format!(
+                "--aperture-radius {aperture} needs a focus distance: pass --focus-distance \
+                 or set `focus_distance` in [camera]"
+            )),
+        })?;
     Ok(())
 }
 

@@ -74,12 +74,13 @@ struct Refiner<'t, 'a> {
 
 impl Refiner<'_, '_> {
     fn at(&self, x: f32, y: f32, stats: &mut RenderStats) -> Corner {
-        // The key names the corner's pixel; only the path tracer reads it, and it never
-        // samples adaptively (frame.rs).
+        // The key names the corner's pixel; only the path tracer and a lens read it, and
+        // neither samples adaptively (frame.rs).
         let key = SampleKey {
             x: x as u32,
             y: y as u32,
             index: 0,
+            grid: (1, 1),
         };
         Corner::new(sample(self.tracer, self.camera, x, y, key, stats))
     }

@@ -410,8 +410,11 @@ fn render_tile(
     let tile = target.tile;
     let tw = tile.width() as usize;
     let mut stats = RenderStats::with_depth(s.max_depth);
-    // The path tracer takes fixed samples only (the plan says why).
-    if tracer.plan.supersampling && s.aa == AaMode::Adaptive && s.integrator != IntegratorKind::Path
+    // The path tracer and a lens take fixed samples only (the plan says why).
+    if tracer.plan.supersampling
+        && s.aa == AaMode::Adaptive
+        && s.integrator != IntegratorKind::Path
+        && camera.lens().is_none()
     {
         if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
             return None;

@@ -4,19 +4,41 @@
 
 use crate::camera::Camera;
 use crate::integrator::Tracer;
-use crate::sampler::{PixelRng, grid_offset, strata};
+use crate::sampler::{PixelRng, grid_offset, mix64, permute, strata};
 use crate::settings::IntegratorKind;
 use crate::stats::RenderStats;
 use crate::stream::SampleStream;
 use illum_math::Rgb;
 
-/// Which sample a camera sample is: sample `index` of pixel `(x, y)`. The path tracer's random
-/// numbers are a function of it (and the seed) alone.
+/// Which sample a camera sample is: sample `index` of pixel `(x, y)`, whose samples are
+/// stratified on `grid` ([`strata`] of the pixel's sample count). The lens's and the path
+/// tracer's random numbers are a function of it (and the seed) alone.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct SampleKey {
     pub(crate) x: u32,
     pub(crate) y: u32,
     pub(crate) index: u32,
+    pub(crate) grid: (u32, u32),
+}
+
+/// The lens position of sample `key` in [0, 1)², stratified like the film positions: on the
+/// same grid, but each sample's lens stratum is its film stratum's image under a permutation
+/// drawn per pixel (pbrt's stratified sampler shuffles each dimension pair the same way), so the
+/// lens strata do not follow the film strata. The jitter is the stream's first two numbers.
+#[inline]
+fn lens_position(key: SampleKey, seed: u64, stream: &mut SampleStream) -> [f32; 2] {
+    let (nx, ny) = key.grid;
+    let n = nx * ny;
+    // A constant apart from the other per-pixel keys (sampler.rs, stream.rs).
+    let shuffle = mix64(
+        seed ^ ((u64::from(key.y) << 32) | u64::from(key.x)) ^ 0x2545_f491_4f6c_dd1d,
+    ) as u32;
+    let stratum = permute(key.index % n.max(1), n, shuffle);
+    let [jx, jy] = stream.next_array();
+    [
+        ((stratum % nx) as f32 + jx) / nx as f32,
+        ((stratum / nx) as f32 + jy) / ny as f32,
+    ]
 }
 
 /// One camera sample at film position `(fx, fy)`: never NaN or infinite.
@@ -31,7 +53,15 @@ pub(crate) fn sample(
 ) -> Rgb {
     let s = tracer.settings;
     stats.samples += 1;
-    let Some(ray) = camera.ray(fx, fy, s.width, s.height) else {
+    // A pinhole draws nothing from the stream; a lens takes its first two numbers.
+    let mut stream = SampleStream::new(key.x, key.y, key.index, s.seed);
+    let ray = if camera.lens().is_some() {
+        let u = lens_position(key, s.seed, &mut stream);
+        camera.lens_ray(fx, fy, s.width, s.height, u)
+    } else {
+        camera.ray(fx, fy, s.width, s.height)
+    };
+    let Some(ray) = ray else {
         stats.nonfinite_samples += 1;
         return Rgb::ZERO;
     };
@@ -47,10 +77,7 @@ pub(crate) fn sample(
             value
         }
         // Path tracing (path.rs): its random numbers from the sample's own stream.
-        IntegratorKind::Path => {
-            let mut stream = SampleStream::new(key.x, key.y, key.index, s.seed);
-            tracer.path_radiance(&ray, &mut stream, stats)
-        }
+        IntegratorKind::Path => tracer.path_radiance(&ray, &mut stream, stats),
     };
     // Last line of defence (pbrt-v4 does the same per camera sample): count and replace.
     if value.is_finite() {
@@ -84,7 +111,7 @@ pub(crate) fn fixed_pixel(
     let mut sum = Rgb::ZERO;
     for index in range {
         let (dx, dy) = grid_offset(index, grid, &mut rng);
-        let key = SampleKey { x, y, index };
+        let key = SampleKey { x, y, index, grid };
         sum += sample(tracer, camera, x as f32 + dx, y as f32 + dy, key, stats);
     }
     sum * inv_count

@@ -381,6 +381,13 @@ impl Planner<'_> {
                         s.spp
                     ),
                 ),
+                AaMode::Adaptive if self.camera.lens().is_some() => (
+                    s.spp > 1,
+                    format!(
+                        "the thin lens takes spp = {} samples in every pixel: adaptive anti-aliasing would subdivide the noise of its blur everywhere",
+                        s.spp
+                    ),
+                ),
                 AaMode::Adaptive => (
                     true,
                     format!(

@@ -192,7 +192,8 @@ pub(crate) fn light_reach_with(
     Ok(())
 }
 
-/// True when every camera ray origin lies farther than `radius` from `center`.
+/// True when every camera ray origin lies farther than `radius` from `center`; a lens moves
+/// origins up to its aperture radius off the pinhole's, so the margin grows by that much.
 fn camera_outside(camera: &Camera, settings: &RenderSettings, center: Vec3A, radius: f32) -> bool {
     let q = center - camera.eye;
     let dist2 = match camera.projection {
@@ -207,7 +208,8 @@ fn camera_outside(camera: &Camera, settings: &RenderSettings, center: Vec3A, rad
             da * da + db * db + f * f
         }
     };
-    dist2.is_finite() && dist2 > radius * radius
+    let reach = radius + camera.lens().map_or(0.0, |l| l.aperture_radius);
+    dist2.is_finite() && dist2 > reach * reach
 }
 
 #[cfg(test)]
@@ -284,6 +286,13 @@ mod tests {
         let persp = Projection::Perspective { fov_y_deg: 60.0 };
         assert!(!lit_from(&world, 5.0, persp), "eye outside the shell");
         assert!(lit_from(&world, 0.5, persp), "eye inside the shell");
+        // An eye 0.2 outside the unit shell, behind a lens of radius 0.5 whose rays may start
+        // inside it.
+        let eye = camera(Vec3A::new(0.0, 0.0, 1.2), persp);
+        let light = &world.lights[0];
+        assert!(light_reach(&world, &eye, &settings, light).is_err());
+        let lens = eye.with_lens(0.5, Some(3.0)).unwrap();
+        assert!(light_reach(&world, &lens, &settings, light).is_ok());
         // An orthographic view 4 units high from z = 5: its rectangle of origins is outside.
         let ortho = Projection::Orthographic { view_height: 4.0 };
         assert!(!lit_from(&world, 5.0, ortho));

@@ -65,9 +65,66 @@ pub fn grid_offset(i: u32, (nx, ny): (u32, u32), rng: &mut PixelRng) -> (f32, f3
     ((sx as f32 + jx) / nx as f32, (sy as f32 + jy) / ny as f32)
 }
 
+/// Element `i` of a pseudo-random permutation of `0..n` chosen by `p`, computed alone, in O(1)
+/// expected time (Kensler 2013, "Correlated Multi-Jittered Sampling", `permute`): a bijection
+/// on the next power of two, cycle-walked until it lands below `n`.
+#[inline]
+pub fn permute(mut i: u32, n: u32, p: u32) -> u32 {
+    if n <= 1 {
+        return 0;
+    }
+    let mut w = n - 1;
+    w |= w >> 1;
+    w |= w >> 2;
+    w |= w >> 4;
+    w |= w >> 8;
+    w |= w >> 16;
+    loop {
+        i ^= p;
+        i = i.wrapping_mul(0xe170_893d);
+        i ^= p >> 16;
+        i ^= (i & w) >> 4;
+        i ^= p >> 8;
+        i = i.wrapping_mul(0x0929_eb3f);
+        i ^= p >> 23;
+        i ^= (i & w) >> 1;
+        i = i.wrapping_mul(1 | (p >> 27));
+        i = i.wrapping_mul(0x6935_fa69);
+        i ^= (i & w) >> 11;
+        i = i.wrapping_mul(0x74dc_b303);
+        i ^= (i & w) >> 2;
+        i = i.wrapping_mul(0x9e50_1cc3);
+        i ^= (i & w) >> 2;
+        i = i.wrapping_mul(0xc860_a3df);
+        i &= w;
+        i ^= i >> 5;
+        if i < n {
+            return (i + p) % n;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn permute_is_a_permutation_that_depends_on_its_key() {
+        for n in [1u32, 2, 3, 7, 16, 33, 64] {
+            for p in [0u32, 1, 0xdead_beef] {
+                let mut seen = vec![false; n as usize];
+                for i in 0..n {
+                    let j = permute(i, n, p);
+                    assert!(j < n && !seen[j as usize], "n {n} p {p}: {i} → {j}");
+                    seen[j as usize] = true;
+                }
+            }
+        }
+        let a: Vec<u32> = (0..16).map(|i| permute(i, 16, 1)).collect();
+        let b: Vec<u32> = (0..16).map(|i| permute(i, 16, 2)).collect();
+        assert_ne!(a, b);
+        assert_ne!(a, (0..16).collect::<Vec<_>>(), "not the identity");
+    }
 
     #[test]
     fn strata_cover_spp_exactly() {

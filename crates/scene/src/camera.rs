@@ -1,11 +1,21 @@
-//! The `[camera]` table: a perspective or orthographic pinhole looking from `eye` at `look_at`.
+//! The `[camera]` table: a perspective or orthographic camera looking from `eye` at `look_at`,
+//! a pinhole or (with `aperture_radius > 0`) a thin lens focused at `focus_distance`.
 
 use crate::toml_reader::{Result, Table};
 use illum_math::Vec3A;
 use illum_render::camera::CameraError;
 use illum_render::{Camera, Projection};
 
-pub const CAMERA_KEYS: &[&str] = &["kind", "eye", "look_at", "up", "fov_y", "view_height"];
+pub const CAMERA_KEYS: &[&str] = &[
+    "kind",
+    "eye",
+    "look_at",
+    "up",
+    "fov_y",
+    "view_height",
+    "aperture_radius",
+    "focus_distance",
+];
 
 pub fn camera(t: &Table<'_, '_>) -> Result<Camera> {
     t.check_keys(CAMERA_KEYS)?;
@@ -41,13 +51,26 @@ pub fn camera(t: &Table<'_, '_>) -> Result<Camera> {
             })?,
         }
     };
-    Camera::new(eye, look_at, up, projection).map_err(|e| {
-        let key = match e {
-            CameraError::NoViewDirection => "look_at",
-            CameraError::UpParallelToView => "up",
-            CameraError::BadExtent if ortho => "view_height",
-            CameraError::BadExtent => "fov_y",
-        };
-        t.error_at(key, e.to_string())
-    })
+    let aperture = t.or("aperture_radius", 0.0, |v| v.non_negative())?;
+    let focus = t.opt("focus_distance", |v| v.positive())?;
+    if aperture > 0.0 && focus.is_none() {
+        return Err(t.error_at(
+            "aperture_radius",
+            "aperture_radius > 0 needs `focus_distance` (the distance along the view direction \
+             that stays sharp, > 0)",
+        ));
+    }
+    Camera::new(eye, look_at, up, projection)
+        .and_then(|c| c.with_lens(aperture, focus))
+        .map_err(|e| {
+            let key = match e {
+                CameraError::NoViewDirection => "look_at",
+                CameraError::UpParallelToView => "up",
+                CameraError::BadExtent if ortho => "view_height",
+                CameraError::BadExtent => "fov_y",
+                CameraError::BadAperture => "aperture_radius",
+                CameraError::BadFocus => "focus_distance",
+            };
+            t.error_at(key, e.to_string())
+        })
 }
