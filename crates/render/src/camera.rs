@@ -279,11 +279,21 @@ mod tests {
             Err(CameraError::BadExtent)
         );
         let cam = Camera::new(Vec3A::ZERO, Vec3A::Z, Vec3A::Y, p).unwrap();
-        assert_eq!(cam.with_lens(-0.1, Some(1.0)), Err(CameraError::BadAperture));
-        assert_eq!(cam.with_lens(f32::NAN, Some(1.0)), Err(CameraError::BadAperture));
+        assert_eq!(
+            cam.with_lens(-0.1, Some(1.0)),
+            Err(CameraError::BadAperture)
+        );
+        assert_eq!(
+            cam.with_lens(f32::NAN, Some(1.0)),
+            Err(CameraError::BadAperture)
+        );
         assert_eq!(cam.with_lens(0.1, None), Err(CameraError::BadFocus));
         assert_eq!(cam.with_lens(0.1, Some(0.0)), Err(CameraError::BadFocus));
-        assert_eq!(cam.with_lens(0.0, None), Ok(cam), "aperture 0 is the pinhole");
+        assert_eq!(
+            cam.with_lens(0.0, None),
+            Ok(cam),
+            "aperture 0 is the pinhole"
+        );
     }
 
     /// Every lens ray of a pixel meets the pinhole ray on the plane of focus, and starts within
@@ -308,7 +318,10 @@ mod tests {
                 assert!(offset.length() <= 0.25 + 1e-6, "within the aperture");
                 let s = (focus - r.origin).dot(cam.forward) / r.dir.dot(cam.forward);
                 let miss = (r.origin + s * r.dir - focus).length();
-                assert!(miss < 1e-5, "{projection:?} {u:?}: misses the focus by {miss}");
+                assert!(
+                    miss < 1e-5,
+                    "{projection:?} {u:?}: misses the focus by {miss}"
+                );
             }
         }
     }
@@ -317,11 +330,20 @@ mod tests {
     fn concentric_mapping_corners_and_centre() {
         assert_eq!(concentric_disk([0.5, 0.5]), (0.0, 0.0));
         let (x, y) = concentric_disk([1.0, 0.5]);
-        assert!((x - 1.0).abs() < 1e-6 && y.abs() < 1e-6, "right edge → (1, 0)");
+        assert!(
+            (x - 1.0).abs() < 1e-6 && y.abs() < 1e-6,
+            "right edge → (1, 0)"
+        );
         let (x, y) = concentric_disk([0.0, 0.0]);
         let h = std::f32::consts::FRAC_1_SQRT_2;
-        assert!((x + h).abs() < 1e-6 && (y + h).abs() < 1e-6, "corner → the 225° point");
+        assert!(
+            (x + h).abs() < 1e-6 && (y + h).abs() < 1e-6,
+            "corner → the 225° point"
+        );
         let (x, y) = concentric_disk([0.5, 0.75]);
-        assert!(x.abs() < 1e-6 && (y - 0.5).abs() < 1e-6, "radius is linear in the square");
+        assert!(
+            x.abs() < 1e-6 && (y - 0.5).abs() < 1e-6,
+            "radius is linear in the square"
+        );
     }
 }

@@ -30,9 +30,8 @@ fn lens_position(key: SampleKey, seed: u64, stream: &mut SampleStream) -> [f32; 
     let (nx, ny) = key.grid;
     let n = nx * ny;
     // A constant apart from the other per-pixel keys (sampler.rs, stream.rs).
-    let shuffle = mix64(
-        seed ^ ((u64::from(key.y) << 32) | u64::from(key.x)) ^ 0x2545_f491_4f6c_dd1d,
-    ) as u32;
+    let shuffle =
+        mix64(seed ^ ((u64::from(key.y) << 32) | u64::from(key.x)) ^ 0x2545_f491_4f6c_dd1d) as u32;
     let stratum = permute(key.index % n.max(1), n, shuffle);
     let [jx, jy] = stream.next_array();
     [
