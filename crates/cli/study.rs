@@ -6,7 +6,7 @@ use crate::job::{Job, depth_cap_warning, progress_bar};
 use clap::{Args, ValueEnum};
 use illum_study::compare::short;
 use illum_study::ladder::DEFAULT_TOP_DEPTH;
-use illum_study::{Ladder, Metric, StudyOptions};
+use illum_study::{Ladder, LadderScene, Metric, StudyOptions};
 use std::path::PathBuf;
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -110,12 +110,7 @@ pub fn run(a: &StudyArgs) -> Result<(), Failure> {
     let ladder = if a.quick {
         Ladder::quick()
     } else {
-        let parametric = scene
-            .world
-            .primitives
-            .iter()
-            .any(|p| matches!(p.shape, illum_geometry::Shape::Parametric(_)));
-        Ladder::for_scene(top, parametric)
+        Ladder::for_scene(top, &LadderScene::of(&scene.world, &scene.camera))
     };
     let options = StudyOptions {
         repeat: a.repeat as usize,

@@ -15,20 +15,27 @@
 //!    (max level 3), top depth, `min_weight` 0;
 //! 6. `tessellation`, only for scenes with parametric surfaces: every parametric surface at
 //!    4, 8, 16, 32 cells per unit of parameter, first with the grid as the surface
-//!    (`exact = false`), then with exact Newton refinement (`exact = true`).
+//!    (`exact = false`), then with exact Newton refinement (`exact = true`);
+//! 7. `aperture_radius`, only for scenes whose camera has a thin lens: the pinhole (0) and a
+//!    quarter and a half of the scene's aperture, at its focus distance, top depth,
+//!    `min_weight` 0, spp 16 (depth of field needs samples; the spp sweep shows how many the
+//!    scene's own aperture needs). A lens scene has no `aa_threshold` sweep: with a lens,
+//!    adaptive anti-aliasing takes fixed samples (the effect plan says why).
 //!
 //! A setting appears once: where a sweep would repeat a setting an earlier sweep already has,
 //! the row is not repeated: `min_weight` 0 and spp 1 are the last row of step 2. So the full
 //! ladder has `top_depth + 13` rows (1 + top_depth + 1 + 4 + 3 + 4): 21 at the default top depth
-//! 8, and 8 more (29) with the tessellation sweep. The reference is the most accurate setting:
+//! 8, 8 more (29) with the tessellation sweep, and a lens scene 3 aperture rows for the 4
+//! adaptive ones (20). The reference is the most accurate setting:
 //! Whitted, top depth, `min_weight` 0, the largest spp (the last row of step 4).
 //!
 //! Tessellation is a property of the scene's geometry, not of `RenderSettings`: a row with
 //! `tessellation` set renders a copy of the world whose parametric surfaces are re-gridded
-//! ([`Setting::world`]); its time is the render's, the BVH rebuild is not counted.
+//! ([`Setting::world`]); its time is the render's, the BVH rebuild is not counted. The
+//! aperture is the camera's ([`Setting::camera`]).
 
 use illum_geometry::{Parametric, Primitive, Shape};
-use illum_render::{AaMode, IntegratorKind, RenderSettings, World};
+use illum_render::{AaMode, Camera, IntegratorKind, RenderSettings, World};
 
 /// Which knob a row of the ladder varies.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -39,6 +46,7 @@ pub enum Sweep {
     Spp,
     AaThreshold,
     Tessellation,
+    Aperture,
 }
 
 impl Sweep {
@@ -50,6 +58,7 @@ impl Sweep {
             Sweep::Spp => "spp",
             Sweep::AaThreshold => "aa_threshold",
             Sweep::Tessellation => "tessellation",
+            Sweep::Aperture => "aperture_radius",
         }
     }
 }
@@ -68,10 +77,13 @@ pub struct Setting {
     /// `Some((n, exact))`: every parametric surface re-gridded at `n` with `exact`; `None`: as
     /// the scene has them.
     pub tessellation: Option<(u32, bool)>,
+    /// `Some(r)`: the camera's lens at aperture radius `r` (0 = pinhole), its focus distance
+    /// kept; `None`: the camera as the scene has it.
+    pub aperture: Option<f32>,
 }
 
 /// The knob columns of `study.csv`, in order.
-pub const KNOBS: [&str; 7] = [
+pub const KNOBS: [&str; 8] = [
     "integrator",
     "max_depth",
     "min_weight",
@@ -79,6 +91,7 @@ pub const KNOBS: [&str; 7] = [
     "aa_threshold",
     "tessellation",
     "exact",
+    "aperture_radius",
 ];
 
 /// Adaptive AA thresholds of the full ladder (largest sRGB channel difference), loose to strict.
@@ -87,6 +100,10 @@ pub const AA_THRESHOLDS: [f32; 4] = [0.2, 0.1, 0.05, 0.02];
 pub const AA_MAX_LEVEL: u32 = 3;
 /// Tessellation levels of the full ladder (scenes with parametric surfaces only).
 pub const TESSELLATIONS: [u32; 4] = [4, 8, 16, 32];
+/// Aperture radii of the full ladder as fractions of the scene's (scenes with a lens only).
+pub const APERTURE_FRACTIONS: [f32; 3] = [0.0, 0.25, 0.5];
+/// Samples per pixel of the aperture rows.
+pub const APERTURE_SPP: u32 = 16;
 
 /// `min_weight` thresholds of the full ladder, as (denominator, label): 0 first, then the
 /// adaptive-depth thresholds from strict to loose (1/255 is POV-Ray's `adc_bailout` default).
@@ -157,6 +174,16 @@ impl Setting {
         ))
     }
 
+    /// The camera this point renders with: `base`, or its lens at this point's aperture.
+    pub fn camera(&self, base: &Camera) -> Camera {
+        match self.aperture {
+            Some(r) => base
+                .with_lens(r, base.lens().map(|l| l.focus_distance))
+                .unwrap_or(*base),
+            None => *base,
+        }
+    }
+
     /// A short label for plots and tables, e.g. `whitted d8 w1/255 1spp`, `local 1spp`.
     pub fn label(&self) -> String {
         let mut label = self.base_label();
@@ -168,6 +195,9 @@ impl Setting {
                 " tess{n}{}",
                 if exact { " exact" } else { " grid" }
             ));
+        }
+        if let Some(r) = self.aperture {
+            label.push_str(&format!(" ap{r}"));
         }
         label
     }
@@ -186,7 +216,7 @@ impl Setting {
     }
 
     /// The knob values as CSV fields, in [`KNOBS`] order.
-    pub fn knob_values(&self) -> [String; 7] {
+    pub fn knob_values(&self) -> [String; 8] {
         [
             self.integrator.name().to_string(),
             self.max_depth.to_string(),
@@ -198,8 +228,42 @@ impl Setting {
                 .map_or_else(|| "scene".to_string(), |(n, _)| n.to_string()),
             self.tessellation
                 .map_or_else(|| "scene".to_string(), |(_, e)| e.to_string()),
+            self.aperture
+                .map_or_else(|| "scene".to_string(), |r| r.to_string()),
         ]
     }
+}
+
+/// What the ladder needs to know of a scene to choose its sweeps.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LadderScene {
+    /// The scene has parametric surfaces (the tessellation sweep).
+    pub parametric: bool,
+    /// The camera's thin-lens aperture radius, if it has a lens (the aperture sweep).
+    pub aperture_radius: Option<f32>,
+}
+
+impl LadderScene {
+    /// What `world` and `camera` call for.
+    pub fn of(world: &World, camera: &Camera) -> LadderScene {
+        LadderScene {
+            parametric: world
+                .primitives
+                .iter()
+                .any(|p| matches!(p.shape, Shape::Parametric(_))),
+            aperture_radius: camera.lens().map(|l| l.aperture_radius),
+        }
+    }
+}
+
+/// The values each sweep of [`Ladder::build`] takes.
+#[derive(Clone, Copy)]
+struct Sweeps<'a> {
+    weights: &'a [f32],
+    spps: &'a [u32],
+    aa: &'a [f32],
+    tess: &'a [u32],
+    apertures: &'a [f32],
 }
 
 /// One row of the ladder.
@@ -220,23 +284,53 @@ pub struct Ladder {
 impl Ladder {
     /// The full ladder with the depth sweep going up to `top_depth`.
     pub fn full(top_depth: u32) -> Ladder {
-        Ladder::for_scene(top_depth, false)
+        Ladder::for_scene(top_depth, &LadderScene::default())
     }
 
-    /// The full ladder; with `parametric` (the scene has parametric surfaces) the tessellation
-    /// sweep is added.
-    pub fn for_scene(top_depth: u32, parametric: bool) -> Ladder {
+    /// The full ladder with the sweeps `scene` calls for: tessellation for parametric
+    /// surfaces, aperture (instead of adaptive AA) for a lens.
+    pub fn for_scene(top_depth: u32, scene: &LadderScene) -> Ladder {
         let weights: Vec<f32> = MIN_WEIGHTS.iter().map(|(d, _)| 1.0 / *d as f32).collect();
-        let tess: &[u32] = if parametric { &TESSELLATIONS } else { &[] };
-        Ladder::build(top_depth, &weights, &SPPS, &AA_THRESHOLDS, tess)
+        let tess: &[u32] = if scene.parametric {
+            &TESSELLATIONS
+        } else {
+            &[]
+        };
+        let lens = scene.aperture_radius.filter(|&r| r > 0.0);
+        let aa: &[f32] = if lens.is_some() { &[] } else { &AA_THRESHOLDS };
+        let apertures: Vec<f32> = lens.map_or_else(Vec::new, |r| {
+            APERTURE_FRACTIONS.iter().map(|f| f * r).collect()
+        });
+        let sweeps = Sweeps {
+            weights: &weights,
+            spps: &SPPS,
+            aa,
+            tess,
+            apertures: &apertures,
+        };
+        Ladder::build(top_depth, &sweeps)
     }
 
     /// The small ladder of `--quick`: depth 0…2, `min_weight` 1/255, spp 1 and 4.
     pub fn quick() -> Ladder {
-        Ladder::build(2, &[1.0 / 255.0], &[1, 4], &[], &[])
+        let sweeps = Sweeps {
+            weights: &[1.0 / 255.0],
+            spps: &[1, 4],
+            aa: &[],
+            tess: &[],
+            apertures: &[],
+        };
+        Ladder::build(2, &sweeps)
     }
 
-    fn build(top_depth: u32, weights: &[f32], spps: &[u32], aa: &[f32], tess: &[u32]) -> Ladder {
+    fn build(top_depth: u32, sw: &Sweeps<'_>) -> Ladder {
+        let Sweeps {
+            weights,
+            spps,
+            aa,
+            tess,
+            apertures,
+        } = *sw;
         let whitted = |max_depth, min_weight, spp| Setting {
             integrator: IntegratorKind::Whitted,
             max_depth,
@@ -244,6 +338,7 @@ impl Ladder {
             spp,
             aa_threshold: None,
             tessellation: None,
+            aperture: None,
         };
         let mut steps: Vec<Step> = Vec::new();
         let mut push = |sweep, setting: Setting| {
@@ -260,6 +355,7 @@ impl Ladder {
                 spp: 1,
                 aa_threshold: None,
                 tessellation: None,
+                aperture: None,
             },
         );
         for d in 0..=top_depth {
@@ -291,6 +387,16 @@ impl Ladder {
                 );
             }
         }
+        for &r in apertures {
+            push(
+                Sweep::Aperture,
+                Setting {
+                    aperture: Some(r),
+                    ..whitted(top_depth, 0.0, APERTURE_SPP)
+                },
+            );
+        }
+        // The light_samples sweep (area lights) goes here.
         let top_spp = spps.iter().copied().max().unwrap_or(1);
         let reference = steps
             .iter()
@@ -315,7 +421,13 @@ mod tests {
         expect.extend(["0.2", "0.1", "0.05", "0.02"].map(|t| format!("whitted d8 w0 aa{t}")));
         assert_eq!(labels, expect);
         assert_eq!(l.steps[l.reference].setting.label(), "whitted d8 w0 64spp");
-        let p = Ladder::for_scene(8, true);
+        let p = Ladder::for_scene(
+            8,
+            &LadderScene {
+                parametric: true,
+                aperture_radius: None,
+            },
+        );
         let tess: Vec<String> = p
             .steps
             .iter()
@@ -356,6 +468,61 @@ mod tests {
     }
 
     #[test]
+    fn a_lens_scene_sweeps_the_aperture_instead_of_adaptive_aa() {
+        let l = Ladder::for_scene(
+            8,
+            &LadderScene {
+                parametric: false,
+                aperture_radius: Some(0.2),
+            },
+        );
+        assert_eq!(l.steps.len(), 20, "21 − 4 adaptive rows + 3 aperture rows");
+        assert!(l.steps.iter().all(|s| s.sweep != Sweep::AaThreshold));
+        let rows: Vec<(String, Option<f32>)> = l
+            .steps
+            .iter()
+            .filter(|s| s.sweep == Sweep::Aperture)
+            .map(|s| (s.setting.label(), s.setting.aperture))
+            .collect();
+        assert_eq!(
+            rows,
+            [
+                ("whitted d8 w0 16spp ap0".to_string(), Some(0.0)),
+                ("whitted d8 w0 16spp ap0.05".to_string(), Some(0.05)),
+                ("whitted d8 w0 16spp ap0.1".to_string(), Some(0.1)),
+            ]
+        );
+        assert_eq!(l.steps[l.reference].setting.label(), "whitted d8 w0 64spp");
+        // The rows' cameras: the pinhole, and the scene's lens narrowed at its focus.
+        let base = Camera::new(
+            illum_math::Vec3A::new(0.0, 0.0, 5.0),
+            illum_math::Vec3A::ZERO,
+            illum_math::Vec3A::Y,
+            illum_render::Projection::Perspective { fov_y_deg: 40.0 },
+        )
+        .unwrap()
+        .with_lens(0.2, Some(5.0))
+        .unwrap();
+        let cams: Vec<_> = l
+            .steps
+            .iter()
+            .filter(|s| s.sweep == Sweep::Aperture)
+            .map(|s| s.setting.camera(&base).lens())
+            .collect();
+        assert_eq!(cams[0], None);
+        assert_eq!(
+            cams[2].map(|l| (l.aperture_radius, l.focus_distance)),
+            Some((0.1, 5.0))
+        );
+        assert_eq!(
+            l.steps[0].setting.camera(&base),
+            base,
+            "other rows: the scene's"
+        );
+        assert_eq!(l.steps[0].setting.knob_values()[7], "scene");
+    }
+
+    #[test]
     fn quick_ladder() {
         let l = Ladder::quick();
         let labels: Vec<String> = l.steps.iter().map(|s| s.setting.label()).collect();
@@ -390,6 +557,7 @@ mod tests {
             spp: 16,
             aa_threshold: None,
             tessellation: None,
+            aperture: None,
         }
         .apply(&base);
         assert_eq!(

@@ -25,6 +25,6 @@ pub mod ticks;
 pub mod write;
 
 pub use compare::Comparison;
-pub use ladder::{Ladder, Setting, Step, Sweep};
+pub use ladder::{Ladder, LadderScene, Setting, Step, Sweep};
 pub use metrics::ErrorMetrics;
 pub use study::{Metric, Study, StudyOptions};

@@ -203,14 +203,14 @@ pub fn run(
         let settings = step.setting.apply(&scene.settings);
         let regridded = step.setting.world(&scene.world);
         let world = regridded.as_ref().unwrap_or(&scene.world);
+        let camera = step.setting.camera(&scene.camera);
         let label = step.setting.label();
         let mut runs = Vec::with_capacity(repeat);
         let mut first = None;
         for r in 0..repeat {
             progress(i * repeat + r, total, &label);
-            let out = pool.install(|| {
-                illum_render::render(world, &scene.camera, &settings, Hooks::default())
-            });
+            let out =
+                pool.install(|| illum_render::render(world, &camera, &settings, Hooks::default()));
             runs.push(out.seconds);
             if first.is_none() {
                 first = Some(out);
