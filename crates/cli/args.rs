@@ -4,7 +4,8 @@
 
 use crate::tile::{TileSpec, parse_crop, parse_tile};
 use clap::{Args, ValueEnum};
-use illum_render::{PixelWindow, RenderSettings};
+use illum_render::tone::MAX_EXPOSURE;
+use illum_render::{PixelWindow, RenderSettings, ToneCurve};
 use std::fmt::Display;
 use std::path::PathBuf;
 
@@ -22,6 +23,53 @@ pub enum AaArg {
     Fixed,
     /// Whitted (1980): pixel corners first, subdivide only where they differ
     Adaptive,
+}
+
+/// The PNG tone curves (`illum_render::tone`).
+#[derive(Clone, Copy, ValueEnum)]
+pub enum TonemapArg {
+    /// Clamp to [0, 1]
+    None,
+    /// Reinhard et al. 2002: x / (1 + x) per channel
+    Reinhard,
+    /// Narkowicz 2015 ACES filmic fit: x(2.51x + 0.03) / (x(2.43x + 0.59) + 0.14)
+    Aces,
+}
+
+impl TonemapArg {
+    pub fn curve(self) -> ToneCurve {
+        match self {
+            TonemapArg::None => ToneCurve::None,
+            TonemapArg::Reinhard => ToneCurve::Reinhard,
+            TonemapArg::Aces => ToneCurve::Aces,
+        }
+    }
+}
+
+/// Parses `--exposure`: stops, finite, within ±`MAX_EXPOSURE`.
+pub fn exposure(s: &str) -> Result<f32, String> {
+    let v: f32 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("{s:?} is not a number"))?;
+    if !(v.is_finite() && v.abs() <= MAX_EXPOSURE) {
+        return Err(format!(
+            "must be a finite number of stops within ±{MAX_EXPOSURE}, found {s}"
+        ));
+    }
+    Ok(v)
+}
+
+/// The PNG display transform, shared by `render` and `merge`.
+#[derive(Args, Clone, Default)]
+pub struct ToneArgs {
+    #[arg(long, value_name = "EV", value_parser = exposure, allow_negative_numbers = true,
+          help = scene_default("PNG output: scale radiance by 2^EV before the tone curve (EXR \
+          stays linear)", d().exposure))]
+    pub exposure: Option<f32>,
+    #[arg(long, value_enum, help = scene_default(
+        "PNG output: the tone curve before the sRGB encode", d().tonemap.name()))]
+    pub tonemap: Option<TonemapArg>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -109,6 +157,8 @@ pub struct SettingsArgs {
     #[arg(long, allow_negative_numbers = true, help = scene_default(
         "Adaptive depth control threshold; 0 disables it", min_weight_default()))]
     pub min_weight: Option<f32>,
+    #[command(flatten)]
+    pub tone: ToneArgs,
 }
 
 /// The settings every rendering command lets a flag override: model, size, seed, threads.

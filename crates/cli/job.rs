@@ -286,6 +286,12 @@ pub fn apply_overrides(scene: &mut Scene, a: &SettingsArgs) -> Result<(), Failur
     if let Some(l) = a.aa_max_level {
         s.aa_max_level = l;
     }
+    if let Some(ev) = a.tone.exposure {
+        s.exposure = ev;
+    }
+    if let Some(t) = a.tone.tonemap {
+        s.tonemap = t.curve();
+    }
     Ok(())
 }
 

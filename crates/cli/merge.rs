@@ -9,8 +9,9 @@
 use crate::failure::Failure;
 use clap::Args;
 use illum_render::exr_header::{PER_FILE, combine, combine_rule};
-use illum_render::output::{ExrImage, ImageFormat, read_exr, write_exr, write_png};
-use illum_render::{Film, PixelWindow};
+use crate::args::ToneArgs;
+use illum_render::output::{ExrImage, ImageFormat, read_exr, write_exr, write_png_toned};
+use illum_render::{Film, PixelWindow, Tone, ToneCurve};
 use std::path::{Path, PathBuf};
 
 #[derive(Args)]
@@ -18,9 +19,33 @@ pub struct MergeArgs {
     /// Tile EXRs written by `illum render --tile I/N` or `--crop` (any order)
     #[arg(required = true, num_args = 1..)]
     pub tiles: Vec<PathBuf>,
-    /// Merged image: .exr (linear float, with the combined header) or .png (8-bit sRGB)
+    /// Merged image: .exr (linear float, with the combined header) or .png (8-bit sRGB, after
+    /// the exposure and tone curve the tiles' headers record, or the flags below)
     #[arg(short, long)]
     pub output: PathBuf,
+    #[command(flatten)]
+    pub tone: ToneArgs,
+}
+
+/// The PNG display transform: the flags, else what the merged header records
+/// (`illum:exposure`, `illum:tonemap`), else none.
+fn tone(a: &ToneArgs, attributes: &[(String, String)]) -> Tone {
+    let get = |k: &str| {
+        attributes
+            .iter()
+            .find(|(n, _)| n == k)
+            .map(|(_, v)| v.as_str())
+    };
+    let exposure = a
+        .exposure
+        .or_else(|| get("illum:exposure").and_then(|v| v.parse().ok()))
+        .unwrap_or(0.0);
+    let curve = a
+        .tonemap
+        .map(|t| t.curve())
+        .or_else(|| get("illum:tonemap").and_then(ToneCurve::from_name))
+        .unwrap_or_default();
+    Tone::new(exposure, curve)
 }
 
 fn describe(w: &PixelWindow) -> String {
@@ -214,7 +239,7 @@ pub fn run(a: &MergeArgs) -> Result<(), Failure> {
     }
     let ExrImage { film, attributes } = crate::samples::merge_frames(frames, merge_headers)?;
     match format {
-        ImageFormat::Png => write_png(&a.output, &film),
+        ImageFormat::Png => write_png_toned(&a.output, &film, &tone(&a.tone, &attributes)),
         ImageFormat::Exr => write_exr(&a.output, &film, &attributes),
     }
     .map_err(|e| {

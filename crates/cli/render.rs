@@ -6,8 +6,8 @@ use crate::interrupt::{Interrupt, signal_name};
 use crate::job::{Job, Request, Target};
 use clap::Args;
 use illum_render::exr_header;
-use illum_render::output::{ImageFormat, write_exr, write_png};
-use illum_render::{Film, RenderOutput};
+use illum_render::output::{ImageFormat, write_exr, write_png_toned};
+use illum_render::{Film, RenderOutput, Tone};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -15,7 +15,8 @@ use std::time::Instant;
 pub struct RenderArgs {
     /// Scene file (TOML)
     pub scene: PathBuf,
-    /// Output image: .png (8-bit sRGB) or .exr (linear 32-bit float)
+    /// Output image: .png (8-bit sRGB, after --exposure and --tonemap) or .exr (linear 32-bit
+    /// float)
     #[arg(short, long)]
     pub output: PathBuf,
     #[command(flatten)]
@@ -57,10 +58,11 @@ fn write_image(
     path: &Path,
     format: ImageFormat,
     film: &Film,
+    tone: &Tone,
     attributes: &[(String, String)],
 ) -> Result<(), Failure> {
     match format {
-        ImageFormat::Png => write_png(path, film),
+        ImageFormat::Png => write_png_toned(path, film, tone),
         ImageFormat::Exr => write_exr(path, film, attributes),
     }
     .map_err(|e| Failure::render(format!("{}: cannot write the image: {e}", path.display())))
@@ -111,11 +113,18 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
         attributes.extend(exr_header::timings(&out));
     }
     if !out.complete {
-        return Err(interrupted(a, &interrupt, format, &out, attributes));
+        let tone = scene.settings.tone();
+        return Err(interrupted(a, &interrupt, format, &tone, &out, attributes));
     }
     let t_write = Instant::now();
     interrupt.writing();
-    write_image(&a.output, format, &out.film, &attributes)?;
+    write_image(
+        &a.output,
+        format,
+        &out.film,
+        &scene.settings.tone(),
+        &attributes,
+    )?;
     let write_seconds = t_write.elapsed().as_secs_f64();
     if a.verbose {
         eprintln!("write: {write_seconds:.3} s -> {}", a.output.display());
@@ -163,6 +172,7 @@ fn interrupted(
     a: &RenderArgs,
     interrupt: &Interrupt,
     format: ImageFormat,
+    tone: &Tone,
     out: &RenderOutput,
     mut attributes: Vec<(String, String)>,
 ) -> Failure {
@@ -184,7 +194,7 @@ fn interrupted(
     let path = partial_path(&a.output);
     attributes.push(("illum:partial".into(), format!("{done} of {total} tiles")));
     interrupt.writing();
-    match write_image(&path, format, &out.film, &attributes) {
+    match write_image(&path, format, &out.film, tone, &attributes) {
         Ok(()) => Failure {
             code,
             message: format!(

@@ -75,6 +75,9 @@ pub fn attributes(
         ("illum:max_depth".into(), s.max_depth.to_string()),
         ("illum:min_weight".into(), s.min_weight.to_string()),
         ("illum:seed".into(), s.seed.to_string()),
+        // The PNG display transform: the pixels stay linear, but a merge into a PNG applies it.
+        ("illum:exposure".into(), s.exposure.to_string()),
+        ("illum:tonemap".into(), s.tonemap.name().into()),
         (
             "illum:rays".into(),
             format!(

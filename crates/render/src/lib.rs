@@ -5,7 +5,7 @@
 //! a scene needs ([`plan`], on the proofs of [`reach`]), the integrators ([`integrator`]: local and Whitted, one code path),
 //! one camera sample and one pixel ([`pixel`]), adaptive anti-aliasing ([`adaptive`], Whitted
 //! 1980), the tiled parallel loop over a frame ([`frame`]), statistics ([`stats`]) and image
-//! output ([`output`]).
+//! output ([`output`], with the PNG display transform of [`tone`]).
 //!
 //! Files depend one way: `frame` → `adaptive` → `pixel` → `integrator` → `plan` →
 //! `reach` → `world`/`settings`/`camera`/`film`.
@@ -26,6 +26,7 @@ pub mod sampler;
 pub mod settings;
 pub mod stats;
 pub mod stream;
+pub mod tone;
 pub mod world;
 
 pub use camera::{Camera, Projection};
@@ -34,4 +35,5 @@ pub use frame::{Hooks, RenderOutput, ThreadTime, render, render_with_names, rend
 pub use plan::EffectPlan;
 pub use settings::{AaMode, IntegratorKind, RenderSettings};
 pub use stats::{RayCounts, RenderStats};
+pub use tone::{Tone, ToneCurve};
 pub use world::{Scene, World};

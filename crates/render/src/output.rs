@@ -1,8 +1,10 @@
-//! Image files: PNG (8-bit sRGB) and EXR (linear 32-bit float RGB), written atomically — to a
+//! Image files: PNG (8-bit sRGB, after the exposure and tone curve of [`crate::tone`]) and EXR
+//! (linear 32-bit float RGB, never tone mapped), written atomically — to a
 //! temporary file beside the target, flushed, then renamed over it — so a failed or
 //! interrupted write never leaves half a file and never touches the previous one.
 
 use crate::film::Film;
+use crate::tone::Tone;
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -142,16 +144,36 @@ impl Default for SrgbTable {
 
 /// 8-bit sRGB bytes, row-major RGB.
 pub fn film_to_srgb8(film: &Film) -> Vec<u8> {
+    film_to_srgb8_toned(film, &Tone::IDENTITY)
+}
+
+/// 8-bit sRGB bytes of the film after `tone` (exposure and tone curve), row-major RGB.
+pub fn film_to_srgb8_toned(film: &Film, tone: &Tone) -> Vec<u8> {
     let table = SrgbTable::get();
+    if tone.is_identity() {
+        // The encode clamps by itself: no transform, so the default PNG keeps its bytes.
+        return film
+            .pixels
+            .iter()
+            .flat_map(|p| [table.encode(p.x), table.encode(p.y), table.encode(p.z)])
+            .collect();
+    }
+    let e = |v: f32| table.encode(tone.map(v));
     film.pixels
         .iter()
-        .flat_map(|p| [table.encode(p.x), table.encode(p.y), table.encode(p.z)])
+        .flat_map(|p| [e(p.x), e(p.y), e(p.z)])
         .collect()
 }
 
+/// Writes the film as an 8-bit sRGB PNG, clamped (no exposure, no tone curve).
 pub fn write_png(target: &Path, film: &Film) -> io::Result<()> {
+    write_png_toned(target, film, &Tone::IDENTITY)
+}
+
+/// Writes the film as an 8-bit sRGB PNG after `tone` (a render's `RenderSettings::tone`).
+pub fn write_png_toned(target: &Path, film: &Film, tone: &Tone) -> io::Result<()> {
     use image::ImageEncoder;
-    let bytes = film_to_srgb8(film);
+    let bytes = film_to_srgb8_toned(film, tone);
     write_atomic(target, |w| {
         image::codecs::png::PngEncoder::new(w)
             .write_image(

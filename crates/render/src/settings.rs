@@ -4,6 +4,7 @@
 //! the places (error messages, `--help`) that need one value alone.
 
 use crate::film::PixelWindow;
+use crate::tone::ToneCurve;
 use illum_shading::ReflectionModel;
 
 /// Which light transport computes a camera ray's radiance. Each variant is one integrator; the
@@ -67,6 +68,8 @@ pub const MAX_AA_LEVEL: u32 = 8;
 pub const DEFAULT_MIN_WEIGHT: f32 = 1.0 / 255.0;
 /// Default sampling seed.
 pub const DEFAULT_SEED: u64 = 0;
+/// Default exposure in stops: radiance as rendered.
+pub const DEFAULT_EXPOSURE: f32 = 0.0;
 
 /// Path tracer: bounces before Russian roulette may end a path (`crate::path`).
 pub const ROULETTE_AFTER: u32 = 3;
@@ -103,6 +106,11 @@ pub struct RenderSettings {
     /// Fixed AA: trace only samples `A..B` of each pixel's `spp` (a slice of a progressive
     /// job; slices weighted by their sample counts add up to the full render). `None` = all.
     pub sample_range: Option<(u32, u32)>,
+    /// PNG output: radiance is scaled by 2^exposure (stops, EV) before the tone curve. EXR
+    /// output ignores it (linear radiance); its header records it.
+    pub exposure: f32,
+    /// PNG output: the tone curve after the exposure, before the sRGB encode (`crate::tone`).
+    pub tonemap: ToneCurve,
 }
 
 impl Default for RenderSettings {
@@ -124,11 +132,19 @@ impl Default for RenderSettings {
             seed: DEFAULT_SEED,
             window: None,
             sample_range: None,
+            exposure: DEFAULT_EXPOSURE,
+            tonemap: ToneCurve::None,
         }
     }
 }
 
 impl RenderSettings {
+    /// What a PNG writer applies before the sRGB encode: [`Self::exposure`] and
+    /// [`Self::tonemap`].
+    pub fn tone(&self) -> crate::tone::Tone {
+        crate::tone::Tone::new(self.exposure, self.tonemap)
+    }
+
     /// The pixels to render: [`RenderSettings::window`] or the whole frame.
     pub fn window(&self) -> PixelWindow {
         self.window

@@ -1,13 +1,15 @@
-//! The `[render]` table: image size, integrator, reflection model, depth, anti-aliasing and the
-//! accelerator's build quality. A new setting is one key in [`RENDER_KEYS`] and one line in
-//! [`render`]; its default lives in `RenderSettings::default()` (the one definition of them); a
-//! new integrator is one row of `INTEGRATORS`.
+//! The `[render]` table: image size, integrator, reflection model, depth, anti-aliasing, the
+//! accelerator's build quality and the PNG display transform (exposure, tone curve). A new
+//! setting is one key in [`RENDER_KEYS`] and one line in [`render`]; its default lives in
+//! `RenderSettings::default()` (the one definition of them); a new integrator is one row of
+//! `INTEGRATORS`.
 
 use crate::limits::Limits;
 use crate::toml_reader::{Result, Table, Value};
 use illum_geometry::BvhQuality;
 use illum_math::Rgb;
 use illum_render::settings::MAX_AA_LEVEL;
+use illum_render::tone::{MAX_EXPOSURE, TONE_CURVES};
 use illum_render::{AaMode, IntegratorKind, RenderSettings};
 use illum_shading::ReflectionModel;
 
@@ -26,6 +28,8 @@ pub const RENDER_KEYS: &[&str] = &[
     "aa_threshold",
     "aa_max_level",
     "aa_max_depth",
+    "exposure",
+    "tonemap",
 ];
 
 /// The words of the keys that choose among a few values.
@@ -86,6 +90,8 @@ pub fn render(t: &Table<'_, '_>, limits: &Limits) -> Result<RenderTable> {
         seed: t.or("seed", d.seed, |v| v.u64())?,
         window: None,
         sample_range: None,
+        exposure: t.or("exposure", d.exposure, exposure)?,
+        tonemap: t.or("tonemap", d.tonemap, |v| v.one_of(TONE_CURVES))?,
     };
     check_limits(t, &settings, limits)?;
     Ok(RenderTable {
@@ -111,6 +117,17 @@ fn check_limits(t: &Table<'_, '_>, s: &RenderSettings, limits: &Limits) -> Resul
         .check_frame(u64::from(s.width) * u64::from(s.height))
         .map_err(|e| at(&["width", "height"], e.message))?;
     Ok(())
+}
+
+/// `exposure`: stops, finite and within ±[`MAX_EXPOSURE`].
+fn exposure(v: &Value<'_, '_>) -> Result<f32> {
+    let x = v.f32()?;
+    if x.abs() > MAX_EXPOSURE {
+        return Err(v.error(format!(
+            "must be within ±{MAX_EXPOSURE} stops (a scale of 2^exposure), found {x}"
+        )));
+    }
+    Ok(x)
 }
 
 /// `aa_max_level` (alias `aa_max_depth`; giving both is an error), 0 ..= MAX_AA_LEVEL.
