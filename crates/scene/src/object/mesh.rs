@@ -1,11 +1,14 @@
 //! `kind = "mesh"`: an OBJ file (path relative to the scene file) with its MTL materials, or
-//! every face in the object's `material` when it gives one (the MTL files are then optional).
+//! every face in the object's `material` when it gives one (the MTL files are then optional);
+//! or a PLY file (`.ply`, any case), whose faces take the object's `material`, else MTL's
+//! default grey.
 
 use crate::limits::Limits;
 use crate::material::Materials;
 use crate::mtl;
 use crate::obj::{MtlUse, load_obj_with};
-use crate::toml_reader::{Result, Table};
+use crate::ply::load_ply;
+use crate::toml_reader::{Result, Table, Value};
 use illum_geometry::{MaterialId, Shape, TriangleMesh};
 use std::path::Path;
 use std::sync::Arc;
@@ -27,6 +30,18 @@ pub fn mesh(
         Some(_) => Some(materials.reference(t)?),
         None => None,
     };
+    let stem = Path::new(rel)
+        .file_name()
+        .map_or_else(|| rel.to_string(), |n| n.to_string_lossy().into_owned());
+    let is_ply = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("ply"));
+    if is_ply {
+        let material = scene_material.unwrap_or_else(|| {
+            materials.add(format!("{stem}:(default)"), mtl::default_material())
+        });
+        return Ok((ply_mesh(&pv, &path, limits, warnings)?, material));
+    }
     let mtl_use = match scene_material {
         Some(_) => MtlUse::Optional,
         None => MtlUse::Required,
@@ -47,9 +62,6 @@ pub fn mesh(
             .one_line(),
         );
     }
-    let stem = Path::new(rel)
-        .file_name()
-        .map_or_else(|| rel.to_string(), |n| n.to_string_lossy().into_owned());
     let (default, face_materials) = match scene_material {
         Some(m) => (m, Vec::new()),
         None => {
@@ -86,6 +98,46 @@ pub fn mesh(
     )
     .map_err(|e| pv.error(format!("{}: {e}", path.display())))?;
     Ok((Shape::Mesh(Arc::new(mesh)), default))
+}
+
+/// A PLY mesh as a shape; its warnings go to `warnings`.
+fn ply_mesh(
+    pv: &Value<'_, '_>,
+    path: &Path,
+    limits: &Limits,
+    warnings: &mut Vec<String>,
+) -> Result<Shape> {
+    let ply = load_ply(path, limits).map_err(|e| {
+        // The PLY's own error names its file and line; say which scene key led there.
+        let mut wrapped = pv.error(format!("cannot load mesh: {e}"));
+        wrapped.help = e.help;
+        wrapped
+    })?;
+    warnings.extend(ply.warnings.iter().cloned());
+    if ply.triangles.is_empty() {
+        warnings.push(
+            pv.error(format!(
+                "{} has no faces: the object is empty",
+                path.display()
+            ))
+            .one_line(),
+        );
+    }
+    // Per-vertex normals: each corner's normal index is its position index.
+    let normal_indices = if ply.normals.is_empty() {
+        Vec::new()
+    } else {
+        ply.triangles.clone()
+    };
+    let mesh = TriangleMesh::new(
+        ply.positions,
+        ply.triangles,
+        ply.normals,
+        normal_indices,
+        Vec::new(),
+    )
+    .map_err(|e| pv.error(format!("{}: {e}", path.display())))?;
+    Ok(Shape::Mesh(Arc::new(mesh)))
 }
 
 /// Faces of a mesh shape that have no area (the accelerator skips them).
