@@ -2,7 +2,7 @@
 //! element with `x y z`, a `face` element with an integer index list), what it steps over
 //! (one warning per element), and whether the bytes after it can hold the counts it declares.
 
-use super::{INDEX_NAMES, SLOTS, UV_NAMES, slot};
+use super::element::{INDEX_NAMES, SLOTS, Skip, UV_NAMES, slot};
 use crate::error::{Location, SceneError, located_line};
 use crate::wavefront_text::{lines, warning};
 use ply_rs_bw::parser::{Parser, Reader};
@@ -102,7 +102,7 @@ pub fn one_line(e: &impl std::fmt::Display) -> String {
 
 pub fn read(bytes: &[u8], file: &Path) -> Result<Layout, SceneError> {
     let mut reader = Reader::new(Cursor::new(bytes));
-    let parsed = Parser::<super::Skip>::new().read_header(&mut reader);
+    let parsed = Parser::<Skip>::new().read_header(&mut reader);
     let body_start = reader.get_ref().position() as usize;
     let header = parsed.map_err(|e| {
         let location = e.line().and_then(|n| {

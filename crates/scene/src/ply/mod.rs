@@ -17,15 +17,16 @@
 //! byte offset.
 
 mod body;
+mod element;
 mod header;
 
 use crate::error::SceneError;
 use crate::limits::Limits;
 use crate::wavefront_text::warning;
 use body::{Body, Place};
+use element::{Face, NX, Skip, Vertex, X};
 use header::Layout;
 use illum_math::Vec3A;
-use ply_rs_bw::ply::{PropertyAccess, PropertyAccessResult};
 use std::path::{Path, PathBuf};
 
 /// A triangle mesh from a PLY file: indexed positions with optional per-vertex normals and UVs.
@@ -252,147 +253,6 @@ impl<'a> Reader<'a> {
             ));
         }
         Ok(self.mesh)
-    }
-}
-
-/// Slots of [`Vertex::values`]: position, normal, then the four UV spellings in the order
-/// they are preferred.
-const X: usize = 0;
-const NX: usize = 3;
-const UV_NAMES: [[&str; 2]; 4] = [
-    ["u", "v"],
-    ["s", "t"],
-    ["texture_u", "texture_v"],
-    ["texture_s", "texture_t"],
-];
-const SLOTS: usize = 6 + 2 * UV_NAMES.len();
-
-fn slot(name: &str) -> Option<usize> {
-    match name {
-        "x" => Some(X),
-        "y" => Some(X + 1),
-        "z" => Some(X + 2),
-        "nx" => Some(NX),
-        "ny" => Some(NX + 1),
-        "nz" => Some(NX + 2),
-        _ => UV_NAMES
-            .iter()
-            .enumerate()
-            .find_map(|(k, pair)| pair.iter().position(|n| *n == name).map(|j| 6 + 2 * k + j)),
-    }
-}
-
-/// One `vertex` element: the scalars the mesh uses, as f32.
-struct Vertex {
-    values: [f32; SLOTS],
-}
-
-impl Vertex {
-    fn put(&mut self, name: &str, v: f64) -> PropertyAccessResult {
-        match slot(name) {
-            Some(s) => {
-                // Out of f32 range becomes ±∞, refused as not finite.
-                self.values[s] = v as f32;
-                PropertyAccessResult::Set
-            }
-            None => PropertyAccessResult::Ignored,
-        }
-    }
-}
-
-impl PropertyAccess for Vertex {
-    fn new() -> Vertex {
-        Vertex {
-            values: [f32::NAN; SLOTS],
-        }
-    }
-    fn set_char(&mut self, n: &str, v: i8) -> PropertyAccessResult {
-        self.put(n, f64::from(v))
-    }
-    fn set_uchar(&mut self, n: &str, v: u8) -> PropertyAccessResult {
-        self.put(n, f64::from(v))
-    }
-    fn set_short(&mut self, n: &str, v: i16) -> PropertyAccessResult {
-        self.put(n, f64::from(v))
-    }
-    fn set_ushort(&mut self, n: &str, v: u16) -> PropertyAccessResult {
-        self.put(n, f64::from(v))
-    }
-    fn set_int(&mut self, n: &str, v: i32) -> PropertyAccessResult {
-        self.put(n, f64::from(v))
-    }
-    fn set_uint(&mut self, n: &str, v: u32) -> PropertyAccessResult {
-        self.put(n, f64::from(v))
-    }
-    fn set_float(&mut self, n: &str, v: f32) -> PropertyAccessResult {
-        self.put(n, f64::from(v))
-    }
-    fn set_double(&mut self, n: &str, v: f64) -> PropertyAccessResult {
-        self.put(n, v)
-    }
-}
-
-/// The names of the face element's index list.
-const INDEX_NAMES: [&str; 2] = ["vertex_indices", "vertex_index"];
-
-/// One `face` element: its vertex indices (any integer list type), or the first negative one.
-struct Face {
-    indices: Vec<u32>,
-    negative: Option<i64>,
-}
-
-impl Face {
-    fn put<T: Copy + Into<i64>>(&mut self, name: &str, list: &[T]) -> PropertyAccessResult {
-        if !INDEX_NAMES.contains(&name) {
-            return PropertyAccessResult::Ignored;
-        }
-        self.indices.clear();
-        for &v in list {
-            let v: i64 = v.into();
-            match u32::try_from(v) {
-                Ok(i) => self.indices.push(i),
-                Err(_) => {
-                    self.negative.get_or_insert(v);
-                }
-            }
-        }
-        PropertyAccessResult::Set
-    }
-}
-
-impl PropertyAccess for Face {
-    fn new() -> Face {
-        Face {
-            indices: Vec::new(),
-            negative: None,
-        }
-    }
-    fn set_list_char(&mut self, n: &str, v: Vec<i8>) -> PropertyAccessResult {
-        self.put(n, &v)
-    }
-    fn set_list_uchar(&mut self, n: &str, v: Vec<u8>) -> PropertyAccessResult {
-        self.put(n, &v)
-    }
-    fn set_list_short(&mut self, n: &str, v: Vec<i16>) -> PropertyAccessResult {
-        self.put(n, &v)
-    }
-    fn set_list_ushort(&mut self, n: &str, v: Vec<u16>) -> PropertyAccessResult {
-        self.put(n, &v)
-    }
-    fn set_list_int(&mut self, n: &str, v: Vec<i32>) -> PropertyAccessResult {
-        self.put(n, &v)
-    }
-    fn set_list_uint(&mut self, n: &str, v: Vec<u32>) -> PropertyAccessResult {
-        self.put(n, &v)
-    }
-}
-
-/// An element the mesh does not use: read (the format has no lengths to skip by) and dropped.
-struct Skip;
-
-impl PropertyAccess for Skip {
-    fn new() -> Skip {
-        Skip
     }
 }
 
