@@ -35,16 +35,29 @@ impl Word<'_> {
 
 /// The lines of `text`.
 pub fn lines(text: &[u8]) -> impl Iterator<Item = Line<'_>> {
-    let mut offset = 0;
-    text.split(|&b| b == b'\n').enumerate().map(move |(i, l)| {
-        let start = offset;
-        offset += l.len() + 1;
-        Line {
-            number: i as u32 + 1,
-            start,
-            bytes: l.strip_suffix(b"\r").unwrap_or(l),
-        }
-    })
+    lines_at(text, 0..text.len(), 1)
+}
+
+/// The lines of `text[range]` (the range starting at a line's first byte), numbered from
+/// `first_number`, their offsets in the whole `text`: a piece of a file read in parallel.
+pub fn lines_at(
+    text: &[u8],
+    range: std::ops::Range<usize>,
+    first_number: u32,
+) -> impl Iterator<Item = Line<'_>> {
+    let mut offset = range.start;
+    text[range]
+        .split(|&b| b == b'\n')
+        .enumerate()
+        .map(move |(i, l)| {
+            let start = offset;
+            offset += l.len() + 1;
+            Line {
+                number: first_number + i as u32,
+                start,
+                bytes: l.strip_suffix(b"\r").unwrap_or(l),
+            }
+        })
 }
 
 impl<'t> Line<'t> {
@@ -55,22 +68,24 @@ impl<'t> Line<'t> {
 
     /// The words (runs of non-whitespace bytes) of the line.
     pub fn words(&self) -> Vec<Word<'t>> {
-        let mut out = Vec::new();
-        let mut start = None;
-        for (i, &b) in self.bytes.iter().chain(std::iter::once(&b' ')).enumerate() {
-            match (b.is_ascii_whitespace(), start) {
-                (true, Some(s)) => {
-                    out.push(Word {
-                        bytes: &self.bytes[s..i],
-                        span: self.start + s..self.start + i,
-                    });
-                    start = None;
+        self.word_iter().collect()
+    }
+
+    /// [`Line::words`] without collecting them (no allocation per line).
+    pub fn word_iter(&self) -> impl Iterator<Item = Word<'t>> + Clone + use<'t> {
+        let (bytes, start) = (self.bytes, self.start);
+        let base = bytes.as_ptr() as usize;
+        bytes
+            .split(u8::is_ascii_whitespace)
+            .filter(|w| !w.is_empty())
+            .map(move |w| {
+                // The word's offset in the line: its address minus the line's.
+                let s = w.as_ptr() as usize - base;
+                Word {
+                    bytes: w,
+                    span: start + s..start + s + w.len(),
                 }
-                (false, None) => start = Some(i),
-                _ => {}
-            }
-        }
-        out
+            })
     }
 
     /// The first word, without collecting the others (the building pass's fast path).

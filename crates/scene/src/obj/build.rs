@@ -1,6 +1,7 @@
-//! The second pass over an OBJ file, once the prescan has validated it: parses straight into
-//! the arrays the mesh keeps, each allocated once at its counted size (the OBJ bytes are the
-//! only transient; docs/performance.md, "Memory").
+//! The second pass over an OBJ file, once the prescan has validated it and the vertex lines
+//! are in place (`vertices.rs`): parses the faces straight into the arrays the mesh keeps, each
+//! allocated once at its counted size (the OBJ bytes are the only transient;
+//! docs/performance.md, "Memory").
 //!
 //! The semantics are tobj's (a common Rust OBJ reader, kept as the tests' reference):
 //! `v x y z w` divides by `w`; `v x y z r g b` ignores the colour; `usemtl` selects among the
@@ -15,7 +16,7 @@ use super::mesh::ObjMesh;
 use super::prescan::Prescan;
 use crate::error::SceneError;
 use crate::mtl::parse_mtl;
-use crate::wavefront_text::{Line, located, numbers, warning};
+use crate::wavefront_text::{Line, located, warning};
 use illum_math::Vec3A;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -59,6 +60,7 @@ impl<'a> Builder<'a> {
         file: &'a Path,
         text: &'a [u8],
         scan: &Prescan,
+        (positions, normals): (Vec<Vec3A>, Vec<Vec3A>),
         mtl_use: MtlUse,
         read_mtl: &'a MtlReader<'a>,
     ) -> Builder<'a> {
@@ -70,12 +72,12 @@ impl<'a> Builder<'a> {
             read_mtl,
             mesh: ObjMesh {
                 file: file.to_path_buf(),
-                positions: Vec::with_capacity(cap(scan.positions)),
+                positions,
                 triangles: Vec::with_capacity(cap(scan.triangles)),
                 triangle_lines: Vec::with_capacity(cap(scan.triangles)),
                 triangle_materials: Vec::with_capacity(cap(scan.triangles)),
                 materials: Vec::new(),
-                normals: Vec::with_capacity(cap(scan.normals)),
+                normals,
                 triangle_normals: Vec::new(),
                 warnings: Vec::new(),
             },
@@ -94,18 +96,11 @@ impl<'a> Builder<'a> {
     pub fn line(&mut self, line: &Line<'_>) -> Result<(), SceneError> {
         match line.head() {
             b"mtllib" => self.mtllib(line)?,
-            b"v" => {
-                let (x, n) = numbers(line.bytes);
-                let p = Vec3A::new(x[0], x[1], x[2]);
-                self.mesh.positions.push(if n == 4 { p / x[3] } else { p });
-                self.counts[0] += 1;
-            }
+            // Positions and normals are already in place (`vertices.rs`): only counted here,
+            // to resolve negative indices.
+            b"v" => self.counts[0] += 1,
             b"vt" => self.counts[1] += 1,
-            b"vn" => {
-                let (x, _) = numbers(line.bytes);
-                self.mesh.normals.push(Vec3A::new(x[0], x[1], x[2]));
-                self.counts[2] += 1;
-            }
+            b"vn" => self.counts[2] += 1,
             b"usemtl" => self.usemtl(line),
             b"f" => self.face(line)?,
             _ => {}

@@ -1,15 +1,19 @@
 //! OBJ meshes into triangles, in two passes over the file's bytes: `prescan` checks every
 //! line the renderer relies on and counts what to allocate, the estimated memory of the mesh
-//! ([`crate::limits::mesh_bytes`]) is checked against the limits, then `build` parses
-//! straight into the mesh's arrays and reads the MTL files ([`crate::mtl`]) as `mtllib` names
-//! them. A separate pass keeps the building one free of checks and of parser-side buffers.
+//! ([`crate::limits::mesh_bytes`]) is checked against the limits, then `vertices` parses the
+//! `v` and `vn` lines and `build` the faces straight into the mesh's arrays, reading the MTL
+//! files ([`crate::mtl`]) as `mtllib` names them. A separate pass keeps the building one free
+//! of checks and of parser-side buffers. The prescan and the vertex lines run over pieces of
+//! the file in parallel (`chunks`), with the results of one sequential pass.
 //!
 //! API for the scene loader (`[[object]] kind = "mesh"`): [`load_obj_with`] (or [`load_obj`]
 //! with the default limits) returns an [`ObjMesh`].
 
 mod build;
+mod chunks;
 mod mesh;
 mod prescan;
+mod vertices;
 
 pub use build::MtlUse;
 pub use mesh::ObjMesh;
@@ -80,11 +84,14 @@ fn parse(
     mtl_use: MtlUse,
     read_mtl: &MtlReader<'_>,
 ) -> Result<ObjMesh, SceneError> {
-    let scan = prescan::prescan_obj(file, text)?;
+    let pieces = chunks::chunks(text);
+    let scan = prescan::prescan_obj(file, text, &pieces)?;
     limits
         .check_mesh(file, scan.triangles)
         .map_err(|e| SceneError::new(file, None, "", e.message))?;
-    let mut builder = Builder::new(file, text, &scan, mtl_use, read_mtl);
+    let cap = |n: u64| usize::try_from(n).unwrap_or(0);
+    let vertices = vertices::read_vertices(text, &pieces, cap(scan.positions), cap(scan.normals));
+    let mut builder = Builder::new(file, text, &scan, vertices, mtl_use, read_mtl);
     for line in lines(text) {
         builder.line(&line)?;
     }

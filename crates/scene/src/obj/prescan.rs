@@ -4,8 +4,10 @@
 //! are 1-based and negative ones count back from the last one: Wavefront's OBJ specification,
 //! appendix B1) — and counts what the building pass will allocate.
 
+use super::chunks::Chunk;
 use crate::error::SceneError;
-use crate::wavefront_text::{Word, finite_number, lines, located};
+use crate::wavefront_text::{Line, Word, finite_number, located};
+use rayon::prelude::*;
 use std::path::Path;
 
 /// How many positions and normals the file defines and how many triangles its faces fan into
@@ -16,15 +18,44 @@ pub struct Prescan {
     pub triangles: u64,
 }
 
-pub fn prescan_obj(file: &Path, text: &[u8]) -> Result<Prescan, SceneError> {
-    let mut counts = [0i64; 3]; // v, vt, vn defined so far
+/// Checks the pieces in parallel; the error is the one of the first bad line in the file (each
+/// piece stops at its first, and the first piece with one wins).
+pub fn prescan_obj(file: &Path, text: &[u8], chunks: &[Chunk]) -> Result<Prescan, SceneError> {
+    let triangles: Vec<Result<u64, SceneError>> = chunks
+        .par_iter()
+        .map(|c| prescan_lines(file, text, c.lines(text), c.before))
+        .collect();
+    let mut total = 0u64;
+    for t in triangles {
+        total += t?;
+    }
+    let counts = chunks
+        .last()
+        .map_or([0; 3], |c| [0, 1, 2].map(|k| c.before[k] + c.inside[k]));
+    Ok(Prescan {
+        positions: counts[0] as u64,
+        normals: counts[2] as u64,
+        triangles: total,
+    })
+}
+
+/// One piece: `counts` are the `v`, `vt`, `vn` defined before it; returns its triangles.
+fn prescan_lines<'t>(
+    file: &Path,
+    text: &'t [u8],
+    lines: impl Iterator<Item = Line<'t>>,
+    mut counts: [i64; 3],
+) -> Result<u64, SceneError> {
     let mut triangles = 0u64;
-    for line in lines(text) {
-        let ws = line.words();
-        let Some(head) = ws.first().and_then(Word::str) else {
+    for line in lines {
+        let mut ws = line.word_iter();
+        let Some(head) = ws.next() else {
             continue;
         };
-        let args = &ws[1..];
+        let Some(head) = head.str() else {
+            continue;
+        };
+        let args = ws;
         let here = |key: &str, m: String| located(file, text, line.span(), key, m);
         match head {
             "v" | "vn" | "vt" => {
@@ -33,23 +64,22 @@ pub fn prescan_obj(file: &Path, text: &[u8]) -> Result<Prescan, SceneError> {
                     "vt" => (&[2, 3], "2 or 3", 1),
                     _ => (&[3], "3", 2),
                 };
-                if !allowed.contains(&args.len()) {
+                let n = args.clone().count();
+                if !allowed.contains(&n) {
                     return Err(here(
                         head,
-                        format!("`{head}` takes {spelled} numbers, found {}", args.len()),
+                        format!("`{head}` takes {spelled} numbers, found {n}"),
                     ));
                 }
+                let mut last = (0.0, 0..0);
                 for w in args {
-                    finite_number(file, text, w, head)?;
+                    last = (finite_number(file, text, &w, head)?, w.span);
                 }
-                if head == "v"
-                    && args.len() == 4
-                    && finite_number(file, text, &args[3], "v")? == 0.0
-                {
+                if head == "v" && n == 4 && last.0 == 0.0 {
                     return Err(located(
                         file,
                         text,
-                        args[3].span.clone(),
+                        last.1,
                         "v",
                         "the weight w of a vertex must not be 0",
                     ));
@@ -62,30 +92,24 @@ pub fn prescan_obj(file: &Path, text: &[u8]) -> Result<Prescan, SceneError> {
                     "l" => 2,
                     _ => 1,
                 };
-                if args.len() < least {
+                let n = args.clone().count();
+                if n < least {
                     return Err(here(
                         head,
-                        format!(
-                            "a `{head}` element needs at least {least} vertices, found {}",
-                            args.len()
-                        ),
+                        format!("a `{head}` element needs at least {least} vertices, found {n}"),
                     ));
                 }
                 for w in args {
-                    check_face_vertex(file, text, w, head, &counts)?;
+                    check_face_vertex(file, text, &w, head, &counts)?;
                 }
                 if head == "f" {
-                    triangles += args.len() as u64 - 2;
+                    triangles += n as u64 - 2;
                 }
             }
             _ => {}
         }
     }
-    Ok(Prescan {
-        positions: counts[0] as u64,
-        normals: counts[2] as u64,
-        triangles,
-    })
+    Ok(triangles)
 }
 
 /// One `v`, `v/vt`, `v//vn` or `v/vt/vn` reference of a face, every index in range.
@@ -97,16 +121,19 @@ fn check_face_vertex(
     counts: &[i64; 3],
 ) -> Result<(), SceneError> {
     let err = |m: String| located(file, text, w.span.clone(), key, m);
-    let shown = w.shown();
-    let parts: Vec<&[u8]> = w.bytes.split(|&b| b == b'/').collect();
-    if parts.len() > 3 || parts[0].is_empty() {
+    // Quoted only in an error: escaping every reference of a 1M-face file cost a tenth of
+    // its load.
+    let shown = || w.shown();
+    let parts = w.bytes.split(|&b| b == b'/');
+    if w.bytes.split(|&b| b == b'/').count() > 3 || w.bytes.first().is_none_or(|&b| b == b'/') {
         return Err(err(format!(
-            "`{shown}` is not a vertex reference (v, v/vt, v//vn or v/vt/vn)"
+            "`{}` is not a vertex reference (v, v/vt, v//vn or v/vt/vn)",
+            shown()
         )));
     }
     const WHAT: [&str; 3] = ["vertex", "texture coordinate", "normal"];
     const WHATS: [&str; 3] = ["vertices", "texture coordinates", "normals"];
-    for (slot, part) in parts.iter().enumerate() {
+    for (slot, part) in parts.enumerate() {
         if part.is_empty() {
             continue; // `v//vn`: no texture coordinate
         }
@@ -115,8 +142,9 @@ fn check_face_vertex(
             .and_then(|p| p.parse().ok())
             .ok_or_else(|| {
                 err(format!(
-                    "`{}` in `{shown}` is not an index",
-                    crate::error::escape_bytes(part)
+                    "`{}` in `{}` is not an index",
+                    crate::error::escape_bytes(part),
+                    shown()
                 ))
             })?;
         let defined = counts[slot];
@@ -127,14 +155,17 @@ fn check_face_vertex(
         };
         if index == 0 {
             return Err(err(format!(
-                "`{shown}`: OBJ indices start at 1 (0 is not a {})",
+                "`{}`: OBJ indices start at 1 (0 is not a {})",
+                shown(),
                 WHAT[slot]
             )));
         }
         if resolved < 1 || resolved > defined {
             return Err(err(format!(
-                "`{shown}` refers to {} {index}, but only {defined} {} are defined before this line",
-                WHAT[slot], WHATS[slot]
+                "`{}` refers to {} {index}, but only {defined} {} are defined before this line",
+                shown(),
+                WHAT[slot],
+                WHATS[slot]
             )));
         }
     }

@@ -293,3 +293,69 @@ fn nameless_usemtl_and_mtllib_are_warnings() {
         m.warnings
     );
 }
+
+/// A mesh file of several parallel pieces (`chunks.rs`, about 1 MB each): strips of quads
+/// whose faces use negative indices and normals defined further back, so a piece that
+/// counted wrongly would resolve them to other vertices.
+fn strip_file(rows: usize) -> String {
+    let mut s = String::from("# strip\n");
+    for r in 0..rows {
+        let y = r as f32 * 0.25;
+        s += &format!("v 0 {y} 0\nv 1 {y} 0\nv 1 {y} 1\nv 0 {y} 1 2\nvn 0 1 {r}\n");
+        s += "f -4//-1 -3//-1 -2//-1 -1//-1\n";
+    }
+    s
+}
+
+#[test]
+fn a_file_read_in_parallel_pieces_builds_what_one_pass_builds() {
+    let rows = 60_000; // 3.4 MB: four pieces
+    let text = strip_file(rows);
+    assert!(super::chunks::chunks(text.as_bytes()).len() >= 3);
+    let m = parse_ok(&text, None);
+    assert_eq!(m.triangles.len(), 2 * rows);
+    assert_eq!((m.positions.len(), m.normals.len()), (4 * rows, rows));
+    for r in [0, 1, rows / 2, rows - 1] {
+        let v = 4 * r as u32;
+        assert_eq!(m.triangles[2 * r + 1], [v, v + 2, v + 3]);
+        assert_eq!(m.triangle_normals[2 * r], [r as u32; 3]);
+        assert_eq!(m.triangle_lines[2 * r], 7 + 6 * r as u32);
+        let y = r as f32 * 0.25;
+        // `v x y z w` divided by its weight 2.
+        assert_eq!(m.positions[4 * r + 3], Vec3A::new(0.0, y, 1.0) / 2.0);
+        assert_eq!(m.normals[r], Vec3A::new(0.0, 1.0, r as f32));
+    }
+}
+
+#[test]
+fn a_bad_line_in_a_later_piece_is_named_and_the_first_bad_line_wins() {
+    let rows = 60_000;
+    let text = strip_file(rows);
+    let lines: Vec<&str> = text.lines().collect();
+    // One bad index in the third megabyte, one bad number after it.
+    let (first, second) = (6 * 40_000, 6 * 50_000);
+    let broken: String = lines
+        .iter()
+        .enumerate()
+        .map(|(i, l)| match i {
+            _ if i == first => "f -4//-1 -3//-1 -2//-1 -1//99999\n".to_string(),
+            _ if i == second => "v 0 zero 0\n".to_string(),
+            _ => format!("{l}\n"),
+        })
+        .collect();
+    let e = parse_err(&broken, None);
+    assert!(
+        e.contains(&format!("m.obj:{}:", first + 1)),
+        "names line {}: {e}",
+        first + 1
+    );
+    // The line is row 39,999's face: 40,000 normals before it, counted across the pieces.
+    assert!(
+        e.contains("refers to normal 99999, but only 40000 normals are defined"),
+        "{e}"
+    );
+    let only_second: String = broken.replacen("-1//99999", "-1//-1", 1);
+    let e = parse_err(&only_second, None);
+    assert!(e.contains(&format!("m.obj:{}:", second + 1)), "{e}");
+    assert!(e.contains("`zero` is not a number"), "{e}");
+}
