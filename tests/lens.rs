@@ -228,3 +228,27 @@ fn bad_lens_input_is_a_located_error() {
     }
     assert!(!out.exists());
 }
+
+#[test]
+fn adaptive_aa_with_a_lens_takes_the_fixed_samples() {
+    let dir = scratch("lens_adaptive");
+    let lens = format!("aperture_radius = {APERTURE:?}\nfocus_distance = {FOCUS:?}");
+    let path = write(&dir, "lens.toml", &scene(&lens));
+    let (fixed, adaptive) = (dir.join("fixed.exr"), dir.join("adaptive.exr"));
+    render(&path, &fixed, &["--spp", "4", "--aa", "fixed"]);
+    render(&path, &adaptive, &["--spp", "4", "--aa", "adaptive"]);
+    assert_eq!(bits(&read_exr(&fixed).2), bits(&read_exr(&adaptive).2));
+    let o = run(&[
+        "check",
+        path.to_str().unwrap(),
+        "--aa",
+        "adaptive",
+        "--spp",
+        "4",
+    ]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.contains("the thin lens takes spp = 4 samples in every pixel"),
+        "{out}"
+    );
+}
