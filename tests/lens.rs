@@ -251,4 +251,8 @@ fn adaptive_aa_with_a_lens_takes_the_fixed_samples() {
         out.contains("the thin lens takes spp = 4 samples in every pixel"),
         "{out}"
     );
+    assert!(
+        out.contains("camera: perspective, thin lens: aperture_radius 0.25, focus_distance 4"),
+        "{out}"
+    );
 }

@@ -4,7 +4,7 @@ use crate::args::{LimitArgs, SettingsArgs};
 use crate::failure::Failure;
 use crate::job::{Job, Request, Target, plural};
 use clap::Args;
-use illum_render::{AaMode, Hooks, RenderSettings, render_with_plan};
+use illum_render::{AaMode, Hooks, Projection, RenderSettings, render_with_plan};
 use std::path::PathBuf;
 
 #[derive(Args)]
@@ -15,6 +15,13 @@ pub struct CheckArgs {
     pub settings: SettingsArgs,
     #[command(flatten)]
     pub limits: LimitArgs,
+}
+
+fn projection_name(p: Projection) -> &'static str {
+    match p {
+        Projection::Perspective { .. } => "perspective",
+        Projection::Orthographic { .. } => "orthographic",
+    }
 }
 
 /// Long side of the probe render that estimates the depth cap's losses.
@@ -44,6 +51,18 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
         s.max_depth,
         s.min_weight
     );
+    match scene.camera.lens() {
+        Some(l) => println!(
+            "  camera: {}, thin lens: aperture_radius {}, focus_distance {}",
+            projection_name(scene.camera.projection),
+            l.aperture_radius,
+            l.focus_distance
+        ),
+        None => println!(
+            "  camera: {}, pinhole",
+            projection_name(scene.camera.projection)
+        ),
+    }
     let objects: Vec<String> = job
         .loaded
         .objects_by_kind
