@@ -74,12 +74,14 @@ struct Refiner<'t, 'a> {
 
 impl Refiner<'_, '_> {
     fn at(&self, x: f32, y: f32, stats: &mut RenderStats) -> Corner {
-        // The key names the corner's pixel; only the path tracer reads it, and it never
-        // samples adaptively (frame.rs).
+        // The key names the corner's pixel and its dyadic position in it (levels ≤ 8: a
+        // multiple of 1/256), so area-light samples differ between corners and depend on the
+        // position alone. The path tracer never samples adaptively (frame.rs).
+        let frac = |c: f32| ((c.fract() * 256.0) as u32) & 255;
         let key = SampleKey {
             x: x as u32,
             y: y as u32,
-            index: 0,
+            index: frac(x) | (frac(y) << 8),
         };
         Corner::new(sample(self.tracer, self.camera, x, y, key, stats))
     }

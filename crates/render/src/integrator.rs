@@ -3,15 +3,18 @@
 //! hit" is true by construction, not by keeping two copies in step. Each other integrator is a
 //! file of its own; `pixel::sample` picks one by a `match` on [`crate::IntegratorKind`].
 
+use crate::area::{emitter_blocks, nearest_emitter, stratified};
 use crate::plan::EffectPlan;
 use crate::settings::RenderSettings;
 use crate::stats::RenderStats;
+use crate::stream::SampleStream;
 use crate::world::World;
 use illum_geometry::SurfaceHit;
 use illum_math::spawn::{spawn_ray, spawn_ray_to};
 use illum_math::{Ray, Rgb, Vec3A};
 use illum_shading::delta::delta_lobes;
-use illum_shading::{LightKind, Material};
+use illum_shading::{AreaShape, Light, LightKind, Material};
+use std::f32::consts::FRAC_1_PI;
 use std::ops::ControlFlow;
 
 /// Read-only state shared by every thread during a render: what every integrator reads.
@@ -62,24 +65,29 @@ pub(crate) fn orient(hit: &SurfaceHit, m: &Material) -> Oriented {
 impl Tracer<'_> {
     /// Radiance arriving along `ray` at tree level `depth` (0 = camera ray), whose contribution
     /// to the pixel is scaled by `weight` (used only by adaptive depth control). `deepest`
-    /// records the deepest level traced.
+    /// records the deepest level traced; `stream` holds the sample's numbers for area lights.
     pub fn radiance(
         &self,
         ray: &Ray,
         depth: u32,
         weight: Rgb,
+        stream: &mut SampleStream,
         stats: &mut RenderStats,
         deepest: &mut u32,
     ) -> Rgb {
         *deepest = (*deepest).max(depth);
-        let Some(hit) = self.world.accel.closest_hit(ray, f32::INFINITY) else {
+        let hit = self.world.accel.closest_hit(ray, f32::INFINITY);
+        if let Some(e) = self.emitter_seen(ray, hit.as_ref()) {
+            return e;
+        }
+        let Some(hit) = hit else {
             return self.world.background;
         };
         stats.refine_fallbacks += u64::from(hit.refine_fallback);
         let m = &self.world.materials[hit.material as usize];
         let o = orient(&hit, m);
         let v = -ray.dir;
-        let mut color = self.shade_local(&hit, &o, v, m, stats);
+        let mut color = self.shade_local(&hit, &o, v, m, stream, stats);
         // The plan turns off whole branches: with neither, this is the local integrator.
         let reflects = self.plan.reflection && m.reflect != Rgb::ZERO;
         let transmits = self.plan.refraction && m.transmit != Rgb::ZERO;
@@ -119,7 +127,9 @@ impl Tracer<'_> {
                     RayKind::Refraction
                 };
                 let dir = d.reflect_dir;
-                if let Some(c) = self.secondary(&hit, dir, depth, weight, k, kind, stats, deepest) {
+                let branch = (dir, k, kind);
+                if let Some(c) = self.secondary(&hit, branch, depth, weight, stream, stats, deepest)
+                {
                     color += k * c;
                 }
             }
@@ -127,32 +137,48 @@ impl Tracer<'_> {
         }
         if d.reflect != Rgb::ZERO {
             let (dir, kr) = (d.reflect_dir, d.reflect);
-            let kind = RayKind::Reflection;
-            if let Some(c) = self.secondary(&hit, dir, depth, weight, kr, kind, stats, deepest) {
+            let branch = (dir, kr, RayKind::Reflection);
+            if let Some(c) = self.secondary(&hit, branch, depth, weight, stream, stats, deepest) {
                 color += kr * c;
             }
         }
         if let (Some(dir), true) = (d.transmit_dir, d.transmit != Rgb::ZERO) {
             let kt = d.transmit;
-            let kind = RayKind::Refraction;
-            if let Some(c) = self.secondary(&hit, dir, depth, weight, kt, kind, stats, deepest) {
+            let branch = (dir, kt, RayKind::Refraction);
+            if let Some(c) = self.secondary(&hit, branch, depth, weight, stream, stats, deepest) {
                 color += kt * c;
             }
         }
         color
     }
 
-    /// Traces a reflected or refracted ray unless the depth cap or adaptive depth control
-    /// forbids it; a forbidden ray contributes black (`None`), as in POV-Ray.
+    /// The area light `ray` meets before the surface `hit` (or at all, when it hits nothing):
+    /// its radiance from the emitting side, black from the other.
+    #[inline]
+    pub(crate) fn emitter_seen(&self, ray: &Ray, hit: Option<&SurfaceHit>) -> Option<Rgb> {
+        if self.plan.emitters.is_empty() {
+            return None;
+        }
+        let t_max = hit.map_or(f32::INFINITY, |h| h.t);
+        let (i, e) = nearest_emitter(self.world, &self.plan.emitters, ray, t_max)?;
+        Some(if e.front {
+            self.world.lights[i].diffuse
+        } else {
+            Rgb::ZERO
+        })
+    }
+
+    /// Traces a reflected or refracted ray (`branch`: direction, coefficient, kind) unless the
+    /// depth cap or adaptive depth control forbids it; a forbidden ray contributes black
+    /// (`None`), as in POV-Ray.
     #[allow(clippy::too_many_arguments)]
     fn secondary(
         &self,
         hit: &SurfaceHit,
-        dir: Vec3A,
+        (dir, k, kind): (Vec3A, Rgb, RayKind),
         depth: u32,
         weight: Rgb,
-        k: Rgb,
-        kind: RayKind,
+        stream: &mut SampleStream,
         stats: &mut RenderStats,
         deepest: &mut u32,
     ) -> Option<Rgb> {
@@ -171,17 +197,19 @@ impl Tracer<'_> {
             RayKind::Reflection => stats.rays.reflection += 1,
             RayKind::Refraction => stats.rays.refraction += 1,
         }
-        Some(self.radiance(&ray, depth + 1, child_weight, stats, deepest))
+        Some(self.radiance(&ray, depth + 1, child_weight, stream, stats, deepest))
     }
 
     /// The local model at a hit, summed over lights:
-    /// `Σ ka·La + att·T·(kd·Ld·max(l·n,0) + ks·Ls·S)`, with `T` the shadow transmittance.
+    /// `Σ ka·La + att·T·(kd·Ld·max(l·n,0) + ks·Ls·S)`, with `T` the shadow transmittance; an
+    /// area light's direct term is that integrated over its solid angle (`area_local`).
     fn shade_local(
         &self,
         hit: &SurfaceHit,
         o: &Oriented,
         v: Vec3A,
         m: &Material,
+        stream: &mut SampleStream,
         stats: &mut RenderStats,
     ) -> Rgb {
         let model = self.settings.model;
@@ -192,6 +220,11 @@ impl Tracer<'_> {
             out += ka * light.ambient;
             if !self.plan.direct[i] {
                 // The plan proved this light's direct term is 0 wherever a ray can get.
+                continue;
+            }
+            if let LightKind::Area(a) = &light.kind {
+                let at = LocalPoint { hit, o, v, m, kd };
+                out += self.area_local(&at, i, light, &a.shape, stream, stats);
                 continue;
             }
             let Some(inc) = light.incidence(hit.point) else {
@@ -214,6 +247,50 @@ impl Tracer<'_> {
         out
     }
 
+    /// The lecture's model integrated over area light `i`'s solid angle Ω:
+    /// `(1/π)·∫_Ω (kd·max(n·l,0) + ks·S(l,v))·L·T dω` (with `Ld = Ls = L`), estimated from the
+    /// light's stratified samples, each `direct(l)·T/(π·pdf(l))`. For a small sphere at
+    /// distance d this is the point light `Ld = L·r²` with `attenuation = [0, 0, 1]`.
+    fn area_local(
+        &self,
+        at: &LocalPoint<'_>,
+        i: usize,
+        light: &Light,
+        shape: &AreaShape,
+        stream: &mut SampleStream,
+        stats: &mut RenderStats,
+    ) -> Rgb {
+        let LocalPoint { hit, o, v, m, kd } = *at;
+        let n = self.plan.light_samples[i];
+        let grid = self.plan.light_strata[i];
+        let mut sum = Rgb::ZERO;
+        for j in 0..n {
+            let u = stratified(j, grid, stream.next_array());
+            let Some(s) = shape.sample(hit.point, u) else {
+                continue;
+            };
+            let direct = self.settings.model.direct(kd, m, light, o.shading, s.l, v);
+            if direct == Rgb::ZERO {
+                continue;
+            }
+            let visibility = if self.plan.shadow_rays[i] {
+                match spawn_ray_to(hit.point, hit.point_error, o.geom, s.point) {
+                    Some((ray, t_max)) => {
+                        stats.rays.shadow += 1;
+                        self.transmittance(&ray, t_max, Some(i))
+                    }
+                    None => Rgb::ONE,
+                }
+            } else {
+                Rgb::ONE
+            };
+            if visibility != Rgb::ZERO {
+                sum += direct * visibility / s.pdf;
+            }
+        }
+        sum * (FRAC_1_PI / n.max(1) as f32)
+    }
+
     /// Product of `transmit` over every surface crossing between the hit and the light
     /// (0 when an opaque surface blocks it). Shadow rays are not bent (Whitted 1980; POV-Ray).
     fn shadow_transmittance(
@@ -228,6 +305,17 @@ impl Tracer<'_> {
             return Rgb::ONE;
         };
         stats.rays.shadow += 1;
+        self.transmittance(&ray, t_max, None)
+    }
+
+    /// [`Tracer::shadow_transmittance`] along `ray` up to `t_max`: area lights other than
+    /// light `except` (the one the ray goes to) are opaque.
+    fn transmittance(&self, ray: &Ray, t_max: f32, except: Option<usize>) -> Rgb {
+        let emitters = &self.plan.emitters;
+        if !emitters.is_empty() && emitter_blocks(self.world, emitters, ray, t_max, except) {
+            return Rgb::ZERO;
+        }
+        let ray = *ray;
         let accel = &self.world.accel;
         if !self.plan.transmitted_shadows {
             return if accel.occluded(&ray, t_max) {
@@ -255,6 +343,17 @@ impl Tracer<'_> {
     }
 }
 
+/// A shading point as the local model reads it.
+#[derive(Clone, Copy)]
+struct LocalPoint<'a> {
+    hit: &'a SurfaceHit,
+    o: &'a Oriented,
+    v: Vec3A,
+    m: &'a Material,
+    /// kd at the point (the checker applied).
+    kd: Rgb,
+}
+
 /// The shadow ray from a hit toward a light (on the side the normal `o.geom` faces) and how far
 /// it may go: to `illum_math::spawn::SHADOW_EPSILON` short of a point light, without end toward a directional one.
 /// `None` when no valid ray leaves the surface (the light then counts as unblocked). Shared by
@@ -270,6 +369,8 @@ pub(crate) fn shadow_ray(
         LightKind::Directional { .. } => {
             spawn_ray(hit.point, hit.point_error, o.geom, l).map(|r| (r, f32::INFINITY))
         }
+        // Sampled points, not the light: the callers spawn toward each.
+        LightKind::Area(_) => None,
     }
 }
 
@@ -355,8 +456,9 @@ mod tests {
         let mut stats = RenderStats::with_depth(5);
         let ray = Ray::new(Vec3A::new(x, 1.0, 0.0), -Vec3A::Y).unwrap();
         let mut deepest = 0;
+        let mut stream = SampleStream::new(0, 0, 0, 0);
         (
-            t.radiance(&ray, 0, Rgb::ONE, &mut stats, &mut deepest),
+            t.radiance(&ray, 0, Rgb::ONE, &mut stream, &mut stats, &mut deepest),
             stats,
         )
     }

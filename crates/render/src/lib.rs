@@ -2,16 +2,18 @@
 //!
 //! Owns the camera ([`camera`]), the film and its pixel windows ([`film`]), the settings and
 //! their defaults ([`settings`]), sampling ([`sampler`]), the effect plan that decides which rays
-//! a scene needs ([`plan`], on the proofs of [`reach`]), the integrators ([`integrator`]: local and Whitted, one code path),
+//! a scene needs ([`plan`], on the proofs of [`reach`]), the integrators ([`integrator`]: local and Whitted, one code path; area lights in `area`),
 //! one camera sample and one pixel ([`pixel`]), adaptive anti-aliasing ([`adaptive`], Whitted
 //! 1980), the tiled parallel loop over a frame ([`frame`]), statistics ([`stats`]) and image
 //! output ([`output`]).
 //!
 //! Files depend one way: `frame` → `adaptive` → `pixel` → `integrator` → `plan` →
-//! `reach` → `world`/`settings`/`camera`/`film`.
+//! `reach` → `world`/`settings`/`camera`/`film`; `integrator`, `path` and `plan` → `area` →
+//! `world`.
 #![forbid(unsafe_code)]
 
 pub mod adaptive;
+pub(crate) mod area;
 pub mod camera;
 pub mod exr_header;
 pub mod film;

@@ -1,6 +1,6 @@
 //! The path tracer: unidirectional path tracing of the same scene the local and Whitted
 //! integrators shade (Kajiya 1986, "The rendering equation"; the estimator of pbrt-v4's
-//! `PathIntegrator` without area lights).
+//! `PathIntegrator`).
 //!
 //! At every hit with a diffuse or specular lobe, next-event estimation adds each point and
 //! directional light (delta lights: only a shadow ray can reach them), with the lecture's
@@ -10,6 +10,11 @@
 //! (there are no caustics from point lights in a unidirectional tracer; pbrt and Mitsuba
 //! agree). Then one scattering is sampled: a lobe of the BRDF by importance, or the mirror or
 //! glass branch of the Whitted tracer, each chosen by its share of the albedo's luminance.
+//! Area lights are found both ways: by next-event estimation (stratified samples at the first
+//! hit, one at later ones) and by a BSDF-sampled ray that hits one, the two combined by multiple
+//! importance sampling with the power heuristic (Veach 1995), so no light is counted twice.
+//! Where the vertex's BSDF sample will not look for emitters (the depth cap, no bounces
+//! planned) light sampling alone counts, with weight 1.
 //! A path that escapes carries the background radiance: the constant environment is found by
 //! BSDF sampling alone (cosine-weighted sampling already draws what it would, so there is no
 //! light sample to weigh against and no multiple importance sampling). No ambient term.
@@ -19,16 +24,18 @@
 //! `1 − q`, `q` the largest channel of its throughput clamped to `[0.05, 1]`, and divides the
 //! survivors by `q`: unbiased, with the weight of a surviving path bounded by 20.
 
+use crate::area::{area_shape, emitter_blocks, nearest_emitter, power_heuristic, stratified};
 use crate::integrator::{Oriented, Tracer, orient, shadow_ray};
 use crate::settings::{MIN_SURVIVAL, ROULETTE_AFTER};
 use crate::stats::RenderStats;
 use crate::stream::SampleStream;
 use illum_geometry::SurfaceHit;
-use illum_math::spawn::spawn_ray;
+use illum_math::spawn::{spawn_ray, spawn_ray_to};
 use illum_math::{Ray, Rgb, Vec3A};
 use illum_shading::brdf::luminance;
 use illum_shading::delta::delta_lobes;
-use illum_shading::{LightKind, Lobes};
+use illum_shading::{AreaShape, Light, LightKind, Lobes};
+use std::f32::consts::FRAC_1_PI;
 
 /// The largest f32 below 1.
 const ONE_MINUS_EPSILON: f32 = 1.0 - f32::EPSILON / 2.0;
@@ -38,6 +45,17 @@ const ONE_MINUS_EPSILON: f32 = 1.0 - f32::EPSILON / 2.0;
 enum Bounce {
     Reflection,
     Refraction,
+}
+
+/// The vertex a BSDF-sampled ray left, for weighing an emitter it hits against light sampling.
+#[derive(Clone, Copy)]
+struct BsdfVertex {
+    /// Where the ray started.
+    origin: Vec3A,
+    /// Density of the lobes' sampling of its direction.
+    pdf: f32,
+    /// It was the first hit (which takes each area light's full sample count).
+    first: bool,
 }
 
 fn count(kind: Bounce, stats: &mut RenderStats) {
@@ -62,8 +80,22 @@ impl Tracer<'_> {
         let mut throughput = Rgb::ONE;
         let mut out = Rgb::ZERO;
         let mut bounces = 0u32;
+        // The vertex the current ray was sampled from by the lobes, when light sampling there
+        // was weighed against it; `None` for the camera ray and delta bounces (weight 1).
+        let mut from: Option<BsdfVertex> = None;
         loop {
-            let Some(hit) = world.accel.closest_hit(&ray, f32::INFINITY) else {
+            let hit = world.accel.closest_hit(&ray, f32::INFINITY);
+            if !self.plan.emitters.is_empty() {
+                let t_max = hit.as_ref().map_or(f32::INFINITY, |h| h.t);
+                if let Some((i, e)) = nearest_emitter(world, &self.plan.emitters, &ray, t_max) {
+                    if e.front {
+                        let w = self.emitter_weight(i, from, ray.dir, e.t);
+                        out += throughput * world.lights[i].diffuse * w;
+                    }
+                    break;
+                }
+            }
+            let Some(hit) = hit else {
                 if self.plan.environment {
                     out += throughput * world.background;
                 }
@@ -75,19 +107,31 @@ impl Tracer<'_> {
             let v = -ray.dir;
             let (_, kd) = m.ambient_diffuse_at(hit.point);
             let lobes = Lobes::new(m, kd, self.settings.model);
-            if !lobes.is_black() {
-                out += throughput * self.next_event(&hit, &o, v, &lobes, stats);
-            }
             let at_cap = bounces >= max_depth;
+            if !lobes.is_black() {
+                // The lobes' sample from here looks for emitters unless the cap ends the path.
+                let vertex = Vertex {
+                    first: bounces == 0,
+                    mis: self.plan.scatter && !at_cap,
+                };
+                out += throughput * self.next_event(&hit, &o, v, &lobes, vertex, stream, stats);
+            }
             if at_cap && !self.plan.environment {
                 break;
             }
             // A bounce's four numbers at once, two per hash: the branch choice (reused for
             // the lobe), the direction, and Russian roulette.
             let u: [f32; 4] = stream.next_array();
-            let Some((dir, weight, kind)) = self.scatter(&hit, &o, &ray, &lobes, u, stats) else {
+            let Some((dir, weight, kind, by_lobes)) =
+                self.scatter(&hit, &o, &ray, &lobes, u, stats)
+            else {
                 break;
             };
+            from = (by_lobes && !self.plan.emitters.is_empty()).then(|| BsdfVertex {
+                origin: hit.point,
+                pdf: lobes.pdf(o.shading, dir, v),
+                first: bounces == 0,
+            });
             throughput *= weight;
             if throughput == Rgb::ZERO {
                 break;
@@ -101,7 +145,11 @@ impl Tracer<'_> {
             if at_cap {
                 if let Some(last) = spawn_ray(hit.point, hit.point_error, hit.geom_normal, dir) {
                     count(kind, stats);
-                    if !world.accel.occluded(&last, f32::INFINITY) {
+                    // Emitters are opaque; the ones it meets were counted by light sampling.
+                    let emitters = &self.plan.emitters;
+                    if !world.accel.occluded(&last, f32::INFINITY)
+                        && !emitter_blocks(world, emitters, &last, f32::INFINITY, None)
+                    {
                         out += throughput * world.background;
                     }
                 }
@@ -127,8 +175,9 @@ impl Tracer<'_> {
 
     /// Samples the next direction at `hit` and its weight `f·cos/pdf` (delta branches: their
     /// coefficient), each branch chosen with probability proportional to the luminance of its
-    /// albedo and divided by it. `None` ends the path: nothing scatters, or the sample went
-    /// below the surface (a zero sample, not redrawn).
+    /// albedo and divided by it, and whether the lobes (not a delta branch) drew it. `None`
+    /// ends the path: nothing scatters, or the sample went below the surface (a zero sample,
+    /// not redrawn).
     fn scatter(
         &self,
         hit: &SurfaceHit,
@@ -137,7 +186,7 @@ impl Tracer<'_> {
         lobes: &Lobes<'_>,
         u: [f32; 4],
         stats: &mut RenderStats,
-    ) -> Option<(Vec3A, Rgb, Bounce)> {
+    ) -> Option<(Vec3A, Rgb, Bounce, bool)> {
         let m = &self.world.materials[hit.material as usize];
         let w_lobes = if self.plan.scatter {
             lobes.weight()
@@ -152,7 +201,8 @@ impl Tracer<'_> {
             if !(w_lobes > 0.0) {
                 return None;
             }
-            return Self::sample_lobes(o, ray, lobes, [u[0], u[1], u[2]], 1.0);
+            return Self::sample_lobes(o, ray, lobes, [u[0], u[1], u[2]], 1.0)
+                .map(|(d, w, k)| (d, w, k, true));
         }
         // The normals facing the incoming ray decide refraction, whatever `two_sided` says.
         let (n_in, g_in) = if o.entering {
@@ -173,7 +223,8 @@ impl Tracer<'_> {
             // The choice number rescaled to [0, 1) is uniform given the choice, so it also
             // picks the lobe (pbrt-v4 reuses sample dimensions the same way).
             let u0 = (choice / w_lobes).min(ONE_MINUS_EPSILON);
-            return Self::sample_lobes(o, ray, lobes, [u0, u[1], u[2]], total / w_lobes);
+            return Self::sample_lobes(o, ray, lobes, [u0, u[1], u[2]], total / w_lobes)
+                .map(|(d, w, k)| (d, w, k, true));
         }
         if choice < w_lobes + w_reflect || w_transmit == 0.0 {
             if w_reflect == 0.0 {
@@ -186,13 +237,19 @@ impl Tracer<'_> {
                 // the refraction branch, as in the Whitted tracer.
                 Bounce::Refraction
             };
-            return Some((delta.reflect_dir, delta.reflect * (total / w_reflect), kind));
+            return Some((
+                delta.reflect_dir,
+                delta.reflect * (total / w_reflect),
+                kind,
+                false,
+            ));
         }
         let dir = delta.transmit_dir?;
         Some((
             dir,
             delta.transmit * (total / w_transmit),
             Bounce::Refraction,
+            false,
         ))
     }
 
@@ -215,18 +272,27 @@ impl Tracer<'_> {
     }
 
     /// Next-event estimation: every light the plan keeps, through an unblocked shadow ray,
-    /// `att·π·f·(n·l)` with the light's `Ld` and `Ls` (see `Lobes::direct`).
+    /// `att·π·f·(n·l)` with the light's `Ld` and `Ls` (see `Lobes::direct`); area lights by
+    /// [`Tracer::area_next_event`].
+    #[allow(clippy::too_many_arguments)]
     fn next_event(
         &self,
         hit: &SurfaceHit,
         o: &Oriented,
         v: Vec3A,
         lobes: &Lobes<'_>,
+        vertex: Vertex,
+        stream: &mut SampleStream,
         stats: &mut RenderStats,
     ) -> Rgb {
         let mut out = Rgb::ZERO;
         for (i, light) in self.world.lights.iter().enumerate() {
             if !self.plan.direct[i] {
+                continue;
+            }
+            if let LightKind::Area(a) = &light.kind {
+                let at = (hit, o, v, lobes);
+                out += self.area_next_event(at, i, light, &a.shape, vertex, stream, stats);
                 continue;
             }
             let Some(inc) = light.incidence(hit.point) else {
@@ -244,6 +310,102 @@ impl Tracer<'_> {
         out
     }
 
+    /// Area light `i` at a vertex: its stratified samples (all of them at the first hit, one
+    /// later), each `π·f·(n·l)·L/(π·pdf)` times its power-heuristic weight against the lobes'
+    /// sampling where that looks for emitters (`vertex.mis`; lights that cast shadows only,
+    /// since a BSDF ray cannot pass a blocker).
+    #[allow(clippy::too_many_arguments)]
+    fn area_next_event(
+        &self,
+        (hit, o, v, lobes): (&SurfaceHit, &Oriented, Vec3A, &Lobes<'_>),
+        i: usize,
+        light: &Light,
+        shape: &AreaShape,
+        vertex: Vertex,
+        stream: &mut SampleStream,
+        stats: &mut RenderStats,
+    ) -> Rgb {
+        let (n, grid) = if vertex.first {
+            (self.plan.light_samples[i], self.plan.light_strata[i])
+        } else {
+            (1, (1, 1))
+        };
+        let shadows = self.plan.shadow_rays[i];
+        let weighed = vertex.mis && shadows;
+        let mut sum = Rgb::ZERO;
+        for j in 0..n {
+            let u = stratified(j, grid, stream.next_array());
+            let Some(s) = shape.sample(hit.point, u) else {
+                continue;
+            };
+            let direct = lobes.direct(light, o.shading, s.l, v);
+            if direct == Rgb::ZERO {
+                continue;
+            }
+            if shadows && self.blocked_toward(hit, o, s.point, i, stats) {
+                continue;
+            }
+            let w = if weighed {
+                // The lobes never keep a direction under the true surface.
+                let pdf_bsdf = if s.l.dot(o.geom) > 0.0 {
+                    lobes.pdf(o.shading, s.l, v)
+                } else {
+                    0.0
+                };
+                power_heuristic(n as f32 * s.pdf, pdf_bsdf)
+            } else {
+                1.0
+            };
+            sum += direct * (w / s.pdf);
+        }
+        sum * (FRAC_1_PI / n.max(1) as f32)
+    }
+
+    /// The weight of area light `i`'s radiance reached by a ray in direction `dir` that met it
+    /// at distance `t`: 1 from the camera or a delta bounce, the power heuristic against light
+    /// sampling from a vertex that weighed it (0 for a light that casts no shadows: light
+    /// sampling alone counts it, blockers and all).
+    fn emitter_weight(&self, i: usize, from: Option<BsdfVertex>, dir: Vec3A, t: f32) -> f32 {
+        let Some(from) = from else {
+            return 1.0;
+        };
+        if !self.plan.direct[i] {
+            return 1.0;
+        }
+        if !self.plan.shadow_rays[i] {
+            return 0.0;
+        }
+        let Some(shape) = area_shape(self.world, i) else {
+            return 1.0;
+        };
+        let n = if from.first {
+            self.plan.light_samples[i]
+        } else {
+            1
+        };
+        let pdf_light = n as f32 * shape.pdf_hit(from.origin, dir, t);
+        power_heuristic(from.pdf, pdf_light)
+    }
+
+    /// Whether any surface or another area light lies between the hit and the point `target`
+    /// on area light `i`.
+    fn blocked_toward(
+        &self,
+        hit: &SurfaceHit,
+        o: &Oriented,
+        target: Vec3A,
+        i: usize,
+        stats: &mut RenderStats,
+    ) -> bool {
+        let Some((ray, t_max)) = spawn_ray_to(hit.point, hit.point_error, o.geom, target) else {
+            return false;
+        };
+        stats.rays.shadow += 1;
+        let emitters = &self.plan.emitters;
+        self.world.accel.occluded(&ray, t_max)
+            || emitter_blocks(self.world, emitters, &ray, t_max, Some(i))
+    }
+
     /// Whether any surface lies between the hit and the light (first-blocker query).
     fn blocked(
         &self,
@@ -257,8 +419,19 @@ impl Tracer<'_> {
             return false;
         };
         stats.rays.shadow += 1;
+        let emitters = &self.plan.emitters;
         self.world.accel.occluded(&ray, t_max)
+            || (!emitters.is_empty() && emitter_blocks(self.world, emitters, &ray, t_max, None))
     }
+}
+
+/// What next-event estimation needs to know of a vertex.
+#[derive(Clone, Copy)]
+struct Vertex {
+    /// The path's first hit.
+    first: bool,
+    /// The lobes' sample from here will look for emitters: weigh light samples against it.
+    mis: bool,
 }
 
 #[cfg(test)]

@@ -40,9 +40,11 @@ pub(crate) fn sample(
     let value = match s.integrator {
         // One tracer (integrator.rs): the local integrator is the Whitted tracer with the
         // effect plan's secondary rays off.
+        // Its area lights' samples come from the sample's stream (nothing else draws on it).
         IntegratorKind::Local | IntegratorKind::Whitted => {
             let mut deepest = 0;
-            let value = tracer.radiance(&ray, 0, Rgb::ONE, stats, &mut deepest);
+            let mut stream = SampleStream::new(key.x, key.y, key.index, s.seed);
+            let value = tracer.radiance(&ray, 0, Rgb::ONE, &mut stream, stats, &mut deepest);
             stats.record_tree_depth(deepest);
             value
         }

@@ -7,6 +7,7 @@
 
 use crate::camera::Camera;
 use crate::reach::{light_reach_with, used_materials};
+use crate::sampler::strata;
 use crate::settings::{AaMode, IntegratorKind, RenderSettings};
 use crate::world::World;
 use illum_math::Rgb;
@@ -39,6 +40,13 @@ pub struct EffectPlan {
     pub shadow_rays: Vec<bool>,
     /// Per light: evaluate the distance attenuation `1/(a + b·d + c·d²)`.
     pub attenuation: Vec<bool>,
+    /// Per light: stratified samples per shading point (an area light's `samples`, else the
+    /// settings' `light_samples`; 0 for point and directional lights), and their grid.
+    pub light_samples: Vec<u32>,
+    pub light_strata: Vec<(u32, u32)>,
+    /// The area lights (indices into `World::lights`): rays meet them after the accelerator.
+    /// Empty for a scene of point and directional lights, which then traces what it always did.
+    pub emitters: Vec<usize>,
     /// Some material in use has `ks > 0` (the highlight is evaluated only for those).
     pub specular: bool,
     /// Path tracer: sample diffuse and specular bounces (some material in use has `kd` or
@@ -117,11 +125,19 @@ impl EffectPlan {
             Vec::with_capacity(n),
             Vec::with_capacity(n),
         );
+        let (mut light_samples, mut light_strata, mut emitters) =
+            (Vec::new(), Vec::new(), Vec::new());
         for (i, light) in world.lights.iter().enumerate() {
             let lit = p.direct_light(i, light);
             direct.push(lit);
             shadow_rays.push(p.shadow_rays(i, light, lit));
             attenuation.push(p.distance_attenuation(i, light, lit));
+            let n = p.light_samples(i, light, lit);
+            light_samples.push(n);
+            light_strata.push(strata(n.max(1)));
+            if matches!(light.kind, LightKind::Area(_)) {
+                emitters.push(i);
+            }
         }
         let transmitted_shadows =
             p.transmitted_shadows(&transmitting, shadow_rays.iter().any(|&s| s));
@@ -134,6 +150,9 @@ impl EffectPlan {
             direct,
             shadow_rays,
             attenuation,
+            light_samples,
+            light_strata,
+            emitters,
             specular,
             scatter,
             environment,
@@ -318,10 +337,37 @@ impl Planner<'_> {
             format!("attenuation = {:?}", light.attenuation)
         } else if matches!(light.kind, LightKind::Directional { .. }) {
             "a directional light is not attenuated".into()
+        } else if matches!(light.kind, LightKind::Area(_)) {
+            "an area light is not attenuated: its solid angle falls off with distance".into()
         } else {
             "attenuation is [1, 0, 0]".into()
         };
         self.decide(format!("distance attenuation, light {i}"), on, reason)
+    }
+
+    /// Area light `i`'s samples per shading point, when it lights something (`lit`); no
+    /// decision for point and directional lights (one exact evaluation each).
+    fn light_samples(&mut self, i: usize, light: &Light, lit: bool) -> u32 {
+        let LightKind::Area(a) = &light.kind else {
+            return 0;
+        };
+        let n = a.samples.unwrap_or(self.settings.light_samples).max(1);
+        let source = if a.samples.is_some() {
+            "the light's samples"
+        } else {
+            "[render] light_samples"
+        };
+        let reason = if !lit {
+            "the light lights no visible surface".to_string()
+        } else if self.path {
+            format!(
+                "{n} stratified samples at a path's first hit and 1 at later ones ({source}), each weighed against BSDF sampling by the power heuristic"
+            )
+        } else {
+            format!("{n} stratified samples per shading point ({source})")
+        };
+        self.decide(format!("light samples, light {i}"), lit, reason);
+        if lit { n } else { 0 }
     }
 
     /// Shadow rays that pass through transmissive surfaces (`transmitting`), when any shadow

@@ -7,7 +7,7 @@ use crate::settings::RenderSettings;
 use crate::world::World;
 use illum_geometry::{Primitive, Shape};
 use illum_math::{Rgb, Vec3A};
-use illum_shading::{Light, LightKind};
+use illum_shading::{AreaShape, Light, LightKind};
 
 /// `used[m]`: some primitive of the accelerator carries material `m` — the answer of
 /// `Accel::used_materials`, computed from the world's input primitives when it has them
@@ -97,6 +97,8 @@ const ENCLOSURE_MARGIN: f32 = 1e-3;
 ///    never gets in; on that surface `l·n < 0` (the light is behind it), and every other point
 ///    outside is shadowed by the sphere itself. So the light lights nothing any ray can reach.
 ///
+/// 5., 6. Area lights: see [`area_reach`].
+///
 /// Anything else counts as reachable (the rule never turns off light that could matter).
 pub fn light_reach(
     world: &World,
@@ -162,6 +164,7 @@ pub(crate) fn light_reach_with(
                 );
             }
         }
+        LightKind::Area(a) => area_reach(world, camera, settings, light, &a.shape)?,
         LightKind::Point { position } => {
             for (k, p) in world.primitives.iter().enumerate() {
                 let Shape::Sphere(s) = &p.shape else {
@@ -184,6 +187,64 @@ pub(crate) fn light_reach_with(
                 {
                     return Err(format!(
                         "the point light is enclosed by opaque sphere #{k} and the camera is outside it"
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The area-light rules of [`light_reach`]: (5) a quad light whose front half-space holds no
+/// surface (every primitive bounded and strictly behind its plane, by a margin: a point there
+/// has `cos θ_light ≤ 0` for every point of the light, which then gives it nothing); (6) a sphere
+/// light that casts shadows, wholly inside an opaque sphere with every camera ray origin outside
+/// it (rule 4 for every point of the light).
+fn area_reach(
+    world: &World,
+    camera: &Camera,
+    settings: &RenderSettings,
+    light: &Light,
+    shape: &AreaShape,
+) -> Result<(), String> {
+    match *shape {
+        AreaShape::Quad { corner, normal, .. } => {
+            let behind = world.primitives.iter().all(|p| {
+                let Some((lo, hi)) = p.shape.bounds() else {
+                    return false;
+                };
+                let margin = ENCLOSURE_MARGIN * (hi - lo + corner.abs()).max_element();
+                // The box corner farthest along the normal.
+                let far = Vec3A::select(normal.cmpge(Vec3A::ZERO), hi, lo);
+                (far - corner).dot(normal) < -margin
+            });
+            if behind {
+                return Err(
+                    "every surface lies behind the quad light's emitting side: it lights nothing"
+                        .into(),
+                );
+            }
+        }
+        AreaShape::Sphere { center, radius } => {
+            for (k, p) in world.primitives.iter().enumerate() {
+                let Shape::Sphere(s) = &p.shape else {
+                    continue;
+                };
+                let opaque = world
+                    .materials
+                    .get(p.material as usize)
+                    .is_some_and(|m| m.transmit == Rgb::ZERO);
+                let inside =
+                    (center - s.center).length() + radius < s.radius * (1.0 - ENCLOSURE_MARGIN);
+                let outside = camera_outside(
+                    camera,
+                    settings,
+                    s.center,
+                    s.radius * (1.0 + ENCLOSURE_MARGIN),
+                );
+                if light.cast_shadows && opaque && inside && outside {
+                    return Err(format!(
+                        "the sphere light is enclosed by opaque sphere #{k} and the camera is outside it"
                     ));
                 }
             }

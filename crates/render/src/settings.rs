@@ -67,6 +67,8 @@ pub const MAX_AA_LEVEL: u32 = 8;
 pub const DEFAULT_MIN_WEIGHT: f32 = 1.0 / 255.0;
 /// Default sampling seed.
 pub const DEFAULT_SEED: u64 = 0;
+/// Default light samples per shading point for an area light without its own `samples`.
+pub const DEFAULT_LIGHT_SAMPLES: u32 = 16;
 
 /// Path tracer: bounces before Russian roulette may end a path (`crate::path`).
 pub const ROULETTE_AFTER: u32 = 3;
@@ -98,6 +100,9 @@ pub struct RenderSettings {
     pub min_weight: f32,
     /// Changes the jitter of every pixel; the same seed gives the same bits.
     pub seed: u64,
+    /// Stratified samples per shading point of an area light that does not give its own
+    /// `samples` (the path tracer takes them at the first hit and one at later ones).
+    pub light_samples: u32,
     /// Render only this window of the frame (tiles for job schedulers); `None` = whole frame.
     pub window: Option<PixelWindow>,
     /// Fixed AA: trace only samples `A..B` of each pixel's `spp` (a slice of a progressive
@@ -122,6 +127,7 @@ impl Default for RenderSettings {
             aa_max_level: DEFAULT_AA_MAX_LEVEL,
             min_weight: DEFAULT_MIN_WEIGHT,
             seed: DEFAULT_SEED,
+            light_samples: DEFAULT_LIGHT_SAMPLES,
             window: None,
             sample_range: None,
         }

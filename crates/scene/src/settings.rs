@@ -26,6 +26,7 @@ pub const RENDER_KEYS: &[&str] = &[
     "aa_threshold",
     "aa_max_level",
     "aa_max_depth",
+    "light_samples",
 ];
 
 /// The words of the keys that choose among a few values.
@@ -84,6 +85,7 @@ pub fn render(t: &Table<'_, '_>, limits: &Limits) -> Result<RenderTable> {
         aa_max_level: aa_max_level(t, d.aa_max_level)?,
         min_weight: t.or("min_weight", d.min_weight, |v| v.non_negative())?,
         seed: t.or("seed", d.seed, |v| v.u64())?,
+        light_samples: t.or("light_samples", d.light_samples, at_least_1("light sample"))?,
         window: None,
         sample_range: None,
     };

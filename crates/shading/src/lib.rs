@@ -1,13 +1,15 @@
 //! illum-shading: how a lit point looks.
 //!
 //! Owns materials ([`Material`], with the optional checker texture), lights ([`Light`]: point
-//! and directional, with the lecture's distance attenuation `1/(a + b·d + c·d²)`), the local
+//! and directional, with the lecture's distance attenuation `1/(a + b·d + c·d²)`; sphere and quad
+//! area lights, [`area`]), the local
 //! reflection models behind one interface ([`ReflectionModel`]: Phong and Blinn-Phong, exactly as
 //! the textbook writes them) and the dielectric Fresnel equations ([`fresnel`]). Everything here
 //! is a pure function of vectors and coefficients: visibility (shadow rays) is the integrator's
 //! business, one crate up.
 #![forbid(unsafe_code)]
 
+pub mod area;
 pub mod brdf;
 pub mod delta;
 pub mod fresnel;
@@ -16,6 +18,7 @@ pub mod material;
 pub mod model;
 pub mod warp;
 
+pub use area::{AreaLight, AreaSample, AreaShape, EmitterHit};
 pub use brdf::{Lobes, Scatter};
 pub use delta::Delta;
 pub use light::{Incidence, Light, LightKind};

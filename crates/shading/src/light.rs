@@ -1,5 +1,7 @@
-//! Lights: the lecture's light model, nine coefficients per light (La, Ld, Ls per channel).
+//! Lights: the lecture's light model, nine coefficients per light (La, Ld, Ls per channel),
+//! and area lights (`crate::area`) whose radiance is their `Ld` = `Ls`.
 
+use crate::area::AreaLight;
 use illum_math::{Rgb, Vec3A};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -8,6 +10,9 @@ pub enum LightKind {
     Point { position: Vec3A },
     /// A light at infinity; `direction` is the unit direction the light *travels*. No attenuation.
     Directional { direction: Vec3A },
+    /// A sphere or quad of constant radiance (`diffuse` = `specular`, W/(m²·sr)), sampled over
+    /// its solid angle; no attenuation (its solid angle falls off by itself).
+    Area(AreaLight),
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -15,7 +20,7 @@ pub struct Light {
     pub kind: LightKind,
     /// La: ambient intensity (never attenuated, never shadowed).
     pub ambient: Rgb,
-    /// Ld: diffuse intensity.
+    /// Ld: diffuse intensity (an area light's radiance).
     pub diffuse: Rgb,
     /// Ls: specular intensity.
     pub specular: Rgb,
@@ -39,7 +44,11 @@ pub struct Incidence {
 impl Light {
     /// True when the attenuation is the identity `[1, 0, 0]` (the effect plan skips it).
     pub fn is_unattenuated(&self) -> bool {
-        self.attenuation == [1.0, 0.0, 0.0] || matches!(self.kind, LightKind::Directional { .. })
+        self.attenuation == [1.0, 0.0, 0.0]
+            || matches!(
+                self.kind,
+                LightKind::Directional { .. } | LightKind::Area(_)
+            )
     }
 
     /// `att = 1/(a + b·d + c·d²)`.
@@ -51,10 +60,12 @@ impl Light {
 
     /// The light as seen from `p`, or `None` when it cannot light `p`: a point light at `p`
     /// itself (no direction) or an attenuation that is not a finite positive number there
-    /// (e.g. `[0, 0, 1]` at d → 0).
+    /// (e.g. `[0, 0, 1]` at d → 0). `None` for an area light, which has no one direction
+    /// (it is sampled, `crate::area`).
     #[inline]
     pub fn incidence(&self, p: Vec3A) -> Option<Incidence> {
         match self.kind {
+            LightKind::Area(_) => None,
             LightKind::Directional { direction } => Some(Incidence {
                 l: -direction,
                 distance: f32::INFINITY,

@@ -201,7 +201,8 @@ fn first_bounce_of_the_lecture_brdf_is_the_local_model() {
             for x in 0..local.width {
                 let ray = cam.ray(x as f32 + 0.5, y as f32 + 0.5, 16, 16).unwrap();
                 let mut deepest = 0;
-                let want = t.radiance(&ray, 0, Rgb::ONE, &mut stats, &mut deepest);
+                let mut stream = SampleStream::new(x, y, 0, 0);
+                let want = t.radiance(&ray, 0, Rgb::ONE, &mut stream, &mut stats, &mut deepest);
                 let got = t.path_radiance(&ray, &mut SampleStream::new(x, y, 0, 0), &mut stats);
                 assert_eq!(got, want, "{model:?} pixel ({x}, {y})");
                 lit += usize::from(want.max_element() > 0.0);
@@ -285,7 +286,15 @@ fn transmissive_surfaces_block_shadow_rays() {
     let mut stats = RenderStats::with_depth(0);
     let down = |x: f32| Ray::new(Vec3A::new(x, 1.0, 0.0), -Vec3A::Y).unwrap();
     let mut deepest = 0;
-    let local = t.radiance(&down(0.0), 0, Rgb::ONE, &mut stats, &mut deepest);
+    let mut stream = SampleStream::new(0, 0, 0, 0);
+    let local = t.radiance(
+        &down(0.0),
+        0,
+        Rgb::ONE,
+        &mut stream,
+        &mut stats,
+        &mut deepest,
+    );
     assert!(
         (local - Rgb::splat(0.8)).abs().max_element() < 1e-6,
         "local: {local}"
