@@ -34,6 +34,6 @@ pub use camera::{Camera, Projection};
 pub use film::{Film, PixelWindow};
 pub use frame::{Hooks, RenderOutput, ThreadTime, render, render_with_names, render_with_plan};
 pub use plan::EffectPlan;
-pub use settings::{AaMode, IntegratorKind, RenderSettings};
+pub use settings::{AaMode, IntegratorKind, LightSampling, RenderSettings};
 pub use stats::{RayCounts, RenderStats};
 pub use world::{Scene, World};

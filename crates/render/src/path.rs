@@ -26,7 +26,7 @@
 
 use crate::area::{area_shape, emitter_blocks, nearest_emitter, power_heuristic, stratified};
 use crate::integrator::{Oriented, Tracer, orient, shadow_ray};
-use crate::settings::{MIN_SURVIVAL, ROULETTE_AFTER};
+use crate::settings::{LightSampling, MIN_SURVIVAL, ROULETTE_AFTER};
 use crate::stats::RenderStats;
 use crate::stream::SampleStream;
 use illum_geometry::SurfaceHit;
@@ -112,7 +112,7 @@ impl Tracer<'_> {
                 // The lobes' sample from here looks for emitters unless the cap ends the path.
                 let vertex = Vertex {
                     first: bounces == 0,
-                    mis: self.plan.scatter && !at_cap,
+                    bsdf_follows: self.plan.scatter && !at_cap,
                 };
                 out += throughput * self.next_event(&hit, &o, v, &lobes, vertex, stream, stats);
             }
@@ -312,7 +312,7 @@ impl Tracer<'_> {
 
     /// Area light `i` at a vertex: its stratified samples (all of them at the first hit, one
     /// later), each `π·f·(n·l)·L/(π·pdf)` times its power-heuristic weight against the lobes'
-    /// sampling where that looks for emitters (`vertex.mis`; lights that cast shadows only,
+    /// sampling where that looks for emitters (`vertex.bsdf_follows`; lights that cast shadows only,
     /// since a BSDF ray cannot pass a blocker).
     #[allow(clippy::too_many_arguments)]
     fn area_next_event(
@@ -331,7 +331,12 @@ impl Tracer<'_> {
             (1, (1, 1))
         };
         let shadows = self.plan.shadow_rays[i];
-        let weighed = vertex.mis && shadows;
+        let weighed = match self.settings.light_sampling {
+            LightSampling::Mis => vertex.bsdf_follows && shadows,
+            LightSampling::LightOnly => false,
+            LightSampling::BsdfOnly if vertex.bsdf_follows && shadows => return Rgb::ZERO,
+            LightSampling::BsdfOnly => false,
+        };
         let mut sum = Rgb::ZERO;
         for j in 0..n {
             let u = stratified(j, grid, stream.next_array());
@@ -374,6 +379,11 @@ impl Tracer<'_> {
         }
         if !self.plan.shadow_rays[i] {
             return 0.0;
+        }
+        match self.settings.light_sampling {
+            LightSampling::Mis => {}
+            LightSampling::LightOnly => return 0.0,
+            LightSampling::BsdfOnly => return 1.0,
         }
         let Some(shape) = area_shape(self.world, i) else {
             return 1.0;
@@ -431,7 +441,7 @@ struct Vertex {
     /// The path's first hit.
     first: bool,
     /// The lobes' sample from here will look for emitters: weigh light samples against it.
-    mis: bool,
+    bsdf_follows: bool,
 }
 
 #[cfg(test)]

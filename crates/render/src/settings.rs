@@ -48,6 +48,18 @@ impl AaMode {
     }
 }
 
+/// How the path tracer finds area lights. Not a scene key or flag: tests and studies set it
+/// to measure each strategy alone against their combination.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum LightSampling {
+    /// Light samples and BSDF samples weighed by the power heuristic (Veach 1995).
+    Mis,
+    /// Light samples alone (weight 1); a BSDF-sampled ray that hits a light adds nothing.
+    LightOnly,
+    /// BSDF samples alone: no light samples for area lights where the path goes on.
+    BsdfOnly,
+}
+
 /// Default image width in pixels.
 pub const DEFAULT_WIDTH: u32 = 800;
 /// Default image height in pixels.
@@ -103,6 +115,8 @@ pub struct RenderSettings {
     /// Stratified samples per shading point of an area light that does not give its own
     /// `samples` (the path tracer takes them at the first hit and one at later ones).
     pub light_samples: u32,
+    /// The path tracer's strategy for area lights (default [`LightSampling::Mis`]).
+    pub light_sampling: LightSampling,
     /// Render only this window of the frame (tiles for job schedulers); `None` = whole frame.
     pub window: Option<PixelWindow>,
     /// Fixed AA: trace only samples `A..B` of each pixel's `spp` (a slice of a progressive
@@ -128,6 +142,7 @@ impl Default for RenderSettings {
             min_weight: DEFAULT_MIN_WEIGHT,
             seed: DEFAULT_SEED,
             light_samples: DEFAULT_LIGHT_SAMPLES,
+            light_sampling: LightSampling::Mis,
             window: None,
             sample_range: None,
         }

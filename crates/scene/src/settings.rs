@@ -88,6 +88,7 @@ pub fn render(t: &Table<'_, '_>, limits: &Limits) -> Result<RenderTable> {
         light_samples: t.or("light_samples", d.light_samples, at_least_1("light sample"))?,
         window: None,
         sample_range: None,
+        ..d
     };
     check_limits(t, &settings, limits)?;
     Ok(RenderTable {
