@@ -109,6 +109,10 @@ pub struct SettingsArgs {
     #[arg(long, allow_negative_numbers = true, help = scene_default(
         "Adaptive depth control threshold; 0 disables it", min_weight_default()))]
     pub min_weight: Option<f32>,
+    #[arg(long, value_parser = positive_u32, allow_negative_numbers = true, help = scene_default(
+        "Area lights: stratified samples per shading point (a light's own `samples` wins)",
+        d().light_samples))]
+    pub light_samples: Option<u32>,
 }
 
 /// The settings every rendering command lets a flag override: model, size, seed, threads.

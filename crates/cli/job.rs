@@ -258,6 +258,9 @@ pub fn apply_overrides(scene: &mut Scene, a: &SettingsArgs) -> Result<(), Failur
     if let Some(d) = a.max_depth {
         s.max_depth = d;
     }
+    if let Some(n) = a.light_samples {
+        s.light_samples = n;
+    }
     if let Some(w) = a.min_weight {
         if !(w >= 0.0 && w.is_finite()) {
             return Err(Failure::input(format!(
