@@ -49,6 +49,18 @@ impl AaMode {
     }
 }
 
+/// How the path tracer finds area lights. Not a scene key or flag: tests and studies set it
+/// to measure each strategy alone against their combination.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum LightSampling {
+    /// Light samples and BSDF samples weighed by the power heuristic (Veach 1995).
+    Mis,
+    /// Light samples alone (weight 1); a BSDF-sampled ray that hits a light adds nothing.
+    LightOnly,
+    /// BSDF samples alone: no light samples for area lights where the path goes on.
+    BsdfOnly,
+}
+
 /// Default image width in pixels.
 pub const DEFAULT_WIDTH: u32 = 800;
 /// Default image height in pixels.
@@ -70,6 +82,8 @@ pub const DEFAULT_MIN_WEIGHT: f32 = 1.0 / 255.0;
 pub const DEFAULT_SEED: u64 = 0;
 /// Default exposure in stops: radiance as rendered.
 pub const DEFAULT_EXPOSURE: f32 = 0.0;
+/// Default light samples per shading point for an area light without its own `samples`.
+pub const DEFAULT_LIGHT_SAMPLES: u32 = 16;
 
 /// Path tracer: bounces before Russian roulette may end a path (`crate::path`).
 pub const ROULETTE_AFTER: u32 = 3;
@@ -101,6 +115,11 @@ pub struct RenderSettings {
     pub min_weight: f32,
     /// Changes the jitter of every pixel; the same seed gives the same bits.
     pub seed: u64,
+    /// Stratified samples per shading point of an area light that does not give its own
+    /// `samples` (the path tracer takes them at the first hit and one at later ones).
+    pub light_samples: u32,
+    /// The path tracer's strategy for area lights (default [`LightSampling::Mis`]).
+    pub light_sampling: LightSampling,
     /// Render only this window of the frame (tiles for job schedulers); `None` = whole frame.
     pub window: Option<PixelWindow>,
     /// Fixed AA: trace only samples `A..B` of each pixel's `spp` (a slice of a progressive
@@ -130,6 +149,8 @@ impl Default for RenderSettings {
             aa_max_level: DEFAULT_AA_MAX_LEVEL,
             min_weight: DEFAULT_MIN_WEIGHT,
             seed: DEFAULT_SEED,
+            light_samples: DEFAULT_LIGHT_SAMPLES,
+            light_sampling: LightSampling::Mis,
             window: None,
             sample_range: None,
             exposure: DEFAULT_EXPOSURE,
