@@ -159,6 +159,10 @@ pub struct SettingsArgs {
     pub min_weight: Option<f32>,
     #[command(flatten)]
     pub tone: ToneArgs,
+    #[arg(long, value_parser = positive_u32, allow_negative_numbers = true, help = scene_default(
+        "Area lights: stratified samples per shading point (a light's own `samples` wins)",
+        d().light_samples))]
+    pub light_samples: Option<u32>,
 }
 
 /// The settings every rendering command lets a flag override: model, size, seed, threads, lens.
