@@ -22,6 +22,10 @@ pub struct CompareArgs {
         "Adaptive depth control threshold; 0 disables it",
         illum_study::ladder::min_weight_label(RenderSettings::default().min_weight)))]
     pub min_weight: Option<f32>,
+    #[arg(long, value_parser = positive_u32, allow_negative_numbers = true, help = scene_default(
+        "Area lights: stratified samples per shading point (a light's own `samples` wins)",
+        RenderSettings::default().light_samples))]
+    pub light_samples: Option<u32>,
     /// Samples per pixel of the path-traced ground truth (local | Whitted | path, the errors
     /// against it and the fitted ambient); 0 skips it [default: 64]
     #[arg(long, default_value_t = 64, value_parser = non_negative_u32)]
@@ -34,6 +38,7 @@ pub fn run(a: &CompareArgs) -> Result<(), Failure> {
     settings.spp = a.spp;
     settings.max_depth = a.max_depth;
     settings.min_weight = a.min_weight;
+    settings.light_samples = a.light_samples;
     // Anti-aliasing stays as the scene sets it (the study ladder sweeps it explicitly).
     let job = Job::for_measurement(c, settings)?;
     let pool = job.pool()?;

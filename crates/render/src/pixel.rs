@@ -68,11 +68,10 @@ pub(crate) fn sample(
     // One arm per integrator, each in its own file.
     let value = match s.integrator {
         // One tracer (integrator.rs): the local integrator is the Whitted tracer with the
-        // effect plan's secondary rays off.
-        // Its area lights' samples come from the sample's stream (nothing else draws on it).
+        // effect plan's secondary rays off. Its area lights' samples come from the sample's
+        // stream, after the lens's.
         IntegratorKind::Local | IntegratorKind::Whitted => {
             let mut deepest = 0;
-            let mut stream = SampleStream::new(key.x, key.y, key.index, s.seed);
             let value = tracer.radiance(&ray, 0, Rgb::ONE, &mut stream, stats, &mut deepest);
             stats.record_tree_depth(deepest);
             value

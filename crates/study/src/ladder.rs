@@ -20,22 +20,27 @@
 //!    quarter and a half of the scene's aperture, at its focus distance, top depth,
 //!    `min_weight` 0, spp 16 (depth of field needs samples; the spp sweep shows how many the
 //!    scene's own aperture needs). A lens scene has no `aa_threshold` sweep: with a lens,
-//!    adaptive anti-aliasing takes fixed samples (the effect plan says why).
+//!    adaptive anti-aliasing takes fixed samples (the effect plan says why);
+//! 8. `light_samples`, only for scenes with area lights: 1, 4, 16, 64 samples per shading
+//!    point of every area light (its own `samples` overridden), top depth, `min_weight` 0,
+//!    spp 1.
 //!
 //! A setting appears once: where a sweep would repeat a setting an earlier sweep already has,
 //! the row is not repeated: `min_weight` 0 and spp 1 are the last row of step 2. So the full
 //! ladder has `top_depth + 13` rows (1 + top_depth + 1 + 4 + 3 + 4): 21 at the default top depth
-//! 8, 8 more (29) with the tessellation sweep, and a lens scene 3 aperture rows for the 4
-//! adaptive ones (20). The reference is the most accurate setting:
+//! 8, 8 more (29) with the tessellation sweep, a lens scene 3 aperture rows for the 4
+//! adaptive ones (20), and a scene with area lights 4 more. The reference is the most accurate setting:
 //! Whitted, top depth, `min_weight` 0, the largest spp (the last row of step 4).
 //!
 //! Tessellation is a property of the scene's geometry, not of `RenderSettings`: a row with
 //! `tessellation` set renders a copy of the world whose parametric surfaces are re-gridded
 //! ([`Setting::world`]); its time is the render's, the BVH rebuild is not counted. The
-//! aperture is the camera's ([`Setting::camera`]).
+//! aperture is the camera's ([`Setting::camera`]); a `light_samples` row sets the render's
+//! `light_samples` and renders a copy of the world without the lights' own `samples`.
 
 use illum_geometry::{Parametric, Primitive, Shape};
 use illum_render::{AaMode, Camera, IntegratorKind, RenderSettings, World};
+use illum_shading::LightKind;
 
 /// Which knob a row of the ladder varies.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -47,6 +52,7 @@ pub enum Sweep {
     AaThreshold,
     Tessellation,
     Aperture,
+    LightSamples,
 }
 
 impl Sweep {
@@ -59,6 +65,7 @@ impl Sweep {
             Sweep::AaThreshold => "aa_threshold",
             Sweep::Tessellation => "tessellation",
             Sweep::Aperture => "aperture_radius",
+            Sweep::LightSamples => "light_samples",
         }
     }
 }
@@ -80,10 +87,13 @@ pub struct Setting {
     /// `Some(r)`: the camera's lens at aperture radius `r` (0 = pinhole), its focus distance
     /// kept; `None`: the camera as the scene has it.
     pub aperture: Option<f32>,
+    /// `Some(n)`: `n` samples per shading point of every area light; `None`: as the scene
+    /// has them.
+    pub light_samples: Option<u32>,
 }
 
 /// The knob columns of `study.csv`, in order.
-pub const KNOBS: [&str; 8] = [
+pub const KNOBS: [&str; 9] = [
     "integrator",
     "max_depth",
     "min_weight",
@@ -92,6 +102,7 @@ pub const KNOBS: [&str; 8] = [
     "tessellation",
     "exact",
     "aperture_radius",
+    "light_samples",
 ];
 
 /// Adaptive AA thresholds of the full ladder (largest sRGB channel difference), loose to strict.
@@ -104,6 +115,8 @@ pub const TESSELLATIONS: [u32; 4] = [4, 8, 16, 32];
 pub const APERTURE_FRACTIONS: [f32; 3] = [0.0, 0.25, 0.5];
 /// Samples per pixel of the aperture rows.
 pub const APERTURE_SPP: u32 = 16;
+/// Area-light samples per shading point of the full ladder (scenes with area lights only).
+pub const LIGHT_SAMPLES: [u32; 4] = [1, 4, 16, 64];
 
 /// `min_weight` thresholds of the full ladder, as (denominator, label): 0 first, then the
 /// adaptive-depth thresholds from strict to loose (1/255 is POV-Ray's `adc_bailout` default).
@@ -145,6 +158,7 @@ impl Setting {
             aa,
             aa_threshold,
             aa_max_level,
+            light_samples: self.light_samples.unwrap_or(base.light_samples),
             window: None,
             ..*base
         }
@@ -153,6 +167,9 @@ impl Setting {
     /// The world this point renders: `base` itself, or for a tessellation row a copy whose
     /// parametric surfaces are re-gridded (and the accelerator rebuilt).
     pub fn world(&self, base: &World) -> Option<World> {
+        if self.light_samples.is_some() {
+            return own_samples_cleared(base);
+        }
         let (n, exact) = self.tessellation?;
         let prims: Vec<Primitive> = base
             .primitives
@@ -199,6 +216,9 @@ impl Setting {
         if let Some(r) = self.aperture {
             label.push_str(&format!(" ap{r}"));
         }
+        if let Some(n) = self.light_samples {
+            label.push_str(&format!(" ls{n}"));
+        }
         label
     }
 
@@ -216,7 +236,7 @@ impl Setting {
     }
 
     /// The knob values as CSV fields, in [`KNOBS`] order.
-    pub fn knob_values(&self) -> [String; 8] {
+    pub fn knob_values(&self) -> [String; 9] {
         [
             self.integrator.name().to_string(),
             self.max_depth.to_string(),
@@ -230,8 +250,26 @@ impl Setting {
                 .map_or_else(|| "scene".to_string(), |(_, e)| e.to_string()),
             self.aperture
                 .map_or_else(|| "scene".to_string(), |r| r.to_string()),
+            self.light_samples
+                .map_or_else(|| "scene".to_string(), |n| n.to_string()),
         ]
     }
+}
+
+/// A copy of `base` whose area lights take the render's `light_samples`, or `None` when none
+/// has samples of its own (then `base` itself renders the same).
+fn own_samples_cleared(base: &World) -> Option<World> {
+    let own = |k: &LightKind| matches!(k, LightKind::Area(a) if a.samples.is_some());
+    if !base.lights.iter().any(|l| own(&l.kind)) {
+        return None;
+    }
+    let mut world = base.clone();
+    for light in &mut world.lights {
+        if let LightKind::Area(a) = &mut light.kind {
+            a.samples = None;
+        }
+    }
+    Some(world)
 }
 
 /// What the ladder needs to know of a scene to choose its sweeps.
@@ -241,6 +279,8 @@ pub struct LadderScene {
     pub parametric: bool,
     /// The camera's thin-lens aperture radius, if it has a lens (the aperture sweep).
     pub aperture_radius: Option<f32>,
+    /// The scene has area lights (the light_samples sweep).
+    pub area_lights: bool,
 }
 
 impl LadderScene {
@@ -252,6 +292,10 @@ impl LadderScene {
                 .iter()
                 .any(|p| matches!(p.shape, Shape::Parametric(_))),
             aperture_radius: camera.lens().map(|l| l.aperture_radius),
+            area_lights: world
+                .lights
+                .iter()
+                .any(|l| matches!(l.kind, LightKind::Area(_))),
         }
     }
 }
@@ -264,6 +308,7 @@ struct Sweeps<'a> {
     aa: &'a [f32],
     tess: &'a [u32],
     apertures: &'a [f32],
+    light_samples: &'a [u32],
 }
 
 /// One row of the ladder.
@@ -301,12 +346,18 @@ impl Ladder {
         let apertures: Vec<f32> = lens.map_or_else(Vec::new, |r| {
             APERTURE_FRACTIONS.iter().map(|f| f * r).collect()
         });
+        let light_samples: &[u32] = if scene.area_lights {
+            &LIGHT_SAMPLES
+        } else {
+            &[]
+        };
         let sweeps = Sweeps {
             weights: &weights,
             spps: &SPPS,
             aa,
             tess,
             apertures: &apertures,
+            light_samples,
         };
         Ladder::build(top_depth, &sweeps)
     }
@@ -319,6 +370,7 @@ impl Ladder {
             aa: &[],
             tess: &[],
             apertures: &[],
+            light_samples: &[],
         };
         Ladder::build(2, &sweeps)
     }
@@ -330,6 +382,7 @@ impl Ladder {
             aa,
             tess,
             apertures,
+            light_samples,
         } = *sw;
         let whitted = |max_depth, min_weight, spp| Setting {
             integrator: IntegratorKind::Whitted,
@@ -339,6 +392,7 @@ impl Ladder {
             aa_threshold: None,
             tessellation: None,
             aperture: None,
+            light_samples: None,
         };
         let mut steps: Vec<Step> = Vec::new();
         let mut push = |sweep, setting: Setting| {
@@ -356,6 +410,7 @@ impl Ladder {
                 aa_threshold: None,
                 tessellation: None,
                 aperture: None,
+                light_samples: None,
             },
         );
         for d in 0..=top_depth {
@@ -396,7 +451,15 @@ impl Ladder {
                 },
             );
         }
-        // The light_samples sweep (area lights) goes here.
+        for &n in light_samples {
+            push(
+                Sweep::LightSamples,
+                Setting {
+                    light_samples: Some(n),
+                    ..whitted(top_depth, 0.0, 1)
+                },
+            );
+        }
         let top_spp = spps.iter().copied().max().unwrap_or(1);
         let reference = steps
             .iter()
@@ -426,6 +489,7 @@ mod tests {
             &LadderScene {
                 parametric: true,
                 aperture_radius: None,
+                area_lights: false,
             },
         );
         let tess: Vec<String> = p
@@ -474,6 +538,7 @@ mod tests {
             &LadderScene {
                 parametric: false,
                 aperture_radius: Some(0.2),
+                area_lights: false,
             },
         );
         assert_eq!(l.steps.len(), 20, "21 − 4 adaptive rows + 3 aperture rows");
@@ -523,6 +588,44 @@ mod tests {
     }
 
     #[test]
+    fn an_area_light_scene_sweeps_light_samples_over_the_lights_own() {
+        let l = Ladder::for_scene(
+            8,
+            &LadderScene {
+                area_lights: true,
+                ..LadderScene::default()
+            },
+        );
+        assert_eq!(l.steps.len(), 25);
+        let rows: Vec<String> = l
+            .steps
+            .iter()
+            .filter(|s| s.sweep == Sweep::LightSamples)
+            .map(|s| s.setting.label())
+            .collect();
+        assert_eq!(
+            rows,
+            [1, 4, 16, 64].map(|n| format!("whitted d8 w0 1spp ls{n}"))
+        );
+        let scene = illum_scene::load_str(
+            "[camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\n\
+             [[light]]\nkind = \"sphere\"\ncenter = [0, 2, 0]\nradius = 0.5\n\
+             radiance = [1, 1, 1]\nsamples = 3\n",
+            std::path::Path::new("t.toml"),
+        )
+        .expect("valid scene")
+        .scene;
+        let row = l.steps.last().unwrap().setting;
+        assert_eq!(row.apply(&scene.settings).light_samples, 64);
+        let world = row
+            .world(&scene.world)
+            .expect("the light's own samples cleared");
+        assert!(matches!(world.lights[0].kind, LightKind::Area(a) if a.samples.is_none()));
+        assert!(LadderScene::of(&scene.world, &scene.camera).area_lights);
+        assert!(l.steps[0].setting.world(&scene.world).is_none());
+    }
+
+    #[test]
     fn quick_ladder() {
         let l = Ladder::quick();
         let labels: Vec<String> = l.steps.iter().map(|s| s.setting.label()).collect();
@@ -558,6 +661,7 @@ mod tests {
             aa_threshold: None,
             tessellation: None,
             aperture: None,
+            light_samples: Some(5),
         }
         .apply(&base);
         assert_eq!(
@@ -565,6 +669,7 @@ mod tests {
             (IntegratorKind::Whitted, 3, 1.0 / 64.0, 16)
         );
         assert_eq!((s.width, s.height, s.seed, s.model), (7, 5, 42, base.model));
+        assert_eq!(s.light_samples, 5);
         assert_eq!(min_weight_label(1.0 / 255.0), "1/255");
         assert_eq!(min_weight_label(0.3), "0.3");
     }

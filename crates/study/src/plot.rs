@@ -43,6 +43,7 @@ fn sweep_color(s: crate::ladder::Sweep) -> RGBColor {
         AaThreshold => RGBColor(214, 39, 40),
         Tessellation => RGBColor(255, 127, 14),
         Aperture => RGBColor(23, 190, 207),
+        LightSamples => RGBColor(188, 189, 34),
     }
 }
 
