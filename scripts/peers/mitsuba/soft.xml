@@ -39,7 +39,7 @@
     </shape>
 
     <shape type="sphere">   <!-- illum's sphere light -->
-        <point name="center" x="2.6" y="1.4" z="1.2"/>
+        <point name="center" x="1.6" y="1.2" z="1.2"/>
         <float name="radius" value="0.2"/>
         <emitter type="area"><rgb name="radiance" value="20, 16, 10"/></emitter>
         <bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf>
