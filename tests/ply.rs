@@ -131,11 +131,7 @@ fn ply_binary(m: &Mesh, big: bool, with_normals: bool) -> Vec<u8> {
     };
     let mut out = ply_header(m, format, with_normals).into_bytes();
     let order = |b: [u8; 4]| {
-        if big {
-            b
-        } else {
-            [b[3], b[2], b[1], b[0]]
-        }
+        if big { b } else { [b[3], b[2], b[1], b[0]] }
     };
     for i in 0..m.positions.len() {
         for c in vertex(m, i, with_normals) {
@@ -176,9 +172,16 @@ fn the_same_mesh_as_ply_and_as_obj_gives_the_same_image_bits() {
     let m = mesh();
     for with_normals in [true, false] {
         let tag = if with_normals { "smooth" } else { "flat" };
-        let reference = render_mesh(&dir, &format!("{tag}.obj"), obj(&m, with_normals).as_bytes());
+        let reference = render_mesh(
+            &dir,
+            &format!("{tag}.obj"),
+            obj(&m, with_normals).as_bytes(),
+        );
         let lit = reference.iter().filter(|p| p[0] != 0).count();
-        assert!(lit > reference.len() / 3, "{tag}: the mesh covers the view ({lit} lit)");
+        assert!(
+            lit > reference.len() / 3,
+            "{tag}: the mesh covers the view ({lit} lit)"
+        );
         for (name, bytes) in [
             (format!("{tag}.ply"), ply_ascii(&m, with_normals)),
             (format!("{tag}-le.ply"), ply_binary(&m, false, with_normals)),
@@ -218,7 +221,10 @@ fn the_shipped_ply_loads_with_its_warnings() {
         "{err}"
     );
     let st = read_stats(&json);
-    assert_eq!(st["bvh"]["mesh_triangles"], 5, "two quads and a triangle → 5 triangles");
+    assert_eq!(
+        st["bvh"]["mesh_triangles"], 5,
+        "two quads and a triangle → 5 triangles"
+    );
     assert_eq!(st["nonfinite_samples"], 0);
 }
 
@@ -238,7 +244,11 @@ fn truncated_and_corrupt_ply_files_exit_2_naming_the_file_and_the_key() {
     let cases: Vec<(&str, Vec<u8>, &str)> = vec![
         ("truncated", good[..good.len() - 3].to_vec(), "truncated"),
         ("header only", good[..good.len() / 8].to_vec(), ""),
-        ("garbage", (0..4000u32).map(|i| (i * 7919 % 251) as u8).collect(), "not a PLY header"),
+        (
+            "garbage",
+            (0..4000u32).map(|i| (i * 7919 % 251) as u8).collect(),
+            "not a PLY header",
+        ),
         ("empty", Vec::new(), "not a PLY header"),
         ("index out of range", out_of_range, "refers to vertex 999"),
     ];

@@ -43,7 +43,11 @@ fn aces(x: f64) -> f64 {
 fn colour(png: &Path) -> [u8; 3] {
     let img = read_png(png);
     let first = img.get_pixel(0, 0).0;
-    assert!(img.pixels().all(|p| p.0 == first), "{}: one colour", png.display());
+    assert!(
+        img.pixels().all(|p| p.0 == first),
+        "{}: one colour",
+        png.display()
+    );
     first
 }
 
@@ -62,10 +66,20 @@ fn png_bytes_follow_each_curve_in_closed_form() {
         // x/(1+x): 0.2, 0.5, 0.75.
         (&["--tonemap", "reinhard"], reinhard, 0.0, [124, 188, 225]),
         // 2x/(1+2x): 1/3, 2/3, 6/7.
-        (&["--tonemap", "reinhard", "--exposure", "1"], reinhard, 1.0, [156, 213, 238]),
+        (
+            &["--tonemap", "reinhard", "--exposure", "1"],
+            reinhard,
+            1.0,
+            [156, 213, 238],
+        ),
         // Narkowicz: 0.25 → 0.3864, 1 → 2.54/3.16 = 0.8038, 3 → 0.9560.
         (&["--tonemap", "aces"], aces, 0.0, [165, 232, 250]),
-        (&["--tonemap", "aces", "--exposure", "-1"], aces, -1.0, [115, 206, 241]),
+        (
+            &["--tonemap", "aces", "--exposure", "-1"],
+            aces,
+            -1.0,
+            [115, 206, 241],
+        ),
     ];
     for (i, (flags, curve, ev, want)) in cases.iter().enumerate() {
         let closed = BACKGROUND.map(|c| srgb8(curve(c * 2f64.powf(*ev))));
@@ -83,7 +97,11 @@ fn the_render_keys_equal_the_flags_and_the_default_png_is_unchanged() {
     render(&s, &dir.join("keys.png"), &[]);
     assert_eq!(colour(&dir.join("keys.png")), [156, 213, 238]);
     // Flags override the keys.
-    render(&s, &dir.join("flags.png"), &["--exposure", "0", "--tonemap", "none"]);
+    render(
+        &s,
+        &dir.join("flags.png"),
+        &["--exposure", "0", "--tonemap", "none"],
+    );
     let plain = scene(&dir, "");
     render(&plain, &dir.join("plain.png"), &[]);
     assert_eq!(
@@ -99,7 +117,11 @@ fn exr_pixels_stay_linear_and_the_header_records_the_transform() {
     let dir = scratch("tone_exr");
     let s = scene(&dir, "");
     render(&s, &dir.join("plain.exr"), &[]);
-    render(&s, &dir.join("toned.exr"), &["--tonemap", "aces", "--exposure", "2.5"]);
+    render(
+        &s,
+        &dir.join("toned.exr"),
+        &["--tonemap", "aces", "--exposure", "2.5"],
+    );
     let (_, _, plain) = read_exr(&dir.join("plain.exr"));
     let (_, _, toned) = read_exr(&dir.join("toned.exr"));
     assert_eq!(bits(&plain), bits(&toned), "EXR pixels are not tone mapped");
@@ -107,8 +129,12 @@ fn exr_pixels_stay_linear_and_the_header_records_the_transform() {
     let meta = exr::meta::MetaData::read_from_file(dir.join("toned.exr"), false).unwrap();
     let text = |k: &str| {
         let h = &meta.headers[0];
-        let attributes = h.own_attributes.other.iter().chain(&h.shared_attributes.other);
-        match attributes.into_iter().find(|(n, _)| n.to_string() == k) {
+        let attributes = h
+            .own_attributes
+            .other
+            .iter()
+            .chain(&h.shared_attributes.other);
+        match attributes.into_iter().find(|(n, _)| *n == k) {
             Some((_, exr::meta::attribute::AttributeValue::Text(t))) => t.to_string(),
             other => panic!("{k}: {other:?}"),
         }
@@ -172,6 +198,9 @@ fn bad_exposures_and_curves_exit_2() {
         let o = try_render(&bad, &dir.join("x.png"), &[]);
         let err = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{keys}: {err}");
-        assert!(err.contains("s.toml:5:") && err.contains(says), "{keys}: {err}");
+        assert!(
+            err.contains("s.toml:5:") && err.contains(says),
+            "{keys}: {err}"
+        );
     }
 }

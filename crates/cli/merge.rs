@@ -6,10 +6,10 @@
 //! no overlap. The merged header carries the shared settings and the tiles' statistics combined,
 //! which are exactly the statistics of a full render: every count is per pixel.
 
+use crate::args::ToneArgs;
 use crate::failure::Failure;
 use clap::Args;
 use illum_render::exr_header::{PER_FILE, combine, combine_rule};
-use crate::args::ToneArgs;
 use illum_render::output::{ExrImage, ImageFormat, read_exr, write_exr, write_png_toned};
 use illum_render::{Film, PixelWindow, Tone, ToneCurve};
 use std::path::{Path, PathBuf};

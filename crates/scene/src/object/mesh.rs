@@ -37,9 +37,8 @@ pub fn mesh(
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("ply"));
     if is_ply {
-        let material = scene_material.unwrap_or_else(|| {
-            materials.add(format!("{stem}:(default)"), mtl::default_material())
-        });
+        let material = scene_material
+            .unwrap_or_else(|| materials.add(format!("{stem}:(default)"), mtl::default_material()));
         return Ok((ply_mesh(&pv, &path, limits, warnings)?, material));
     }
     let mtl_use = match scene_material {

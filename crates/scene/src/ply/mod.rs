@@ -231,9 +231,12 @@ impl<'a> Reader<'a> {
                  that coincide or are collinear)"
             );
             let w = match first {
-                Some(Place::Line { number, .. }) => {
-                    warning(self.file, *number, "face", &format!("{m}; the first is here"))
-                }
+                Some(Place::Line { number, .. }) => warning(
+                    self.file,
+                    *number,
+                    "face",
+                    &format!("{m}; the first is here"),
+                ),
                 Some(Place::Byte { element, offset }) => crate::error::located_line(
                     self.file,
                     None,

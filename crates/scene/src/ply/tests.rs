@@ -126,7 +126,10 @@ fn expected() -> (Vec<Vec3A>, Vec<[u32; 3]>) {
 fn check(m: &PlyMesh) {
     let (p, t) = expected();
     assert_eq!(m.positions, p);
-    assert_eq!(m.triangles, t, "the quad is fanned from its first vertex, as OBJ does");
+    assert_eq!(
+        m.triangles, t,
+        "the quad is fanned from its first vertex, as OBJ does"
+    );
     let n: Vec<Vec3A> = NORMALS.iter().map(|n| Vec3A::from_array(*n)).collect();
     assert_eq!(m.normals, n);
     assert_eq!(m.uvs, UVS.to_vec());
@@ -137,7 +140,12 @@ fn ascii_and_both_binary_orders_give_the_same_mesh() {
     let a = parse(&ascii(["u", "v"])).unwrap();
     check(&a);
     for big in [false, true] {
-        let b = parse(&binary(big, "uchar int", |k| V::I32(k as i32), |n| V::U8(n as u8)));
+        let b = parse(&binary(
+            big,
+            "uchar int",
+            |k| V::I32(k as i32),
+            |n| V::U8(n as u8),
+        ));
         let b = b.unwrap_or_else(|e| panic!("big endian {big}: {e}"));
         check(&b);
         assert_eq!(b.positions, a.positions);
@@ -206,7 +214,11 @@ fn degenerate_faces_are_kept_and_counted_once() {
                 property float z\nelement face 3\nproperty list uchar int vertex_indices\n\
                 end_header\n0 0 0\n1 0 0\n2 0 0\n3 0 1 2\n3 0 0 1\n4 0 1 2 1\n";
     let m = parse(text.as_bytes()).unwrap();
-    assert_eq!(m.triangles.len(), 4, "kept: the accelerator skips and counts them");
+    assert_eq!(
+        m.triangles.len(),
+        4,
+        "kept: the accelerator skips and counts them"
+    );
     assert_eq!(m.warnings.len(), 1, "{:?}", m.warnings);
     assert!(
         m.warnings[0].starts_with("m.ply:13: `face`: 4 triangle(s) without area skipped"),
@@ -230,24 +242,39 @@ const TRI_HEADER: &str = "ply\nformat ascii 1.0\nelement vertex 3\nproperty floa
 fn bad_values_are_located_errors() {
     let with = |body: &str| format!("{TRI_HEADER}{body}").into_bytes();
     let e = error(&with("0 0 0\n1 0 x\n0 1 0\n3 0 1 2\n"));
-    assert!(e.starts_with("m.ply:11:1: `vertex`: `vertex` element 1:"), "{e}");
+    assert!(
+        e.starts_with("m.ply:11:1: `vertex`: `vertex` element 1:"),
+        "{e}"
+    );
     let e = error(&with("0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n"));
     assert!(
         e.starts_with("m.ply:13:1: `face`: face 0: refers to vertex 3, but the file has 3"),
         "{e}"
     );
     let e = error(&with("0 0 0\n1 0 0\n0 1 0\n2 0 1\n"));
-    assert!(e.contains("face 0: a face needs at least 3 vertices, found 2"), "{e}");
+    assert!(
+        e.contains("face 0: a face needs at least 3 vertices, found 2"),
+        "{e}"
+    );
     let e = error(&with("0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n"));
     assert!(e.contains("face 0: the vertex index -1 is negative"), "{e}");
     let e = error(&with("0 0 0\n1 0 0\n0 1 0\n\n\n\n"));
     assert!(e.contains("after 0 of the 1 `face` elements"), "{e}");
     let e = error(&with("0 0 0\n1e39 0 0\n0 1 0\n3 0 1 2\n"));
-    assert!(e.contains("vertex 1: the position is not a finite number"), "{e}");
+    assert!(
+        e.contains("vertex 1: the position is not a finite number"),
+        "{e}"
+    );
     let e = error(b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nend_header\n0 0\n");
-    assert!(e.starts_with("m.ply:3:1: `vertex`: the `vertex` element needs a scalar property `z`"), "{e}");
+    assert!(
+        e.starts_with("m.ply:3:1: `vertex`: the `vertex` element needs a scalar property `z`"),
+        "{e}"
+    );
     let e = error(b"ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\nelement face 0\nproperty list uchar float vertex_indices\nend_header\n");
-    assert!(e.contains("`vertex_indices` must be a list of integers"), "{e}");
+    assert!(
+        e.contains("`vertex_indices` must be a list of integers"),
+        "{e}"
+    );
     let e = error(b"ply\nformat ascii 1.0\nelement vertex 1\nproperty flot x\nend_header\n");
     assert!(e.starts_with("m.ply:4:1: not a PLY header"), "{e}");
     let e = error(b"solid cube\nfacet normal 0 0 1\n");
@@ -306,7 +333,11 @@ fn truncated_and_corrupted_files_never_panic() {
             // Cut inside the body: the counts no longer fit or the last element is short.
             let complete = len == f.len() - 1 && f[len] == b'\n';
             if len > head && !complete {
-                assert!(r.is_err(), "a file cut at {len} of {} was accepted", f.len());
+                assert!(
+                    r.is_err(),
+                    "a file cut at {len} of {} was accepted",
+                    f.len()
+                );
             }
         }
         let mut state = 0x2545_f491_4f6c_dd1du64;
