@@ -44,6 +44,11 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
         s.max_depth,
         s.min_weight
     );
+    println!(
+        "  png: exposure {} EV, tonemap {}",
+        s.exposure,
+        s.tonemap.name()
+    );
     let objects: Vec<String> = job
         .loaded
         .objects_by_kind
