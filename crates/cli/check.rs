@@ -63,6 +63,11 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
             projection_name(scene.camera.projection)
         ),
     }
+    println!(
+        "  png: exposure {} EV, tonemap {}",
+        s.exposure,
+        s.tonemap.name()
+    );
     let objects: Vec<String> = job
         .loaded
         .objects_by_kind
