@@ -4,6 +4,8 @@
 //! obvhs's Möller–Trumbore misses 46,920 of 949k rays at a shared edge and every back-side ray at
 //! a shared vertex (docs/robustness.md, calibration C); this test misses none because neighbouring triangles
 //! evaluate the *same* 2D edge functions on the *same* vertex values, with ties resolved in f64.
+//! Misses are decided first by the edge functions in f32 (their signs are exact or zero), so
+//! the f64 work is done only on a zero or where the ray hits.
 
 use crate::hit::{HitGeometry, ShapeHit};
 use illum_math::float::gamma;
@@ -58,6 +60,23 @@ impl WatertightRay {
     }
 }
 
+/// True when the sheared triangle's f32 edge functions, computed three at once, prove that the
+/// origin lies outside it: two have strictly opposite signs. Rounding is monotonic, so
+/// `fl(fl(x·y′) − fl(y·x′))` has the sign of the exact `x·y′ − y·x′` or is zero (overflow and
+/// underflow included; a NaN decides nothing), which is why Woop et al. (2013, §4) and pbrt-v4
+/// need the exact redo only on a zero. A miss found here is one the exact f64 test below
+/// would find; every other case goes to that test, so hits and misses and their bits are
+/// those of the f64 test alone, with its work only for the few triangles a ray can hit.
+#[inline(always)]
+fn certainly_outside(p0: Vec3A, p1: Vec3A, p2: Vec3A) -> bool {
+    use glam::Vec3Swizzles;
+    let xs = Vec3A::new(p0.x, p1.x, p2.x);
+    let ys = Vec3A::new(p0.y, p1.y, p2.y);
+    // (x1·y2, x2·y0, x0·y1) − (y1·x2, y2·x0, y0·x1): e0, e1, e2 of the exact test.
+    let e = xs.yzx() * ys.zxy() - ys.yzx() * xs.zxy();
+    e.cmplt(Vec3A::ZERO).any() && e.cmpgt(Vec3A::ZERO).any()
+}
+
 impl Triangle {
     /// `None` for non-finite vertices or zero area (collinear or coincident vertices, checked in
     /// f64 so that thin needles with a non-zero area are kept).
@@ -91,6 +110,9 @@ impl Triangle {
         p1.y += sy * p1.z;
         p2.x += sx * p2.z;
         p2.y += sy * p2.z;
+        if certainly_outside(p0, p1, p2) {
+            return None;
+        }
         // 2D edge functions in f64. The product of two f32 values is exact in f64, so each
         // edge function is rounded once and its *sign is exact*: two triangles sharing an edge
         // see exactly opposite values, which is what makes the test watertight (Woop et al.
@@ -218,6 +240,51 @@ mod tests {
                 "ray from {o:?} must hit at t = 1"
             );
         }
+    }
+
+    /// The signs of the exact edge functions of f32 points (f64 products of f32 values are
+    /// exact; the f64 difference keeps the sign).
+    fn exact_signs(p: [Vec3A; 3]) -> (bool, bool) {
+        let e =
+            |a: Vec3A, b: Vec3A| f64::from(a.x) * f64::from(b.y) - f64::from(a.y) * f64::from(b.x);
+        let es = [e(p[1], p[2]), e(p[2], p[0]), e(p[0], p[1])];
+        (es.iter().any(|&x| x < 0.0), es.iter().any(|&x| x > 0.0))
+    }
+
+    #[test]
+    fn the_f32_edge_filter_only_rejects_exact_misses_and_rejects_clear_ones() {
+        let mut rng = SplitMix(2013);
+        let (mut misses, mut decided, mut ties) = (0, 0, 0);
+        for i in 0..200_000 {
+            let scale = [1.0, 1e-20, 1e18, 1e-39][i % 4];
+            let mut p = [0; 3].map(|_| (rng.unit() * 2.0 - Vec3A::ONE) * scale);
+            if i % 3 == 0 {
+                // p1 on the far side of the origin from p0, rounded: the origin within an
+                // ulp of the edge p0–p1, its f32 edge function mostly an exact 0 where the
+                // true one is not.
+                p[1] = p[0] * -rng.range(0.1, 10.0);
+                let e2 = p[0].x * p[1].y - p[0].y * p[1].x;
+                ties += usize::from(e2 == 0.0 && exact_signs(p) != (false, false));
+            }
+            let (neg, pos) = exact_signs(p);
+            let outside = certainly_outside(p[0], p[1], p[2]);
+            assert!(
+                !outside || (neg && pos),
+                "rejected a triangle the exact test does not: {p:?}"
+            );
+            if neg && pos && i % 3 != 0 && scale >= 1.0 {
+                misses += 1;
+                decided += usize::from(outside);
+            }
+        }
+        assert!(ties > 10_000, "the edge cases reach f32 zeros: {ties}");
+        // Misses away from edges and underflow are all decided in f32.
+        assert_eq!(decided, misses);
+        let inf = Vec3A::new(f32::INFINITY, 0.0, 0.0);
+        assert!(
+            !certainly_outside(inf, Vec3A::Y, -Vec3A::Y),
+            "NaNs (∞·0) and zeros decide nothing"
+        );
     }
 
     #[test]
