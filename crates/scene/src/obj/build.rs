@@ -173,8 +173,7 @@ impl<'a> Builder<'a> {
         for w in words.skip(1) {
             let mut parts = w.split(|&b| b == b'/');
             let resolve = |part: Option<&[u8]>, slot: usize| -> Option<u32> {
-                let part = std::str::from_utf8(part.filter(|p| !p.is_empty())?).ok()?;
-                let i: i64 = part.parse().ok()?;
+                let i = index(part.filter(|p| !p.is_empty())?)?;
                 let k = if i < 0 { counts[slot] + i } else { i - 1 };
                 u32::try_from(k).ok()
             };
@@ -279,5 +278,58 @@ impl<'a> Builder<'a> {
             ));
         }
         Ok(self.mesh)
+    }
+}
+
+/// A face reference's index as `i64::from_str` reads it (optional sign, ASCII digits), without
+/// the UTF-8 check and the generic parser: the building pass reads two or three per corner.
+fn index(part: &[u8]) -> Option<i64> {
+    let (negative, digits) = match part {
+        [b'-', rest @ ..] => (true, rest),
+        [b'+', rest @ ..] => (false, rest),
+        _ => (false, part),
+    };
+    if digits.is_empty() {
+        return None;
+    }
+    let mut n: i64 = 0;
+    for &d in digits {
+        if !d.is_ascii_digit() {
+            return None;
+        }
+        // Accumulated negatively, so that i64::MIN reads as it does with `parse`.
+        n = n.checked_mul(10)?.checked_sub(i64::from(d - b'0'))?;
+    }
+    if negative { Some(n) } else { n.checked_neg() }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn indices_read_as_the_standard_parser_reads_them() {
+        for s in [
+            "1",
+            "-1",
+            "+7",
+            "0",
+            "-0",
+            "42",
+            "0012",
+            "9223372036854775807",
+            "-9223372036854775808",
+            "9223372036854775808",
+            "-9223372036854775809",
+            "",
+            "-",
+            "+",
+            "1a",
+            " 1",
+            "1 ",
+            "--1",
+            "+-1",
+            "٣",
+        ] {
+            assert_eq!(super::index(s.as_bytes()), s.parse::<i64>().ok(), "{s:?}");
+        }
     }
 }
