@@ -155,3 +155,57 @@ pub fn finite_number(file: &Path, text: &[u8], w: &Word<'_>, key: &str) -> Resul
 pub fn warning(file: &Path, line: u32, key: &str, message: &str) -> String {
     located_line(file, Some(line as usize), key, message)
 }
+
+/// An OBJ face reference's index, exactly as `i64::from_str` reads it (optional sign, ASCII
+/// digits; `None` for anything else, non-UTF-8 bytes included), without the UTF-8 check and
+/// the generic parser: both OBJ passes read two or three per face corner.
+pub fn index(part: &[u8]) -> Option<i64> {
+    let (negative, digits) = match part {
+        [b'-', rest @ ..] => (true, rest),
+        [b'+', rest @ ..] => (false, rest),
+        _ => (false, part),
+    };
+    if digits.is_empty() {
+        return None;
+    }
+    let mut n: i64 = 0;
+    for &d in digits {
+        if !d.is_ascii_digit() {
+            return None;
+        }
+        // Accumulated negatively, so that i64::MIN reads as it does with `parse`.
+        n = n.checked_mul(10)?.checked_sub(i64::from(d - b'0'))?;
+    }
+    if negative { Some(n) } else { n.checked_neg() }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn indices_read_as_the_standard_parser_reads_them() {
+        for s in [
+            "1",
+            "-1",
+            "+7",
+            "0",
+            "-0",
+            "42",
+            "0012",
+            "9223372036854775807",
+            "-9223372036854775808",
+            "9223372036854775808",
+            "-9223372036854775809",
+            "",
+            "-",
+            "+",
+            "1a",
+            " 1",
+            "1 ",
+            "--1",
+            "+-1",
+            "٣",
+        ] {
+            assert_eq!(super::index(s.as_bytes()), s.parse::<i64>().ok(), "{s:?}");
+        }
+    }
+}

@@ -16,7 +16,7 @@ use super::mesh::ObjMesh;
 use super::prescan::Prescan;
 use crate::error::SceneError;
 use crate::mtl::parse_mtl;
-use crate::wavefront_text::{Line, located, warning};
+use crate::wavefront_text::{Line, index, located, warning};
 use illum_math::Vec3A;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -278,58 +278,5 @@ impl<'a> Builder<'a> {
             ));
         }
         Ok(self.mesh)
-    }
-}
-
-/// A face reference's index as `i64::from_str` reads it (optional sign, ASCII digits), without
-/// the UTF-8 check and the generic parser: the building pass reads two or three per corner.
-fn index(part: &[u8]) -> Option<i64> {
-    let (negative, digits) = match part {
-        [b'-', rest @ ..] => (true, rest),
-        [b'+', rest @ ..] => (false, rest),
-        _ => (false, part),
-    };
-    if digits.is_empty() {
-        return None;
-    }
-    let mut n: i64 = 0;
-    for &d in digits {
-        if !d.is_ascii_digit() {
-            return None;
-        }
-        // Accumulated negatively, so that i64::MIN reads as it does with `parse`.
-        n = n.checked_mul(10)?.checked_sub(i64::from(d - b'0'))?;
-    }
-    if negative { Some(n) } else { n.checked_neg() }
-}
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn indices_read_as_the_standard_parser_reads_them() {
-        for s in [
-            "1",
-            "-1",
-            "+7",
-            "0",
-            "-0",
-            "42",
-            "0012",
-            "9223372036854775807",
-            "-9223372036854775808",
-            "9223372036854775808",
-            "-9223372036854775809",
-            "",
-            "-",
-            "+",
-            "1a",
-            " 1",
-            "1 ",
-            "--1",
-            "+-1",
-            "٣",
-        ] {
-            assert_eq!(super::index(s.as_bytes()), s.parse::<i64>().ok(), "{s:?}");
-        }
     }
 }

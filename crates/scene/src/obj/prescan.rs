@@ -6,7 +6,7 @@
 
 use super::chunks::Chunk;
 use crate::error::SceneError;
-use crate::wavefront_text::{Line, Word, finite_number, located};
+use crate::wavefront_text::{Line, Word, finite_number, index, located};
 use rayon::prelude::*;
 use std::path::Path;
 
@@ -137,16 +137,13 @@ fn check_face_vertex(
         if part.is_empty() {
             continue; // `v//vn`: no texture coordinate
         }
-        let index: i64 = std::str::from_utf8(part)
-            .ok()
-            .and_then(|p| p.parse().ok())
-            .ok_or_else(|| {
-                err(format!(
-                    "`{}` in `{}` is not an index",
-                    crate::error::escape_bytes(part),
-                    shown()
-                ))
-            })?;
+        let index: i64 = index(part).ok_or_else(|| {
+            err(format!(
+                "`{}` in `{}` is not an index",
+                crate::error::escape_bytes(part),
+                shown()
+            ))
+        })?;
         let defined = counts[slot];
         let resolved = if index < 0 {
             defined + 1 + index
