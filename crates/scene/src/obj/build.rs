@@ -16,7 +16,7 @@ use super::mesh::ObjMesh;
 use super::prescan::Prescan;
 use crate::error::SceneError;
 use crate::mtl::parse_mtl;
-use crate::wavefront_text::{Line, located, warning};
+use crate::wavefront_text::{Line, index, located, warning};
 use illum_math::Vec3A;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -173,8 +173,7 @@ impl<'a> Builder<'a> {
         for w in words.skip(1) {
             let mut parts = w.split(|&b| b == b'/');
             let resolve = |part: Option<&[u8]>, slot: usize| -> Option<u32> {
-                let part = std::str::from_utf8(part.filter(|p| !p.is_empty())?).ok()?;
-                let i: i64 = part.parse().ok()?;
+                let i = index(part.filter(|p| !p.is_empty())?)?;
                 let k = if i < 0 { counts[slot] + i } else { i - 1 };
                 u32::try_from(k).ok()
             };
