@@ -140,7 +140,8 @@ fn small_sphere_light_is_the_point_light_of_the_mapping() {
     }
 }
 
-/// relMSE of `img` against `reference` (Rousselle et al.: ε = 0.01 in the denominator).
+/// relMSE of `img` against `reference`, `mean((v − ref)²/(ref + 0.01)²)` (README "Error
+/// metrics").
 fn rel_mse(img: &Film, reference: &Film) -> f64 {
     let mut sum = 0.0;
     let mut n = 0;
@@ -149,7 +150,7 @@ fn rel_mse(img: &Film, reference: &Film) -> f64 {
             let (a, b) = (img.get(x, y), reference.get(x, y));
             for c in 0..3 {
                 let e = f64::from(a[c] - b[c]);
-                sum += e * e / (f64::from(b[c]).powi(2) + 0.01);
+                sum += e * e / (f64::from(b[c]) + 0.01).powi(2);
                 n += 1;
             }
         }

@@ -115,7 +115,14 @@ pub fn run(a: &StudyArgs) -> Result<(), Failure> {
             .primitives
             .iter()
             .any(|p| matches!(p.shape, illum_geometry::Shape::Parametric(_)));
-        Ladder::for_scene(top, parametric)
+        let ladder = Ladder::for_scene(top, parametric);
+        let area = (scene.world.lights.iter())
+            .any(|l| matches!(l.kind, illum_shading::LightKind::Area(_)));
+        if area {
+            ladder.with_light_samples()
+        } else {
+            ladder
+        }
     };
     let options = StudyOptions {
         repeat: a.repeat as usize,

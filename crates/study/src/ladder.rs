@@ -15,7 +15,9 @@
 //!    (max level 3), top depth, `min_weight` 0;
 //! 6. `tessellation`, only for scenes with parametric surfaces: every parametric surface at
 //!    4, 8, 16, 32 cells per unit of parameter, first with the grid as the surface
-//!    (`exact = false`), then with exact Newton refinement (`exact = true`).
+//!    (`exact = false`), then with exact Newton refinement (`exact = true`);
+//! 7. `light_samples`, only for scenes with area lights ([`Ladder::with_light_samples`]): 1,
+//!    4, 16, 64 stratified samples per shading point for every area light, top depth, spp 1.
 //!
 //! A setting appears once: where a sweep would repeat a setting an earlier sweep already has,
 //! the row is not repeated: `min_weight` 0 and spp 1 are the last row of step 2. So the full
@@ -39,6 +41,7 @@ pub enum Sweep {
     Spp,
     AaThreshold,
     Tessellation,
+    LightSamples,
 }
 
 impl Sweep {
@@ -50,6 +53,7 @@ impl Sweep {
             Sweep::Spp => "spp",
             Sweep::AaThreshold => "aa_threshold",
             Sweep::Tessellation => "tessellation",
+            Sweep::LightSamples => "light_samples",
         }
     }
 }
@@ -68,10 +72,13 @@ pub struct Setting {
     /// `Some((n, exact))`: every parametric surface re-gridded at `n` with `exact`; `None`: as
     /// the scene has them.
     pub tessellation: Option<(u32, bool)>,
+    /// `Some(n)`: every area light takes `n` samples per shading point; `None`: as the scene
+    /// and flags say.
+    pub light_samples: Option<u32>,
 }
 
 /// The knob columns of `study.csv`, in order.
-pub const KNOBS: [&str; 7] = [
+pub const KNOBS: [&str; 8] = [
     "integrator",
     "max_depth",
     "min_weight",
@@ -79,6 +86,7 @@ pub const KNOBS: [&str; 7] = [
     "aa_threshold",
     "tessellation",
     "exact",
+    "light_samples",
 ];
 
 /// Adaptive AA thresholds of the full ladder (largest sRGB channel difference), loose to strict.
@@ -92,6 +100,9 @@ pub const TESSELLATIONS: [u32; 4] = [4, 8, 16, 32];
 /// adaptive-depth thresholds from strict to loose (1/255 is POV-Ray's `adc_bailout` default).
 pub const MIN_WEIGHTS: [(u32, &str); 4] =
     [(1024, "1/1024"), (255, "1/255"), (64, "1/64"), (16, "1/16")];
+
+/// Light samples per shading point of the `light_samples` sweep (scenes with area lights).
+pub const LIGHT_SAMPLES: [u32; 4] = [1, 4, 16, 64];
 
 /// Samples per pixel of the full ladder.
 pub const SPPS: [u32; 4] = [1, 4, 16, 64];
@@ -128,6 +139,7 @@ impl Setting {
             aa,
             aa_threshold,
             aa_max_level,
+            light_samples: self.light_samples.unwrap_or(base.light_samples),
             window: None,
             ..*base
         }
@@ -169,6 +181,9 @@ impl Setting {
                 if exact { " exact" } else { " grid" }
             ));
         }
+        if let Some(n) = self.light_samples {
+            label.push_str(&format!(" ls{n}"));
+        }
         label
     }
 
@@ -186,7 +201,7 @@ impl Setting {
     }
 
     /// The knob values as CSV fields, in [`KNOBS`] order.
-    pub fn knob_values(&self) -> [String; 7] {
+    pub fn knob_values(&self) -> [String; 8] {
         [
             self.integrator.name().to_string(),
             self.max_depth.to_string(),
@@ -198,6 +213,8 @@ impl Setting {
                 .map_or_else(|| "scene".to_string(), |(n, _)| n.to_string()),
             self.tessellation
                 .map_or_else(|| "scene".to_string(), |(_, e)| e.to_string()),
+            self.light_samples
+                .map_or_else(|| "scene".to_string(), |n| n.to_string()),
         ]
     }
 }
@@ -236,6 +253,30 @@ impl Ladder {
         Ladder::build(2, &[1.0 / 255.0], &[1, 4], &[], &[])
     }
 
+    /// This ladder with the `light_samples` sweep added (for scenes with area lights): the
+    /// Whitted tracer at the top depth and one sample per pixel, every area light at each of
+    /// [`LIGHT_SAMPLES`]. The reference stays the scene's own light samples at the top spp.
+    pub fn with_light_samples(mut self) -> Ladder {
+        let Some(top) = self.steps.iter().map(|s| s.setting.max_depth).max() else {
+            return self;
+        };
+        for n in LIGHT_SAMPLES {
+            self.steps.push(Step {
+                sweep: Sweep::LightSamples,
+                setting: Setting {
+                    integrator: IntegratorKind::Whitted,
+                    max_depth: top,
+                    min_weight: 0.0,
+                    spp: 1,
+                    aa_threshold: None,
+                    tessellation: None,
+                    light_samples: Some(n),
+                },
+            });
+        }
+        self
+    }
+
     fn build(top_depth: u32, weights: &[f32], spps: &[u32], aa: &[f32], tess: &[u32]) -> Ladder {
         let whitted = |max_depth, min_weight, spp| Setting {
             integrator: IntegratorKind::Whitted,
@@ -244,6 +285,7 @@ impl Ladder {
             spp,
             aa_threshold: None,
             tessellation: None,
+            light_samples: None,
         };
         let mut steps: Vec<Step> = Vec::new();
         let mut push = |sweep, setting: Setting| {
@@ -260,6 +302,7 @@ impl Ladder {
                 spp: 1,
                 aa_threshold: None,
                 tessellation: None,
+                light_samples: None,
             },
         );
         for d in 0..=top_depth {
@@ -333,6 +376,13 @@ mod tests {
         );
         assert_eq!(tess, want, "grid first, then exact, coarse to fine");
         assert_eq!(l.steps[l.reference].setting.spp, 64);
+        let a = Ladder::full(8).with_light_samples();
+        let ls: Vec<String> = a.steps[21..].iter().map(|s| s.setting.label()).collect();
+        assert_eq!(
+            ls,
+            [1, 4, 16, 64].map(|n| format!("whitted d8 w0 1spp ls{n}"))
+        );
+        assert_eq!(a.reference, l.reference);
         // The counts the module docs give.
         assert_eq!((l.steps.len(), p.steps.len()), (21, 29));
         for top in [0, 1, 3, 12] {
@@ -390,6 +440,7 @@ mod tests {
             spp: 16,
             aa_threshold: None,
             tessellation: None,
+            light_samples: None,
         }
         .apply(&base);
         assert_eq!(

@@ -42,6 +42,7 @@ fn sweep_color(s: crate::ladder::Sweep) -> RGBColor {
         Spp => RGBColor(148, 103, 189),
         AaThreshold => RGBColor(214, 39, 40),
         Tessellation => RGBColor(255, 127, 14),
+        LightSamples => RGBColor(23, 190, 207),
     }
 }
 
