@@ -148,6 +148,8 @@ fn shadow_rays(
             LightKind::Directional { .. } => {
                 spawn_ray(hit.point, hit.point_error, geom, inc.l).map(|r| (r, f32::INFINITY))
             }
+            // `incidence` is `None` for area lights: never reached.
+            LightKind::Area(_) => None,
         };
         if let Some((r, t)) = spawned {
             out.push(Job::Shadow(r, t));

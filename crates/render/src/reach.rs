@@ -438,6 +438,84 @@ mod tests {
         assert_eq!(used_materials(&bare), expect);
     }
 
+    fn area(shape: illum_shading::AreaShape, samples: Option<u32>) -> Light {
+        Light {
+            kind: LightKind::Area(illum_shading::AreaLight { shape, samples }),
+            ..light_at(Vec3A::ZERO)
+        }
+    }
+
+    /// Rules 5 and 6: a quad light facing away from every (bounded) surface, a sphere light
+    /// wholly inside an opaque sphere; the plan then plans no samples and no shadow rays.
+    #[test]
+    fn area_lights_that_reach_nothing_are_off_with_their_reason() {
+        let settings = RenderSettings::default();
+        let cam = camera(
+            Vec3A::new(0.0, 0.0, 5.0),
+            Projection::Perspective { fov_y_deg: 60.0 },
+        );
+        let ball = |light: Light| {
+            let mut w = shell_world(light);
+            w = World::new(
+                vec![w.primitives[0].clone()],
+                w.materials,
+                w.lights,
+                Rgb::ZERO,
+            );
+            w
+        };
+        let quad = |edge_u: Vec3A, edge_v: Vec3A| {
+            area(
+                AreaShape::quad(Vec3A::new(-1.0, 2.0, -1.0), edge_u, edge_v).unwrap(),
+                None,
+            )
+        };
+        let (x, z) = (Vec3A::X * 2.0, Vec3A::Z * 2.0);
+        // x × z = −y: the quad at y = 2 faces the unit sphere below it; z × x faces away.
+        let facing = ball(quad(x, z));
+        assert!(light_reach(&facing, &cam, &settings, &facing.lights[0]).is_ok());
+        let away = ball(quad(z, x));
+        let why = light_reach(&away, &cam, &settings, &away.lights[0]).unwrap_err();
+        assert!(why.contains("behind the quad light"), "{why}");
+        let sphere = |r: f32| {
+            area(
+                AreaShape::sphere(Vec3A::new(0.0, 0.5, 0.0), r).unwrap(),
+                Some(3),
+            )
+        };
+        let inside = ball(sphere(0.3));
+        let why = light_reach(&inside, &cam, &settings, &inside.lights[0]).unwrap_err();
+        assert!(why.contains("enclosed by opaque sphere #0"), "{why}");
+        let through = ball(sphere(0.6));
+        assert!(light_reach(&through, &cam, &settings, &through.lights[0]).is_ok());
+        let plan = |w: &World| crate::plan::EffectPlan::new(w, &cam, &settings);
+        let off = plan(&inside);
+        assert_eq!(
+            (off.direct[0], off.shadow_rays[0], off.light_samples[0]),
+            (false, false, 0)
+        );
+        assert_eq!(off.emitters, vec![0], "still seen by camera rays");
+        let on = plan(&through);
+        assert_eq!((on.light_samples[0], on.light_strata[0]), (3, (1, 3)));
+        let d = on
+            .decisions
+            .iter()
+            .find(|d| d.effect == "light samples, light 0");
+        assert_eq!(
+            d.unwrap().reason,
+            "3 stratified samples per shading point (the light's samples)"
+        );
+        let mut unshadowed = ball(quad(x, z));
+        unshadowed.lights[0].cast_shadows = false;
+        let p = plan(&unshadowed);
+        assert_eq!(
+            (p.direct[0], p.shadow_rays[0], p.light_samples[0]),
+            (true, false, 16)
+        );
+        let point_only = plan(&shell_world(light_at(Vec3A::Y * 3.0)));
+        assert!(point_only.emitters.is_empty(), "no emitter to intersect");
+    }
+
     #[test]
     fn without_the_primitive_list_no_geometric_rule_applies() {
         let settings = RenderSettings::default();

@@ -338,7 +338,10 @@ mod tests {
         let h = q.intersect(&down, f32::INFINITY).unwrap();
         assert_eq!((h.t, h.front), (3.0, false), "from above: the back");
         let up = Ray::new(Vec3A::ZERO, Vec3A::Y).unwrap();
-        assert_eq!(q.intersect(&up, f32::INFINITY).unwrap().front, true);
+        assert!(
+            q.intersect(&up, f32::INFINITY).unwrap().front,
+            "from below: the front"
+        );
         assert!(q.intersect(&up, 1.5).is_none(), "beyond t_max");
         let off = Ray::new(Vec3A::new(1.5, 0.0, 0.0), Vec3A::Y).unwrap();
         assert!(
