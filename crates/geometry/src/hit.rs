@@ -35,6 +35,9 @@ pub struct SurfaceHit {
     pub uv: Vec2,
     /// Index of the primitive in the accelerator's input order.
     pub prim: u32,
+    /// Which part of that primitive: the face of a mesh, the grid triangle of a parametric
+    /// surface, 0 else (texture lookups read a mesh face's corner coordinates by it).
+    pub sub: u32,
     pub material: MaterialId,
     /// A parametric surface's exact refinement did not apply and a documented fallback
     /// produced this hit or its normal (see `shape::parametric`): Newton did not converge or

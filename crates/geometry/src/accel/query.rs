@@ -323,6 +323,7 @@ fn finish_closest(
             uv: g.uv,
             front_face: g.geom_normal.dot(ray.dir) < 0.0,
             prim: *input,
+            sub: 0,
             material: *material,
             refine_fallback: false,
         });
@@ -339,6 +340,7 @@ fn finish_closest(
         uv: g.uv,
         front_face: p.front_face(&prep.ray, &h, g.geom_normal),
         prim: p.input,
+        sub: h.sub,
         material: p.material,
         refine_fallback: g.refine_fallback,
     })

@@ -9,8 +9,8 @@
 use super::Triangle;
 use crate::MaterialId;
 use crate::hit::{HitGeometry, ShapeHit};
-use illum_math::Vec3A;
 use illum_math::float::gamma;
+use illum_math::{Vec2, Vec3A};
 
 /// Why a mesh was rejected.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -52,6 +52,10 @@ pub struct TriangleMesh {
     normal_indices: Vec<[u32; 3]>,
     /// Per-triangle material (empty: the primitive's material everywhere).
     materials: Vec<MaterialId>,
+    /// Texture coordinates (OBJ `vt`, PLY `u`/`v`) and, per triangle, the coordinate of each
+    /// corner. Both empty when the mesh has none (the planar mapping is used).
+    uvs: Vec<Vec2>,
+    uv_indices: Vec<[u32; 3]>,
 }
 
 impl TriangleMesh {
@@ -92,7 +96,45 @@ impl TriangleMesh {
             normals,
             normal_indices,
             materials,
+            uvs: Vec::new(),
+            uv_indices: Vec::new(),
         })
+    }
+
+    /// The mesh with texture coordinates: `uv_indices` holds, per triangle, the index into
+    /// `uvs` of each corner (the same shape as the normal indices). Empty tables remove them.
+    pub fn with_uvs(
+        mut self,
+        uvs: Vec<Vec2>,
+        uv_indices: Vec<[u32; 3]>,
+    ) -> Result<TriangleMesh, MeshError> {
+        if !uvs.iter().all(|t| t.is_finite()) {
+            return Err(MeshError::NonFinite);
+        }
+        if !uv_indices.is_empty() && uv_indices.len() != self.triangles.len() {
+            return Err(MeshError::LengthMismatch);
+        }
+        let n = uvs.len() as u64;
+        if let Some(i) = uv_indices
+            .iter()
+            .position(|t| t.iter().any(|&k| u64::from(k) >= n))
+        {
+            return Err(MeshError::IndexOutOfRange { triangle: i });
+        }
+        self.uvs = uvs;
+        self.uv_indices = uv_indices;
+        Ok(self)
+    }
+
+    pub fn has_uvs(&self) -> bool {
+        !self.uv_indices.is_empty()
+    }
+
+    /// The texture coordinates of triangle `face`'s three corners, if the mesh has them.
+    #[inline]
+    pub fn corner_uvs(&self, face: usize) -> Option<[Vec2; 3]> {
+        let c = self.uv_indices.get(face)?;
+        Some(c.map(|k| self.uvs[k as usize]))
     }
 
     pub fn positions(&self) -> &[Vec3A] {
@@ -123,6 +165,8 @@ impl TriangleMesh {
             + size_of_val(self.normals.as_slice())
             + size_of_val(self.normal_indices.as_slice())
             + size_of_val(self.materials.as_slice())
+            + size_of_val(self.uvs.as_slice())
+            + size_of_val(self.uv_indices.as_slice())
     }
 
     /// Material of triangle `face`, or `default`.
@@ -174,6 +218,8 @@ impl TriangleMesh {
             normals: self.normals.iter().map(|n| tr.normal(*n)).collect(),
             normal_indices: self.normal_indices.iter().map(flip).collect(),
             materials: self.materials.clone(),
+            uvs: self.uvs.clone(),
+            uv_indices: self.uv_indices.iter().map(flip).collect(),
         }
     }
 
@@ -314,6 +360,33 @@ mod tests {
         let h = ShapeHit::new(1.0, Vec2::new(0.3, 0.3));
         let g = m.surface(0, &tri, h, Vec3A::Z);
         assert_eq!(g.point.z, 0.0);
+    }
+
+    #[test]
+    fn uv_tables_are_validated_and_follow_a_mirroring_transform() {
+        let uvs = vec![Vec2::ZERO, Vec2::X, Vec2::ONE, Vec2::Y];
+        let m = quad(false)
+            .with_uvs(uvs.clone(), vec![[0, 1, 2], [0, 2, 3]])
+            .unwrap();
+        assert!(m.has_uvs());
+        assert_eq!(m.corner_uvs(1), Some([Vec2::ZERO, Vec2::ONE, Vec2::Y]));
+        assert_eq!(
+            quad(false).with_uvs(uvs.clone(), vec![[0, 1, 4], [0, 2, 3]]),
+            Err(MeshError::IndexOutOfRange { triangle: 0 })
+        );
+        assert_eq!(
+            quad(false).with_uvs(uvs.clone(), vec![[0, 1, 2]]),
+            Err(MeshError::LengthMismatch)
+        );
+        let mirror = crate::transform::Transform::new(
+            illum_math::Mat3A::from_diagonal(glam::Vec3::new(-1.0, 1.0, 1.0)),
+            Vec3A::ZERO,
+        )
+        .unwrap();
+        // The winding is reversed with the positions, so each corner keeps its coordinate.
+        let t = m.transformed(&mirror);
+        assert_eq!(t.triangles()[0], [0, 2, 1]);
+        assert_eq!(t.corner_uvs(0), Some([Vec2::ZERO, Vec2::ONE, Vec2::X]));
     }
 
     #[test]
