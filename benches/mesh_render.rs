@@ -129,7 +129,8 @@ fn shadow_rays(
 ) {
     let m = &world.materials[hit.material as usize];
     let (geom, shading) = orient(hit, m);
-    let (_, kd) = m.ambient_diffuse_at(hit.point);
+    // Checker textures only (image textures need the hit's coordinates).
+    let kd = m.procedural_at(hit.point).map_or(m.diffuse, |p| p.diffuse);
     for (i, light) in world.lights.iter().enumerate() {
         if !plan.direct[i] || !plan.shadow_rays[i] {
             continue;

@@ -41,6 +41,7 @@ fn case_02_grazing_light_render_is_bit_identical_to_unshadowed() {
             )],
             lights: vec![light(cast)],
             background: Vec3A::ZERO,
+            textures: Default::default(),
         };
         let eye = base + Vec3A::new(0.0, 3.0 + scale * 1e-3, 4.0);
         let cam = Camera::new(
@@ -107,6 +108,7 @@ fn case_21_parallel_mirrors_sum_to_the_depth_cap() {
                 materials: vec![m],
                 lights: vec![light],
                 background: Vec3A::ZERO,
+                textures: Default::default(),
             };
             let cam = Camera::new(
                 Vec3A::ZERO,
@@ -182,6 +184,7 @@ fn case_23_light_on_a_surface_or_at_the_shading_point() {
             )],
             lights: vec![light],
             background: Vec3A::ZERO,
+            textures: Default::default(),
         };
         let cam = Camera::new(
             Vec3A::new(0.0, 2.0, 0.0),

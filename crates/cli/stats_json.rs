@@ -34,6 +34,7 @@ pub fn stats_json(
         "mesh_bytes": b.memory.mesh_bytes,
         "primitive_bytes": b.memory.primitive_bytes,
         "bvh_bytes": b.memory.tree_bytes,
+        "texture_bytes": scene.world.textures.heap_bytes(),
         "film_bytes": std::mem::size_of_val(out.film.pixels.as_slice()),
     });
     json!({

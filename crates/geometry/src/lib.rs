@@ -19,6 +19,7 @@ pub mod shape;
 #[cfg(test)]
 mod test_support;
 pub mod transform;
+pub mod uv;
 
 pub use accel::{Accel, BruteForce, BuildSettings, BuildStats, BvhQuality, MemoryStats, Primitive};
 pub use hit::{MaterialId, SurfaceHit};
@@ -27,3 +28,4 @@ pub use shape::{
     PlaneError, Shape, Sphere, Torus, Triangle, TriangleMesh,
 };
 pub use transform::{Transform, TransformError};
+pub use uv::{PlanarMap, UvFootprint, texture_uv};

@@ -3,9 +3,11 @@
 //! hit" is true by construction, not by keeping two copies in step. Each other integrator is a
 //! file of its own; `pixel::sample` picks one by a `match` on [`crate::IntegratorKind`].
 
+use crate::differential::RayDifferential;
 use crate::plan::EffectPlan;
 use crate::settings::RenderSettings;
 use crate::stats::RenderStats;
+use crate::texturing::material_at;
 use crate::world::World;
 use illum_geometry::SurfaceHit;
 use illum_math::spawn::{spawn_ray, spawn_ray_to};
@@ -62,10 +64,24 @@ pub(crate) fn orient(hit: &SurfaceHit, m: &Material) -> Oriented {
 impl Tracer<'_> {
     /// Radiance arriving along `ray` at tree level `depth` (0 = camera ray), whose contribution
     /// to the pixel is scaled by `weight` (used only by adaptive depth control). `deepest`
-    /// records the deepest level traced.
+    /// records the deepest level traced. Textures are read at their finest level.
     pub fn radiance(
         &self,
         ray: &Ray,
+        depth: u32,
+        weight: Rgb,
+        stats: &mut RenderStats,
+        deepest: &mut u32,
+    ) -> Rgb {
+        self.radiance_with_differential(ray, None, depth, weight, stats, deepest)
+    }
+
+    /// [`Tracer::radiance`] of a ray with its differential `diff`, which sizes texture
+    /// lookups (mip level) here and along mirror and glass rays.
+    pub fn radiance_with_differential(
+        &self,
+        ray: &Ray,
+        diff: Option<&RayDifferential>,
         depth: u32,
         weight: Rgb,
         stats: &mut RenderStats,
@@ -77,6 +93,8 @@ impl Tracer<'_> {
         };
         stats.refine_fallbacks += u64::from(hit.refine_fallback);
         let m = &self.world.materials[hit.material as usize];
+        let textured = material_at(self.world, &hit, m, diff);
+        let m = textured.as_ref().unwrap_or(m);
         let o = orient(&hit, m);
         let v = -ray.dir;
         let mut color = self.shade_local(&hit, &o, v, m, stats);
@@ -119,7 +137,10 @@ impl Tracer<'_> {
                     RayKind::Refraction
                 };
                 let dir = d.reflect_dir;
-                if let Some(c) = self.secondary(&hit, dir, depth, weight, k, kind, stats, deepest) {
+                let rdiff = diff.and_then(|r| r.reflected(hit.point, n_in));
+                let next = (dir, rdiff.as_ref());
+                if let Some(c) = self.secondary(&hit, next, depth, weight, k, kind, stats, deepest)
+                {
                     color += k * c;
                 }
             }
@@ -128,14 +149,19 @@ impl Tracer<'_> {
         if d.reflect != Rgb::ZERO {
             let (dir, kr) = (d.reflect_dir, d.reflect);
             let kind = RayKind::Reflection;
-            if let Some(c) = self.secondary(&hit, dir, depth, weight, kr, kind, stats, deepest) {
+            let rdiff = diff.and_then(|r| r.reflected(hit.point, n_in));
+            let next = (dir, rdiff.as_ref());
+            if let Some(c) = self.secondary(&hit, next, depth, weight, kr, kind, stats, deepest) {
                 color += kr * c;
             }
         }
         if let (Some(dir), true) = (d.transmit_dir, d.transmit != Rgb::ZERO) {
             let kt = d.transmit;
             let kind = RayKind::Refraction;
-            if let Some(c) = self.secondary(&hit, dir, depth, weight, kt, kind, stats, deepest) {
+            let eta = if o.entering { 1.0 / m.ior } else { m.ior };
+            let tdiff = diff.and_then(|r| r.refracted(hit.point, n_in, eta));
+            let next = (dir, tdiff.as_ref());
+            if let Some(c) = self.secondary(&hit, next, depth, weight, kt, kind, stats, deepest) {
                 color += kt * c;
             }
         }
@@ -148,7 +174,7 @@ impl Tracer<'_> {
     fn secondary(
         &self,
         hit: &SurfaceHit,
-        dir: Vec3A,
+        (dir, diff): (Vec3A, Option<&RayDifferential>),
         depth: u32,
         weight: Rgb,
         k: Rgb,
@@ -171,7 +197,7 @@ impl Tracer<'_> {
             RayKind::Reflection => stats.rays.reflection += 1,
             RayKind::Refraction => stats.rays.refraction += 1,
         }
-        Some(self.radiance(&ray, depth + 1, child_weight, stats, deepest))
+        Some(self.radiance_with_differential(&ray, diff, depth + 1, child_weight, stats, deepest))
     }
 
     /// The local model at a hit, summed over lights:
@@ -185,7 +211,8 @@ impl Tracer<'_> {
         stats: &mut RenderStats,
     ) -> Rgb {
         let model = self.settings.model;
-        let (ka, kd) = m.ambient_diffuse_at(hit.point);
+        // Textures are already applied (`material_at`).
+        let (ka, kd) = (m.ambient, m.diffuse);
         let mut out = Rgb::ZERO;
         for (i, light) in self.world.lights.iter().enumerate() {
             // Ambient: neither attenuated nor shadowed.
@@ -325,6 +352,7 @@ mod tests {
             materials: vec![floor, blocker],
             lights: vec![light],
             background: Rgb::ZERO,
+            textures: Default::default(),
         }
     }
 

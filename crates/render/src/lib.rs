@@ -13,6 +13,7 @@
 
 pub mod adaptive;
 pub mod camera;
+pub mod differential;
 pub mod exr_header;
 pub mod film;
 pub mod frame;
@@ -26,6 +27,7 @@ pub mod sampler;
 pub mod settings;
 pub mod stats;
 pub mod stream;
+mod texturing;
 pub mod world;
 
 pub use camera::{Camera, Projection};
@@ -34,4 +36,4 @@ pub use frame::{Hooks, RenderOutput, ThreadTime, render, render_with_names, rend
 pub use plan::EffectPlan;
 pub use settings::{AaMode, IntegratorKind, RenderSettings};
 pub use stats::{RayCounts, RenderStats};
-pub use world::{Scene, World};
+pub use world::{Scene, Textures, World};

@@ -19,10 +19,12 @@
 //! `1 − q`, `q` the largest channel of its throughput clamped to `[0.05, 1]`, and divides the
 //! survivors by `q`: unbiased, with the weight of a surviving path bounded by 20.
 
+use crate::differential::RayDifferential;
 use crate::integrator::{Oriented, Tracer, orient, shadow_ray};
 use crate::settings::{MIN_SURVIVAL, ROULETTE_AFTER};
 use crate::stats::RenderStats;
 use crate::stream::SampleStream;
+use crate::texturing::material_at;
 use illum_geometry::SurfaceHit;
 use illum_math::spawn::spawn_ray;
 use illum_math::{Ray, Rgb, Vec3A};
@@ -49,10 +51,23 @@ fn count(kind: Bounce, stats: &mut RenderStats) {
 
 impl Tracer<'_> {
     /// One path's estimate of the radiance arriving along the camera ray `ray`; `stream`
-    /// holds the sample's random numbers. Never recurses, never allocates.
+    /// holds the sample's random numbers. Never recurses, never allocates. Textures are read
+    /// at their finest level.
     pub fn path_radiance(
         &self,
         ray: &Ray,
+        stream: &mut SampleStream,
+        stats: &mut RenderStats,
+    ) -> Rgb {
+        self.path_radiance_with_differential(ray, None, stream, stats)
+    }
+
+    /// [`Tracer::path_radiance`] of a camera ray with its differential `diff`, which sizes
+    /// texture lookups until the first bounce that is not a mirror or glass one.
+    pub fn path_radiance_with_differential(
+        &self,
+        ray: &Ray,
+        mut diff: Option<RayDifferential>,
         stream: &mut SampleStream,
         stats: &mut RenderStats,
     ) -> Rgb {
@@ -71,10 +86,11 @@ impl Tracer<'_> {
             };
             stats.refine_fallbacks += u64::from(hit.refine_fallback);
             let m = &world.materials[hit.material as usize];
+            let textured = material_at(world, &hit, m, diff.as_ref());
+            let m = textured.as_ref().unwrap_or(m);
             let o = orient(&hit, m);
             let v = -ray.dir;
-            let (_, kd) = m.ambient_diffuse_at(hit.point);
-            let lobes = Lobes::new(m, kd, self.settings.model);
+            let lobes = Lobes::new(m, m.diffuse, self.settings.model);
             if !lobes.is_black() {
                 out += throughput * self.next_event(&hit, &o, v, &lobes, stats);
             }
@@ -88,6 +104,7 @@ impl Tracer<'_> {
             let Some((dir, weight, kind)) = self.scatter(&hit, &o, &ray, &lobes, u, stats) else {
                 break;
             };
+            diff = diff.and_then(|d| Self::carry(&hit, &o, m, d, &ray, dir));
             throughput *= weight;
             if throughput == Rgb::ZERO {
                 break;
@@ -123,6 +140,41 @@ impl Tracer<'_> {
         }
         stats.record_tree_depth(bounces);
         out
+    }
+
+    /// The differential of the next ray when it is the mirror or glass direction (reflected
+    /// or refracted as that ray was); dropped after any other bounce.
+    fn carry(
+        hit: &SurfaceHit,
+        o: &Oriented,
+        m: &illum_shading::Material,
+        d: RayDifferential,
+        ray: &Ray,
+        dir: Vec3A,
+    ) -> Option<RayDifferential> {
+        let n_in = if o.entering {
+            hit.shading_normal
+        } else {
+            -hit.shading_normal
+        };
+        if dir
+            == illum_math::vector::reflect_above(
+                ray.dir,
+                n_in,
+                if o.entering {
+                    hit.geom_normal
+                } else {
+                    -hit.geom_normal
+                },
+            )
+        {
+            return d.reflected(hit.point, n_in);
+        }
+        if dir.dot(n_in) < 0.0 && m.transmits() {
+            let eta = if o.entering { 1.0 / m.ior } else { m.ior };
+            return d.refracted(hit.point, n_in, eta);
+        }
+        None
     }
 
     /// Samples the next direction at `hit` and its weight `f·cos/pdf` (delta branches: their

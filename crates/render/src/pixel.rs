@@ -3,6 +3,7 @@
 //! (`adaptive`) both build on this file, and it uses neither.
 
 use crate::camera::Camera;
+use crate::differential::camera_differential;
 use crate::integrator::Tracer;
 use crate::sampler::{PixelRng, grid_offset, strata};
 use crate::settings::IntegratorKind;
@@ -36,20 +37,33 @@ pub(crate) fn sample(
         return Rgb::ZERO;
     };
     stats.rays.camera += 1;
+    // Only texture lookups read the differential.
+    let diff = if tracer.world.textures.images.is_empty() {
+        None
+    } else {
+        camera_differential(camera, fx, fy, s.width, s.height)
+    };
     // One arm per integrator, each in its own file.
     let value = match s.integrator {
         // One tracer (integrator.rs): the local integrator is the Whitted tracer with the
         // effect plan's secondary rays off.
         IntegratorKind::Local | IntegratorKind::Whitted => {
             let mut deepest = 0;
-            let value = tracer.radiance(&ray, 0, Rgb::ONE, stats, &mut deepest);
+            let value = tracer.radiance_with_differential(
+                &ray,
+                diff.as_ref(),
+                0,
+                Rgb::ONE,
+                stats,
+                &mut deepest,
+            );
             stats.record_tree_depth(deepest);
             value
         }
         // Path tracing (path.rs): its random numbers from the sample's own stream.
         IntegratorKind::Path => {
             let mut stream = SampleStream::new(key.x, key.y, key.index, s.seed);
-            tracer.path_radiance(&ray, &mut stream, stats)
+            tracer.path_radiance_with_differential(&ray, diff, &mut stream, stats)
         }
     };
     // Last line of defence (pbrt-v4 does the same per camera sample): count and replace.

@@ -7,7 +7,7 @@ use crate::settings::RenderSettings;
 use crate::world::World;
 use illum_geometry::{Primitive, Shape};
 use illum_math::{Rgb, Vec3A};
-use illum_shading::{Light, LightKind};
+use illum_shading::{Light, LightKind, MaterialTextures};
 
 /// `used[m]`: some primitive of the accelerator carries material `m` — the answer of
 /// `Accel::used_materials`, computed from the world's input primitives when it has them
@@ -86,7 +86,7 @@ const ENCLOSURE_MARGIN: f32 = 1e-3;
 /// camera or secondary ray can reach; `Err(reason)` with a proof otherwise. The rules, each exact:
 ///
 /// 1. The light has `Ld = Ls = 0`, or every material in use has `kd·Ld = 0` and `ks·Ls = 0`
-///    channel by channel (checker colours included): the direct term is exactly 0 everywhere.
+///    channel by channel (texture factors included): the direct term is exactly 0 everywhere.
 /// 2. The scene has no surfaces.
 /// 3. A directional light with `l·n = 0` for every surface (only planes and triangles, all
 ///    parallel to the light; a one-sided surface also counts when `l·n ≤ 0`, its lit side faces
@@ -122,11 +122,9 @@ pub(crate) fn light_reach_with(
         return Err("the scene has no surfaces".into());
     }
     let responds = world.materials.iter().zip(used).any(|(m, &u)| {
-        let kd = match &m.checker {
-            Some(c) => m.diffuse.abs() * c.color_a.abs().max(c.color_b.abs()),
-            None => m.diffuse,
-        };
-        u && (kd * light.diffuse != Rgb::ZERO || m.specular * light.specular != Rgb::ZERO)
+        let kd = MaterialTextures::bound(m.diffuse, m.textures.diffuse);
+        let ks = MaterialTextures::bound(m.specular, m.textures.specular);
+        u && (kd * light.diffuse != Rgb::ZERO || ks * light.specular != Rgb::ZERO)
     });
     if !responds {
         return Err(

@@ -3,9 +3,28 @@
 
 use crate::camera::Camera;
 use crate::settings::RenderSettings;
-use illum_geometry::{Accel, Primitive};
+use illum_geometry::{Accel, PlanarMap, Primitive};
 use illum_math::Rgb;
-use illum_shading::{Light, Material};
+use illum_shading::{ImageTexture, Light, Material};
+use std::sync::Arc;
+
+/// The images materials name and how objects without their own coordinates map them.
+#[derive(Clone, Debug, Default)]
+pub struct Textures {
+    /// Indexed by [`illum_shading::TextureId`]; each file loaded once, shared by every material
+    /// that names it.
+    pub images: Vec<Arc<ImageTexture>>,
+    /// Per primitive (input order) its planar mapping; a primitive beyond the end has the
+    /// default one.
+    pub planar: Vec<PlanarMap>,
+}
+
+impl Textures {
+    /// Bytes the images hold (their mip pyramids).
+    pub fn heap_bytes(&self) -> usize {
+        self.images.iter().map(|t| t.heap_bytes()).sum()
+    }
+}
 
 /// The scene content, independent of how it is rendered.
 #[derive(Clone, Debug)]
@@ -19,6 +38,7 @@ pub struct World {
     pub lights: Vec<Light>,
     /// Radiance of rays that hit nothing.
     pub background: Rgb,
+    pub textures: Textures,
 }
 
 impl World {
@@ -35,6 +55,7 @@ impl World {
             materials,
             lights,
             background,
+            textures: Textures::default(),
         }
     }
 }

@@ -4,7 +4,7 @@
 //! [`light`], [`material`], [`object`] with one file per kind), the typed span-aware TOML
 //! reader behind it ([`toml_reader`]), scene errors that name the file, line, column and key
 //! ([`error`]), OBJ meshes validated into triangles ([`obj`]) with their MTL materials
-//! ([`mtl`]), and the resource limits checked before any work starts ([`limits`]). Nothing is
+//! ([`mtl`]) and their image textures ([`texture`]), and the resource limits checked before any work starts ([`limits`]). Nothing is
 //! rendered here; nothing downstream parses text.
 #![forbid(unsafe_code)]
 
@@ -18,6 +18,7 @@ pub mod mtl;
 pub mod obj;
 pub mod object;
 pub mod settings;
+pub mod texture;
 pub mod toml_reader;
 mod wavefront_text;
 

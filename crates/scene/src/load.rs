@@ -7,8 +7,8 @@ use crate::limits::Limits;
 use crate::material::Materials;
 use crate::settings::RenderTable;
 use crate::toml_reader::{Source, Table};
-use illum_geometry::BuildSettings;
-use illum_render::{Scene, World};
+use illum_geometry::{BuildSettings, PlanarMap};
+use illum_render::{Scene, Textures, World};
 use std::collections::BTreeMap;
 use std::path::Path;
 use toml::de::DeTable;
@@ -114,7 +114,7 @@ fn scene(root: &Table<'_, '_>, limits: &Limits) -> Result<LoadedScene, SceneErro
         None => RenderTable::default(),
     };
     let camera = crate::camera::camera(&root.require("camera")?.table()?)?;
-    let mut materials = Materials::from_table(root)?;
+    let mut materials = Materials::from_table(root, limits)?;
     let lights = root
         .tables("light")?
         .iter()
@@ -123,8 +123,11 @@ fn scene(root: &Table<'_, '_>, limits: &Limits) -> Result<LoadedScene, SceneErro
     let mut prims = Vec::new();
     let mut objects_by_kind = BTreeMap::new();
     let mut warnings = Vec::new();
+    let mut planar = Vec::new();
     for obj in root.tables("object")? {
         let kind = crate::object::object(&obj, limits, &mut materials, &mut warnings, &mut prims)?;
+        let map = crate::object::planar_map(&obj)?;
+        planar.resize(prims.len(), map);
         *objects_by_kind.entry(kind.to_string()).or_insert(0) += 1;
     }
     let build_start = std::time::Instant::now();
@@ -136,12 +139,22 @@ fn scene(root: &Table<'_, '_>, limits: &Limits) -> Result<LoadedScene, SceneErro
         },
     );
     let accel_seconds = build_start.elapsed().as_secs_f64();
+    let textures = Textures {
+        images: std::mem::take(&mut materials.textures.images),
+        // Only a scene with image textures reads the planar maps.
+        planar: if planar.iter().all(|m| *m == PlanarMap::default()) {
+            Vec::new()
+        } else {
+            planar
+        },
+    };
     let world = World {
         accel,
         primitives: prims,
         materials: materials.list,
         lights,
         background: render.background,
+        textures,
     };
     Ok(LoadedScene {
         scene: Scene {

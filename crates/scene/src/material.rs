@@ -3,10 +3,13 @@
 //! [`MATERIAL_KEYS`] and one field in [`material`].
 
 use crate::error::nearest;
+use crate::limits::Limits;
+use crate::texture::TextureFiles;
 use crate::toml_reader::{Result, Table};
 use illum_geometry::MaterialId;
 use illum_math::Rgb;
-use illum_shading::{Brdf, Checker, Material};
+use illum_shading::{Brdf, Checker, Material, Texture, Wrap};
+use std::path::Path;
 
 pub const MATERIAL_KEYS: &[&str] = &[
     "ambient",
@@ -21,7 +24,13 @@ pub const MATERIAL_KEYS: &[&str] = &[
     "two_sided",
     "checker",
     "brdf",
+    "ambient_texture",
+    "diffuse_texture",
+    "specular_texture",
+    "texture_wrap",
 ];
+/// The words of `texture_wrap`.
+const WRAPS: &[(&str, Wrap)] = &[("repeat", Wrap::Repeat), ("clamp", Wrap::Clamp)];
 /// The words of `brdf`.
 const BRDFS: &[(&str, Brdf)] = &[("lecture", Brdf::Lecture), ("physical", Brdf::Physical)];
 const CHECKER_KEYS: &[&str] = &["color_a", "color_b", "size"];
@@ -31,17 +40,20 @@ const CHECKER_KEYS: &[&str] = &["color_a", "color_b", "size"];
 pub struct Materials {
     pub names: Vec<String>,
     pub list: Vec<Material>,
+    /// The image textures the materials name.
+    pub textures: TextureFiles,
 }
 
 impl Materials {
     /// The `[materials]` table, in file order.
-    pub fn from_table(root: &Table<'_, '_>) -> Result<Materials> {
+    pub fn from_table(root: &Table<'_, '_>, limits: &Limits) -> Result<Materials> {
         let mut out = Materials::default();
         if let Some(v) = root.get("materials") {
             let t = v.table()?;
             for (name, _) in t.map.iter() {
                 let name: &str = name.get_ref();
-                out.add(name.to_string(), material(&t.require(name)?.table()?)?);
+                let m = material(&t.require(name)?.table()?, &mut out.textures, limits)?;
+                out.add(name.to_string(), m);
             }
         }
         Ok(out)
@@ -70,8 +82,13 @@ impl Materials {
     }
 }
 
-/// One `[materials.NAME]` table.
-pub fn material(t: &Table<'_, '_>) -> Result<Material> {
+/// One `[materials.NAME]` table; the images it names (relative to the scene file) are loaded
+/// into `textures`.
+pub fn material(
+    t: &Table<'_, '_>,
+    textures: &mut TextureFiles,
+    limits: &Limits,
+) -> Result<Material> {
     t.check_keys(MATERIAL_KEYS)?;
     let shininess = t.req("shininess", |v| v.non_negative())?;
     let checker = t.opt("checker", |v| {
@@ -83,7 +100,20 @@ pub fn material(t: &Table<'_, '_>) -> Result<Material> {
             size: c.req("size", |v| v.positive())?,
         })
     })?;
-    Ok(Material {
+    let wrap = t.or("texture_wrap", Wrap::Repeat, |v| v.one_of(WRAPS))?;
+    let dir = t.src.file.parent().unwrap_or(Path::new("."));
+    let mut image = |key: &str| -> Result<Option<Texture>> {
+        t.opt(key, |v| {
+            let rel = v.str()?;
+            textures
+                .load(&dir.join(rel), wrap, limits)
+                .map_err(|why| v.error(why))
+        })
+    };
+    let ambient_texture = image("ambient_texture")?;
+    let diffuse_texture = image("diffuse_texture")?;
+    let specular_texture = image("specular_texture")?;
+    let mut m = Material {
         ambient: t.req("ambient", |v| v.rgb())?,
         diffuse: t.req("diffuse", |v| v.rgb())?,
         specular: t.req("specular", |v| v.rgb())?,
@@ -94,7 +124,25 @@ pub fn material(t: &Table<'_, '_>) -> Result<Material> {
         ior: t.or("ior", 1.0, |v| v.positive())?,
         fresnel: t.or("fresnel", false, |v| v.bool())?,
         two_sided: t.or("two_sided", true, |v| v.bool())?,
-        checker,
+        textures: Default::default(),
         brdf: t.or("brdf", Brdf::Lecture, |v| v.one_of(BRDFS))?,
-    })
+    };
+    if let Some(c) = checker {
+        if ambient_texture.or(diffuse_texture).is_some() {
+            let key = if ambient_texture.is_some() {
+                "ambient_texture"
+            } else {
+                "diffuse_texture"
+            };
+            return Err(t.error_at(
+                key,
+                "a material takes `checker` or an ambient/diffuse image texture, not both",
+            ));
+        }
+        m.set_checker(c);
+    }
+    m.textures.ambient = m.textures.ambient.or(ambient_texture);
+    m.textures.diffuse = m.textures.diffuse.or(diffuse_texture);
+    m.textures.specular = specular_texture;
+    Ok(m)
 }

@@ -1,12 +1,36 @@
 //! MTL files: read as bytes into [`ObjMaterial`]s, every value the renderer relies on checked
 //! with its file, line and column, then mapped onto illum's model (Wavefront's MTL `illum`
 //! models 0–10; every mapping is documented in README "Meshes").
+//!
+//! Texture maps `map_Ka`, `map_Kd`, `map_Ks` (and `map_d`, read but not applied) name an image
+//! relative to the MTL file, with `/` or `\` separators as exporters write them; of their
+//! options `-clamp on|off` is read, the others (`-bm`, `-s`, `-o`, …) are skipped with a warning.
 
-use crate::error::SceneError;
+use crate::error::{Location, SceneError};
 use crate::wavefront_text::{Line, finite_number, lines, located, warning};
 use illum_math::Rgb;
 use illum_shading::Material;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+/// An image an MTL map line names, with where it was asked for.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TextureRef {
+    /// Resolved against the MTL file's directory.
+    pub path: PathBuf,
+    /// `-clamp on`: the edge texels extend outward (repeat otherwise).
+    pub clamp: bool,
+    /// The MTL file, the map line and its key, for errors about the image.
+    pub file: PathBuf,
+    pub location: Location,
+    pub key: &'static str,
+}
+
+impl TextureRef {
+    /// An error about the image, located at the line that named it.
+    pub fn error(&self, message: impl Into<String>) -> SceneError {
+        SceneError::new(&self.file, Some(self.location.clone()), self.key, message)
+    }
+}
 
 /// A material from an MTL file (colours as written; `None` where the file is silent).
 #[derive(Clone, Debug, PartialEq)]
@@ -28,6 +52,10 @@ pub struct ObjMaterial {
     pub transmission: Option<Rgb>,
     /// `illum`, the illumination model 0–10
     pub illum: Option<u8>,
+    /// `map_Ka`, `map_Kd`, `map_Ks`: images multiplying `Ka`, `Kd`, `Ks`.
+    pub ambient_map: Option<TextureRef>,
+    pub diffuse_map: Option<TextureRef>,
+    pub specular_map: Option<TextureRef>,
 }
 
 impl ObjMaterial {
@@ -42,12 +70,15 @@ impl ObjMaterial {
             dissolve: None,
             transmission: None,
             illum: None,
+            ambient_map: None,
+            diffuse_map: None,
+            specular_map: None,
         }
     }
 }
 
-/// The materials of one MTL file, in file order. Keys illum does not use (`map_Kd`, `Pr`, …)
-/// are skipped; `Ni 0`, which exporters write for "no refraction", is a warning and ior 1.
+/// The materials of one MTL file, in file order. Keys illum does not use (`map_bump`, `Pr`,
+/// …) are skipped; `Ni 0`, which exporters write for "no refraction", is a warning and ior 1.
 pub fn parse_mtl(
     file: &Path,
     text: &[u8],
@@ -61,6 +92,36 @@ pub fn parse_mtl(
         let Some(head) = ws.first() else { continue };
         let key = match head.str() {
             Some(k @ ("Ka" | "Kd" | "Ks" | "Ke" | "Tf" | "Ns" | "Ni" | "d" | "Tr" | "illum")) => k,
+            Some(k @ ("map_Ka" | "map_Kd" | "map_Ks" | "map_d")) => {
+                let Some(m) = out.last_mut() else {
+                    return Err(located(
+                        file,
+                        text,
+                        line.span(),
+                        k,
+                        format!("`{k}` before any `newmtl`"),
+                    ));
+                };
+                let key = match k {
+                    "map_Ka" => "map_Ka",
+                    "map_Kd" => "map_Kd",
+                    "map_Ks" => "map_Ks",
+                    _ => "map_d",
+                };
+                let r = texture_ref(file, text, &line, &ws[1..], key, warnings)?;
+                match key {
+                    "map_Ka" => m.ambient_map = Some(r),
+                    "map_Kd" => m.diffuse_map = Some(r),
+                    "map_Ks" => m.specular_map = Some(r),
+                    _ => warnings.push(warning(
+                        file,
+                        line.number,
+                        key,
+                        "alpha cut-outs (`map_d`) are not applied: the surface is opaque",
+                    )),
+                }
+                continue;
+            }
             Some("newmtl") => {
                 let name = line.rest();
                 if name.is_empty() {
@@ -145,6 +206,87 @@ pub fn parse_mtl(
     }
     close(out.last_mut(), transparency);
     Ok(out)
+}
+
+/// Number arguments of each map option (the `-o`, `-s`, `-t` vectors take 1 to 3).
+const MAP_OPTIONS: &[(&str, usize, &str)] = &[
+    ("-blendu", 1, "texture blending"),
+    ("-blendv", 1, "texture blending"),
+    ("-bm", 1, "the bump multiplier"),
+    ("-boost", 1, "mip-map sharpening"),
+    ("-cc", 1, "colour correction"),
+    ("-clamp", 1, ""),
+    ("-imfchan", 1, "the channel choice"),
+    ("-mm", 2, "the value range"),
+    ("-o", 3, "the coordinate offset"),
+    ("-s", 3, "the coordinate scale"),
+    ("-t", 3, "turbulence"),
+    ("-texres", 1, "the resolution"),
+];
+
+/// A map line's options and file name (the rest of the line: names may hold spaces).
+fn texture_ref(
+    file: &Path,
+    text: &[u8],
+    line: &Line<'_>,
+    args: &[crate::wavefront_text::Word<'_>],
+    key: &'static str,
+    warnings: &mut Vec<String>,
+) -> Result<TextureRef, SceneError> {
+    let mut clamp = false;
+    let mut i = 0;
+    while let Some(opt) = args
+        .get(i)
+        .and_then(|w| w.str())
+        .filter(|w| w.starts_with('-'))
+    {
+        let Some(&(name, n, what)) = MAP_OPTIONS.iter().find(|o| o.0 == opt) else {
+            break;
+        };
+        i += 1;
+        let mut taken = 0;
+        while taken < n && i < args.len() {
+            let w = args[i].str().unwrap_or("");
+            let number = w.parse::<f32>().is_ok();
+            // The vector options take up to three numbers; the others one word each.
+            if n == 3 && !number && taken > 0 {
+                break;
+            }
+            if name == "-clamp" {
+                clamp = w == "on";
+            }
+            i += 1;
+            taken += 1;
+        }
+        if name != "-clamp" {
+            warnings.push(warning(
+                file,
+                line.number,
+                key,
+                &format!("option `{name}` ({what}) is not supported: skipped"),
+            ));
+        }
+    }
+    let Some(first) = args.get(i) else {
+        return Err(located(
+            file,
+            text,
+            line.span(),
+            key,
+            format!("`{key}` names no image file"),
+        ));
+    };
+    let start = first.span.start;
+    let end = args.last().map_or(start, |w| w.span.end);
+    let name = String::from_utf8_lossy(&text[start..end]).replace('\\', "/");
+    let dir = file.parent().unwrap_or(Path::new(""));
+    Ok(TextureRef {
+        path: dir.join(name),
+        clamp,
+        file: file.to_path_buf(),
+        location: Location::from_bytes(text, start..end),
+        key,
+    })
 }
 
 /// Ends a material: `Tr` gives the opacity when `d` did not.
@@ -267,6 +409,39 @@ mod tests {
     }
 
     #[test]
+    fn map_lines_resolve_against_the_mtl_with_either_separator_and_skip_options() {
+        let text =
+            b"newmtl a\nmap_Kd .\\tex\\wood grain.jpg\nmap_Ka -clamp on -s 2 2 1 -bm 0.5 a.png\n\
+                     map_Ks -o 0.5 s.exr\nmap_d alpha.png\n";
+        let mut warnings = Vec::new();
+        let m = parse_mtl(Path::new("dir/m.mtl"), text, &mut warnings).unwrap();
+        let kd = m[0].diffuse_map.as_ref().unwrap();
+        assert_eq!(kd.path, Path::new("dir/./tex/wood grain.jpg"));
+        assert!(!kd.clamp);
+        assert_eq!(kd.location.line, 2);
+        let ka = m[0].ambient_map.as_ref().unwrap();
+        assert_eq!(
+            (ka.path.as_path(), ka.clamp),
+            (Path::new("dir/a.png"), true)
+        );
+        assert_eq!(
+            m[0].specular_map.as_ref().unwrap().path,
+            Path::new("dir/s.exr")
+        );
+        assert_eq!(warnings.len(), 4, "{warnings:?}");
+        assert!(
+            warnings[0].starts_with("dir/m.mtl:3: `map_Ka`: option `-s`"),
+            "{warnings:?}"
+        );
+        assert!(warnings[1].contains("option `-bm`"), "{warnings:?}");
+        assert!(warnings[3].contains("map_d"), "{warnings:?}");
+        let e = parse(b"newmtl a\nmap_Kd -clamp on\n").unwrap_err();
+        assert!(e.contains("names no image file"), "{e}");
+        let e = ka.error("cannot read it").to_string();
+        assert!(e.starts_with("dir/m.mtl:3:"), "{e}");
+    }
+
+    #[test]
     fn d_wins_over_tr_in_either_order() {
         let m = parse(b"newmtl a\nTr 0.5\nd 0.9\nnewmtl b\nd 0.9\nTr 0.5\n").unwrap();
         assert_eq!((m[0].dissolve, m[1].dissolve), (Some(0.9), Some(0.9)));
@@ -303,6 +478,9 @@ mod tests {
             dissolve: Some(0.25),
             transmission: None,
             illum,
+            ambient_map: None,
+            diffuse_map: None,
+            specular_map: None,
         }
     }
 

@@ -56,13 +56,17 @@ pub fn specular_albedo(brdf: Brdf, model: ReflectionModel, m: &Material) -> f32 
 }
 
 /// A material's albedo at normal incidence under its BRDF: `kd + ks·`[`specular_albedo`] per
-/// channel (the checker's brighter colour applied to `kd`).
+/// channel (the largest factors of their textures applied to `kd` and `ks`).
 pub fn albedo(model: ReflectionModel, m: &Material) -> Rgb {
-    let kd = match &m.checker {
-        Some(c) => m.diffuse * c.color_a.max(c.color_b),
+    let kd = match &m.textures.diffuse {
+        Some(t) => m.diffuse * t.max(),
         None => m.diffuse,
     };
-    kd + m.specular * specular_albedo(m.brdf, model, m)
+    let ks = match &m.textures.specular {
+        Some(t) => m.specular * t.max(),
+        None => m.specular,
+    };
+    kd + ks * specular_albedo(m.brdf, model, m)
 }
 
 /// The most a material can reflect of the light it receives, per channel: its [`albedo`]
@@ -90,7 +94,7 @@ pub struct Scatter {
 #[derive(Clone, Copy, Debug)]
 pub struct Lobes<'a> {
     m: &'a Material,
-    /// kd at the point (the checker applied).
+    /// kd at the point (its texture applied).
     kd: Rgb,
     model: ReflectionModel,
     /// The lobes' albedo luminances (the specular one at normal incidence).

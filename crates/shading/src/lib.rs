@@ -1,6 +1,6 @@
 //! illum-shading: how a lit point looks.
 //!
-//! Owns materials ([`Material`], with the optional checker texture), lights ([`Light`]: point
+//! Owns materials ([`Material`], with its textures: the checker and mip-mapped images ([`texture`])), lights ([`Light`]: point
 //! and directional, with the lecture's distance attenuation `1/(a + b·d + c·d²)`), the local
 //! reflection models behind one interface ([`ReflectionModel`]: Phong and Blinn-Phong, exactly as
 //! the textbook writes them) and the dielectric Fresnel equations ([`fresnel`]). Everything here
@@ -14,10 +14,12 @@ pub mod fresnel;
 pub mod light;
 pub mod material;
 pub mod model;
+pub mod texture;
 pub mod warp;
 
 pub use brdf::{Lobes, Scatter};
 pub use delta::Delta;
 pub use light::{Incidence, Light, LightKind};
-pub use material::{Brdf, Checker, Material};
+pub use material::{Brdf, Material};
 pub use model::ReflectionModel;
+pub use texture::{Checker, ImageTexture, MaterialTextures, Texture, TextureId, Wrap};

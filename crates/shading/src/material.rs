@@ -1,5 +1,6 @@
 //! Materials: the lecture's nine reflection coefficients plus what the Whitted tracer needs.
 
+use crate::texture::{MaterialTextures, Texture};
 use illum_math::{Rgb, Vec3A};
 
 /// How a material's local-model coefficients are read as a BRDF.
@@ -25,43 +26,6 @@ impl Brdf {
     pub fn from_name(name: &str) -> Option<Brdf> {
         Brdf::ALL.into_iter().find(|b| b.name() == name)
     }
-}
-
-/// A 3D checker texture (POV-Ray's `checker` pattern): scales `ka` and `kd` by `color_a` where
-/// `floor(x/s + ε) + floor(y/s + ε) + floor(z/s + ε)` is even, by `color_b` where it is odd.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Checker {
-    pub color_a: Rgb,
-    pub color_b: Rgb,
-    /// Cell edge length in world units (> 0).
-    pub size: f32,
-}
-
-impl Checker {
-    /// The ε of the parity test: a floor at y = 0 whose hit points round to −1e-9 must not
-    /// alternate between cells (the scene format allows 0 < ε ≤ 1e-4; POV-Ray biases its
-    /// checker the same way).
-    pub const EPSILON: f32 = 1e-4;
-
-    /// The colour factor at world point `p`.
-    #[inline]
-    pub fn factor(&self, p: Vec3A) -> Rgb {
-        let cell = (p / self.size + Vec3A::splat(Self::EPSILON)).floor();
-        // The parity of floor(x) + floor(y) + floor(z) is the xor of the three parities, exact
-        // for every f32 (an f64 sum and `rem_euclid`, a libcall, rounded beyond 2^53).
-        if odd(cell.x) ^ odd(cell.y) ^ odd(cell.z) {
-            self.color_b
-        } else {
-            self.color_a
-        }
-    }
-}
-
-/// Whether the integral f32 `c` is odd: every f32 of magnitude ≥ 2^24 is an even integer, and
-/// below that `c` converts to i32 exactly.
-#[inline]
-fn odd(c: f32) -> bool {
-    c.abs() < 16_777_216.0 && (c as i32) & 1 != 0
 }
 
 /// A surface's response to light.
@@ -91,7 +55,8 @@ pub struct Material {
     /// Shade back faces with the normal flipped toward the viewer (default). When false, a
     /// back face is shaded with its outward normal, so lights on the far side do not light it.
     pub two_sided: bool,
-    pub checker: Option<Checker>,
+    /// Textures multiplying `ambient`, `diffuse` and `specular` (the checker is one kind).
+    pub textures: MaterialTextures,
     /// How the path tracer reads `kd`, `ks` and the exponents as a BRDF (the local and
     /// Whitted integrators evaluate the lecture's formulas whatever this says).
     pub brdf: Brdf,
@@ -111,21 +76,35 @@ impl Material {
             ior: 1.0,
             fresnel: false,
             two_sided: true,
-            checker: None,
+            textures: MaterialTextures::default(),
             brdf: Brdf::Lecture,
         }
     }
 
-    /// `(ka, kd)` at world point `p`, with the checker applied.
+    /// Scales `ka` and `kd` by `checker` (the scene's `checker` key).
+    pub fn set_checker(&mut self, checker: crate::texture::Checker) {
+        self.textures.ambient = Some(Texture::Checker(checker));
+        self.textures.diffuse = Some(Texture::Checker(checker));
+    }
+
+    /// The material at world point `p` with its checker textures applied, or `None` when it
+    /// has image textures (the integrator looks those up by their coordinates).
     #[inline]
-    pub fn ambient_diffuse_at(&self, p: Vec3A) -> (Rgb, Rgb) {
-        match &self.checker {
-            Some(c) => {
-                let f = c.factor(p);
-                (self.ambient * f, self.diffuse * f)
+    pub fn procedural_at(&self, p: Vec3A) -> Option<Material> {
+        let mut m = *self;
+        let apply = |k: &mut Rgb, t: Option<Texture>| match t {
+            Some(Texture::Checker(c)) => {
+                *k *= c.factor(p);
+                true
             }
-            None => (self.ambient, self.diffuse),
-        }
+            Some(Texture::Image { .. }) => false,
+            None => true,
+        };
+        let t = self.textures;
+        (apply(&mut m.ambient, t.ambient)
+            & apply(&mut m.diffuse, t.diffuse)
+            & apply(&mut m.specular, t.specular))
+        .then_some(m)
     }
 
     pub fn reflects(&self) -> bool {
@@ -140,79 +119,20 @@ impl Material {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn parity_of_integral_floats() {
-        assert!(odd(1.0) && odd(-1.0) && odd(-3.0) && odd(16_777_215.0));
-        assert!(!odd(0.0) && !odd(-0.0) && !odd(2.0) && !odd(-2.0) && !odd(16_777_216.0));
-        assert!(!odd(1e30) && !odd(f32::MAX) && !odd(f32::INFINITY));
-        // The sum's parity, where an f64 sum would round: 2^60 + 1 + 0 is odd.
-        let c = Checker {
-            color_a: Rgb::ZERO,
-            color_b: Rgb::ONE,
-            size: 1.0,
-        };
-        assert_eq!(c.factor(Vec3A::new(2f32.powi(60), 1.5, 0.5)), Rgb::ONE);
-        assert_eq!(
-            c.factor(Vec3A::new(-0.5, -1.5, 0.5)),
-            Rgb::ONE,
-            "-1 - 2 + 0 is odd"
-        );
-        assert_eq!(
-            c.factor(Vec3A::new(-0.5, -0.5, 0.5)),
-            Rgb::ZERO,
-            "-1 - 1 + 0 is even"
-        );
-    }
-
-    #[test]
-    fn checker_parity_and_floor_bias() {
-        let c = Checker {
-            color_a: Rgb::X,
-            color_b: Rgb::Y,
-            size: 1.0,
-        };
-        assert_eq!(
-            c.factor(Vec3A::new(0.5, 0.0, 0.5)),
-            Rgb::X,
-            "cell (0,0,0) is even"
-        );
-        assert_eq!(
-            c.factor(Vec3A::new(1.5, 0.0, 0.5)),
-            Rgb::Y,
-            "cell (1,0,0) is odd"
-        );
-        assert_eq!(
-            c.factor(Vec3A::new(-0.5, 0.0, 0.5)),
-            Rgb::Y,
-            "cell (−1,0,0) is odd"
-        );
-        // A floor point that rounds just below y = 0 stays in the y = 0 cell.
-        assert_eq!(
-            c.factor(Vec3A::new(0.5, -1e-7, 0.5)),
-            Rgb::X,
-            "ε keeps y≈0 in one cell"
-        );
-        let big = Checker {
-            color_a: Rgb::X,
-            color_b: Rgb::Y,
-            size: 2.0,
-        };
-        assert_eq!(big.factor(Vec3A::new(1.9, 0.0, 0.0)), Rgb::X);
-        assert_eq!(big.factor(Vec3A::new(2.1, 0.0, 0.0)), Rgb::Y);
-    }
+    use crate::texture::Checker;
 
     #[test]
     fn checker_scales_ambient_and_diffuse_only() {
         let mut m = Material::local(Rgb::splat(0.1), Rgb::splat(0.8), Rgb::ONE, 10.0);
-        m.checker = Some(Checker {
+        m.set_checker(Checker {
             color_a: Rgb::new(1.0, 0.5, 0.0),
             color_b: Rgb::ZERO,
             size: 1.0,
         });
-        let (ka, kd) = m.ambient_diffuse_at(Vec3A::new(0.5, 0.0, 0.5));
-        assert_eq!(ka, Rgb::new(0.1, 0.05, 0.0));
-        assert_eq!(kd, Rgb::new(0.8, 0.4, 0.0));
+        let at = m.procedural_at(Vec3A::new(0.5, 0.0, 0.5)).unwrap();
+        assert_eq!(at.ambient, Rgb::new(0.1, 0.05, 0.0));
+        assert_eq!(at.diffuse, Rgb::new(0.8, 0.4, 0.0));
+        assert_eq!(at.specular, Rgb::ONE);
         assert_eq!(m.blinn_exponent, 40.0, "β defaults to 4α");
     }
 }

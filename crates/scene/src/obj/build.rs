@@ -4,8 +4,8 @@
 //!
 //! The semantics are tobj's (a common Rust OBJ reader, kept as the tests' reference):
 //! `v x y z w` divides by `w`; `v x y z r g b` ignores the colour; `usemtl` selects among the
-//! materials of the `mtllib` files read before it; `o`, `g`, `s`, `vt`, `l` and `p` carry no
-//! surface. Polygons are fanned from their first vertex. Beyond tobj, what exporters write and
+//! materials of the `mtllib` files read before it; `vt u v [w]` is a texture coordinate
+//! (`w` ignored); `o`, `g`, `s`, `l` and `p` carry no surface. Polygons are fanned from their first vertex. Beyond tobj, what exporters write and
 //! assimp, Blender, pbrt and Mitsuba accept is stepped over with one warning each: fan
 //! triangles without area (a polygon that repeats a vertex, corners that coincide), `usemtl`
 //! or `mtllib` without a name, and an unreadable MTL file when the scene gives the object its
@@ -16,7 +16,7 @@ use super::prescan::Prescan;
 use crate::error::SceneError;
 use crate::mtl::parse_mtl;
 use crate::wavefront_text::{Line, located, numbers, warning};
-use illum_math::Vec3A;
+use illum_math::{Vec2, Vec3A};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -41,15 +41,20 @@ pub struct Builder<'a> {
     mesh: ObjMesh,
     /// Vertex normals in the file, before the flat ones appended after them.
     file_normals: u64,
+    /// Texture coordinates in the file, before the `(0, 0)` of faces without them.
+    texcoords_in_file: u64,
     /// Flat normals of faces without vertex normals (in a file where some face has them); they
     /// go after the file's own normals: `normals[file_normals + k]`.
     flat: Vec<Vec3A>,
     any_normals: bool,
+    /// Some face has texture coordinates (then every face gets a row of `triangle_uvs`).
+    any_uvs: bool,
     /// Material index of each name (a later definition of a name wins, as in tobj).
     by_name: HashMap<String, u32>,
     current: Option<u32>,
     counts: [i64; 3], // v, vt, vn defined so far
-    refs: Vec<(u32, Option<u32>)>,
+    /// Per corner of the current face: position, texture coordinate, normal.
+    refs: Vec<(u32, Option<u32>, Option<u32>)>,
     /// Fan triangles without area, and the line of the first.
     degenerate: (usize, u32),
 }
@@ -77,11 +82,15 @@ impl<'a> Builder<'a> {
                 materials: Vec::new(),
                 normals: Vec::with_capacity(cap(scan.normals)),
                 triangle_normals: Vec::new(),
+                uvs: Vec::with_capacity(cap(scan.texcoords)),
+                triangle_uvs: Vec::new(),
                 warnings: Vec::new(),
             },
             file_normals: scan.normals,
+            texcoords_in_file: scan.texcoords,
             flat: Vec::new(),
             any_normals: false,
+            any_uvs: false,
             by_name: HashMap::new(),
             current: None,
             counts: [0; 3],
@@ -100,7 +109,11 @@ impl<'a> Builder<'a> {
                 self.mesh.positions.push(if n == 4 { p / x[3] } else { p });
                 self.counts[0] += 1;
             }
-            b"vt" => self.counts[1] += 1,
+            b"vt" => {
+                let (x, _) = numbers(line.bytes);
+                self.mesh.uvs.push(Vec2::new(x[0], x[1]));
+                self.counts[1] += 1;
+            }
             b"vn" => {
                 let (x, _) = numbers(line.bytes);
                 self.mesh.normals.push(Vec3A::new(x[0], x[1], x[2]));
@@ -184,12 +197,16 @@ impl<'a> Builder<'a> {
                 u32::try_from(k).ok()
             };
             let v = resolve(parts.next(), 0).unwrap_or(u32::MAX);
-            let _texcoord = parts.next();
-            self.refs.push((v, resolve(parts.next(), 2)));
+            let vt = resolve(parts.next(), 1);
+            self.refs.push((v, vt, resolve(parts.next(), 2)));
         }
-        let normals_given = self.refs.iter().all(|r| r.1.is_some());
+        let normals_given = self.refs.iter().all(|r| r.2.is_some());
         if normals_given && !self.any_normals {
             self.first_face_with_normals();
+        }
+        let uvs_given = self.refs.iter().all(|r| r.1.is_some());
+        if uvs_given && !self.any_uvs {
+            self.first_face_with_uvs();
         }
         for k in 1..self.refs.len().saturating_sub(1) {
             let corners = [self.refs[0], self.refs[k], self.refs[k + 1]];
@@ -216,12 +233,17 @@ impl<'a> Builder<'a> {
             mesh.triangles.push(t);
             mesh.triangle_lines.push(line.number);
             mesh.triangle_materials.push(self.current);
+            if self.any_uvs {
+                // A face without coordinates: the appended (0, 0) at every corner.
+                let none = self.texcoords_in_file as u32;
+                mesh.triangle_uvs.push(corners.map(|r| r.1.unwrap_or(none)));
+            }
             if !self.any_normals {
                 continue;
             }
             if normals_given {
                 mesh.triangle_normals
-                    .push(corners.map(|r| r.1.unwrap_or(0)));
+                    .push(corners.map(|r| r.2.unwrap_or(0)));
             } else {
                 // Flat: the face's own normal at its three corners (some other face of the
                 // file has vertex normals).
@@ -245,6 +267,20 @@ impl<'a> Builder<'a> {
         }
     }
 
+    /// The first face with texture coordinates: every face before it gets `(0, 0)`.
+    fn first_face_with_uvs(&mut self) {
+        self.any_uvs = true;
+        let none = self.file_uvs_end();
+        let mesh = &mut self.mesh;
+        mesh.triangle_uvs.reserve_exact(mesh.triangles.capacity());
+        mesh.triangle_uvs.resize(mesh.triangles.len(), [none; 3]);
+    }
+
+    /// The index of the `(0, 0)` coordinate appended after the file's own at the end.
+    fn file_uvs_end(&self) -> u32 {
+        self.texcoords_in_file as u32
+    }
+
     fn flat_normal(&mut self, n: Vec3A) -> u32 {
         self.flat.push(n);
         (self.file_normals + self.flat.len() as u64 - 1) as u32
@@ -259,6 +295,24 @@ impl<'a> Builder<'a> {
             // Vertex normals are kept only when some face has them (geometric normals
             // otherwise: no interpolation cost, no memory).
             mesh.normals = Vec::new();
+        }
+        if !self.any_uvs {
+            mesh.uvs = Vec::new();
+        } else if mesh
+            .triangle_uvs
+            .iter()
+            .flatten()
+            .any(|&k| u64::from(k) == self.texcoords_in_file)
+        {
+            mesh.uvs.push(Vec2::ZERO);
+        }
+        if !mesh.uvs.iter().all(|t| t.is_finite()) {
+            return Err(SceneError::new(
+                self.file,
+                None,
+                "vt",
+                "a texture coordinate is not a finite number",
+            ));
         }
         if let (n @ 1.., line) = self.degenerate {
             let m = format!(

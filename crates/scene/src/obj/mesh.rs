@@ -1,7 +1,7 @@
 //! The mesh an OBJ file loads into.
 
 use crate::mtl::ObjMaterial;
-use illum_math::Vec3A;
+use illum_math::{Vec2, Vec3A};
 use std::path::PathBuf;
 
 /// A triangle mesh from an OBJ file: indexed positions and the MTL materials its faces use.
@@ -23,6 +23,11 @@ pub struct ObjMesh {
     /// have them, gets its geometric normal at all three corners (flat shading, as written).
     pub normals: Vec<Vec3A>,
     pub triangle_normals: Vec<[u32; 3]>,
+    /// Texture coordinates (`vt u v`, `v` up; a third `w` is ignored), and per triangle the
+    /// coordinate index of each corner. Empty when no face has them; a face without them, in
+    /// a mesh where others have them, gets `(0, 0)` at all three corners.
+    pub uvs: Vec<Vec2>,
+    pub triangle_uvs: Vec<[u32; 3]>,
     /// What loading stepped over, one located line each (`FILE:LINE: message`).
     pub warnings: Vec<String>,
 }

@@ -8,10 +8,11 @@ use crate::error::SceneError;
 use crate::wavefront_text::{Word, finite_number, lines, located};
 use std::path::Path;
 
-/// How many positions and normals the file defines and how many triangles its faces fan into
+/// How many positions, texture coordinates and normals the file defines and how many triangles its faces fan into
 /// (so the building pass allocates each array once, exactly).
 pub struct Prescan {
     pub positions: u64,
+    pub texcoords: u64,
     pub normals: u64,
     pub triangles: u64,
 }
@@ -83,6 +84,7 @@ pub fn prescan_obj(file: &Path, text: &[u8]) -> Result<Prescan, SceneError> {
     }
     Ok(Prescan {
         positions: counts[0] as u64,
+        texcoords: counts[1] as u64,
         normals: counts[2] as u64,
         triangles,
     })

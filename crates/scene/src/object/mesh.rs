@@ -7,6 +7,7 @@ use crate::mtl;
 use crate::obj::{MtlUse, load_obj_with};
 use crate::toml_reader::{Result, Table};
 use illum_geometry::{MaterialId, Shape, TriangleMesh};
+use illum_shading::Wrap;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -55,7 +56,25 @@ pub fn mesh(
         None => {
             let first = materials.list.len() as MaterialId;
             for m in &obj.materials {
-                materials.add(format!("{stem}:{}", m.name), mtl::material(m));
+                let mut material = mtl::material(m);
+                let maps = [
+                    (&m.ambient_map, &mut material.textures.ambient),
+                    (&m.diffuse_map, &mut material.textures.diffuse),
+                    (&m.specular_map, &mut material.textures.specular),
+                ];
+                for (map, slot) in maps {
+                    let Some(r) = map else { continue };
+                    let wrap = if r.clamp { Wrap::Clamp } else { Wrap::Repeat };
+                    let t = materials
+                        .textures
+                        .load(&r.path, wrap, limits)
+                        .map_err(|why| {
+                            // Located at the MTL line; the scene key says which mesh led there.
+                            pv.error(format!("cannot load mesh: {}", r.error(why)))
+                        })?;
+                    *slot = Some(t);
+                }
+                materials.add(format!("{stem}:{}", m.name), material);
             }
             // Faces before any `usemtl` (or naming no MTL material): MTL's default grey. A
             // mesh without faces gets it too, so its primitive names a material that exists.
@@ -84,6 +103,7 @@ pub fn mesh(
         obj.triangle_normals,
         face_materials,
     )
+    .and_then(|m| m.with_uvs(obj.uvs, obj.triangle_uvs))
     .map_err(|e| pv.error(format!("{}: {e}", path.display())))?;
     Ok((Shape::Mesh(Arc::new(mesh)), default))
 }

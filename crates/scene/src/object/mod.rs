@@ -12,7 +12,8 @@ pub mod triangle;
 use crate::limits::Limits;
 use crate::material::Materials;
 use crate::toml_reader::{Result, Table};
-use illum_geometry::Primitive;
+use illum_geometry::{PlanarMap, Primitive};
+use illum_math::{Vec2, Vec3A};
 use transform::{TRANSFORM_KEYS, place, transform};
 
 /// Every kind: its name, its own keys, whether it takes the parametric keys.
@@ -28,7 +29,26 @@ pub const KINDS: &[(&str, &[&str], bool)] = &[
 ];
 
 /// Keys every kind accepts besides its own and the transform.
-const COMMON_KEYS: &[&str] = &["kind", "material", "name"];
+const COMMON_KEYS: &[&str] = &["kind", "material", "name", "uv_origin", "uv_scale"];
+
+/// The object's planar texture mapping (`uv_origin`, world point, default the origin;
+/// `uv_scale`, world units per repeat along the two tangent axes, a number or a pair, > 0,
+/// default 1): used where the surface has no coordinates of its own.
+pub fn planar_map(t: &Table<'_, '_>) -> Result<PlanarMap> {
+    let origin = t.or("uv_origin", Vec3A::ZERO, |v| v.vec3())?;
+    let scale = t.or("uv_scale", Vec2::ONE, |v| {
+        let s = match v.floats::<2>() {
+            Ok(s) => Vec2::from(s),
+            Err(_) => Vec2::splat(v.f32()?),
+        };
+        if s.x > 0.0 && s.y > 0.0 && s.is_finite() {
+            Ok(s)
+        } else {
+            Err(v.error(format!("must be > 0, found {s}")))
+        }
+    })?;
+    Ok(PlanarMap { origin, scale })
+}
 
 /// Adds the primitives of one `[[object]]`; returns its kind. Meshes may add their MTL
 /// materials to `materials` and report what they stepped over in `warnings`.
