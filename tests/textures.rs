@@ -221,3 +221,65 @@ fn assimp_spider_renders_with_its_jpeg_textures() {
         .count();
     assert!(differ > 100, "only {differ} pixels show the textures");
 }
+
+/// Aliasing energy of `img` against `reference`: the squared high-pass (each pixel minus its
+/// 3×3 mean) of the error, summed over interior pixels. A blur's error is smooth and scores
+/// low; aliasing (moiré, sparkle) is pixel-scale and scores high.
+fn aliasing_energy(w: usize, h: usize, img: &[[f32; 3]], reference: &[[f32; 3]]) -> f64 {
+    let err = |x: usize, y: usize| f64::from(img[y * w + x][0] - reference[y * w + x][0]);
+    let mut sum = 0.0;
+    for y in 1..h - 1 {
+        for x in 1..w - 1 {
+            let mut mean = 0.0;
+            for dy in 0..3 {
+                for dx in 0..3 {
+                    mean += err(x + dx - 1, y + dy - 1);
+                }
+            }
+            let hp = err(x, y) - mean / 9.0;
+            sum += hp * hp;
+        }
+    }
+    sum
+}
+
+/// A plane receding to the horizon under a fine checker image (2×2-texel cells, 64 texels a
+/// world unit): at 1 spp, mip-mapping by the camera ray's differential leaves at most a
+/// quarter of the aliasing energy that unfiltered (bilinear, full-resolution) lookups leave,
+/// both measured against 256 samples per pixel of unfiltered lookups.
+#[test]
+fn mip_mapping_quarters_the_aliasing_energy_of_unfiltered_lookups() {
+    let dir = scratch("texture-mip");
+    let mut img = image::GrayImage::new(64, 64);
+    for (x, y, px) in img.enumerate_pixels_mut() {
+        px.0 = [if (x / 2 + y / 2) % 2 == 0 { 255 } else { 0 }];
+    }
+    img.save(dir.join("fine.png")).unwrap();
+    let scene = |filter: &str, spp: u32| {
+        let text = SceneText::new(64, 48)
+            .key("spp", spp)
+            .camera([0.0, 1.0, 0.0], [0.0, 0.75, -4.0])
+            .directional_light([0.0, -1.0, 0.0])
+            .phong("floor", [0.0; 3], [1.0; 3], [0.0; 3], 1.0)
+            .key("diffuse_texture", "fine.png")
+            .key("texture_filter", filter)
+            .plane([0.0, 1.0, 0.0], 0.0, "floor");
+        write(&dir, &format!("{filter}-{spp}.toml"), &text.text())
+    };
+    let exr = |filter: &str, spp: u32| {
+        let out = dir.join(format!("{filter}-{spp}.exr"));
+        render(&scene(filter, spp), &out, &[]);
+        read_exr(&out)
+    };
+    let (w, h, reference) = exr("bilinear", 256);
+    let (_, _, unfiltered) = exr("bilinear", 1);
+    let (_, _, mipmapped) = exr("mipmap", 1);
+    let e_unfiltered = aliasing_energy(w, h, &unfiltered, &reference);
+    let e_mip = aliasing_energy(w, h, &mipmapped, &reference);
+    eprintln!("aliasing energy: unfiltered {e_unfiltered:.3}, mip-mapped {e_mip:.3}");
+    assert!(e_unfiltered > 1.0, "the test scene aliases: {e_unfiltered}");
+    assert!(
+        e_mip <= 0.25 * e_unfiltered,
+        "mip-mapped {e_mip} vs unfiltered {e_unfiltered}"
+    );
+}

@@ -23,14 +23,14 @@ pub struct RayDifferential {
 }
 
 /// The offset rays of the camera ray through film position `(x, y)` (pixels, `y` down): the
-/// rays through `(x + 1, y)` and `(x, y + 1)` of the pinhole (or orthographic) camera, from
-/// the camera's public frame, the mapping `Camera::ray` uses.
+/// rays through `(x + s, y)` and `(x, y + s)` of the pinhole (or orthographic) camera, from
+/// the camera's public frame, the mapping `Camera::ray` uses. `s` is the spacing of the
+/// pixel's samples, `1/√spp` (pbrt-v4 `ScaleDifferentials`): each sample filters its share.
 pub fn camera_differential(
     camera: &Camera,
-    x: f32,
-    y: f32,
-    width: u32,
-    height: u32,
+    (x, y): (f32, f32),
+    (width, height): (u32, u32),
+    s: f32,
 ) -> Option<RayDifferential> {
     let hh = camera.half_height();
     let aspect = width as f32 / height as f32;
@@ -43,13 +43,13 @@ pub fn camera_differential(
         Projection::Perspective { .. } => {
             let dir = |o: Vec3A| (camera.forward + o).try_normalize();
             (
-                (camera.eye, dir(film(x + 1.0, y))?),
-                (camera.eye, dir(film(x, y + 1.0))?),
+                (camera.eye, dir(film(x + s, y))?),
+                (camera.eye, dir(film(x, y + s))?),
             )
         }
         Projection::Orthographic { .. } => (
-            (camera.eye + film(x + 1.0, y), camera.forward),
-            (camera.eye + film(x, y + 1.0), camera.forward),
+            (camera.eye + film(x + s, y), camera.forward),
+            (camera.eye + film(x, y + s), camera.forward),
         ),
     };
     let d = RayDifferential {
@@ -123,7 +123,7 @@ mod tests {
             Projection::Perspective { fov_y_deg: 40.0 },
         )
         .unwrap();
-        let d = camera_differential(&cam, 10.5, 7.5, 32, 24).unwrap();
+        let d = camera_differential(&cam, (10.5, 7.5), (32, 24), 1.0).unwrap();
         let rx = cam.ray(11.5, 7.5, 32, 24).unwrap();
         let ry = cam.ray(10.5, 8.5, 32, 24).unwrap();
         assert!((d.rx_dir - rx.dir).length() < 1e-6);
@@ -141,7 +141,7 @@ mod tests {
             Projection::Orthographic { view_height: 2.0 },
         )
         .unwrap();
-        let d = camera_differential(&cam, 10.0, 10.0, 20, 20).unwrap();
+        let d = camera_differential(&cam, (10.0, 10.0), (20, 20), 1.0).unwrap();
         let (px, py) = d.footprint(Vec3A::ZERO, Vec3A::Z).unwrap();
         assert!((px - Vec3A::new(0.1, 0.0, 0.0)).length() < 1e-6, "{px}");
         assert!((py - Vec3A::new(0.0, -0.1, 0.0)).length() < 1e-6, "{py}");

@@ -41,7 +41,8 @@ pub(crate) fn sample(
     let diff = if tracer.world.textures.images.is_empty() {
         None
     } else {
-        camera_differential(camera, fx, fy, s.width, s.height)
+        let spacing = 1.0 / (s.spp.max(1) as f32).sqrt();
+        camera_differential(camera, (fx, fy), (s.width, s.height), spacing)
     };
     // One arm per integrator, each in its own file.
     let value = match s.integrator {

@@ -8,7 +8,7 @@ use crate::texture::TextureFiles;
 use crate::toml_reader::{Result, Table};
 use illum_geometry::MaterialId;
 use illum_math::Rgb;
-use illum_shading::{Brdf, Checker, Material, Texture, Wrap};
+use illum_shading::{Brdf, Checker, Filter, Material, Texture, Wrap};
 use std::path::Path;
 
 pub const MATERIAL_KEYS: &[&str] = &[
@@ -28,7 +28,10 @@ pub const MATERIAL_KEYS: &[&str] = &[
     "diffuse_texture",
     "specular_texture",
     "texture_wrap",
+    "texture_filter",
 ];
+/// The words of `texture_filter`.
+const FILTERS: &[(&str, Filter)] = &[("mipmap", Filter::Mipmap), ("bilinear", Filter::Bilinear)];
 /// The words of `texture_wrap`.
 const WRAPS: &[(&str, Wrap)] = &[("repeat", Wrap::Repeat), ("clamp", Wrap::Clamp)];
 /// The words of `brdf`.
@@ -101,12 +104,13 @@ pub fn material(
         })
     })?;
     let wrap = t.or("texture_wrap", Wrap::Repeat, |v| v.one_of(WRAPS))?;
+    let filter = t.or("texture_filter", Filter::Mipmap, |v| v.one_of(FILTERS))?;
     let dir = t.src.file.parent().unwrap_or(Path::new("."));
     let mut image = |key: &str| -> Result<Option<Texture>> {
         t.opt(key, |v| {
             let rel = v.str()?;
             textures
-                .load(&dir.join(rel), wrap, limits)
+                .load_filtered(&dir.join(rel), wrap, filter, limits)
                 .map_err(|why| v.error(why))
         })
     };

@@ -5,7 +5,7 @@
 
 use crate::limits::{Limits, human_bytes};
 use illum_shading::texture::srgb_to_linear;
-use illum_shading::{ImageTexture, Texture, Wrap};
+use illum_shading::{Filter, ImageTexture, Texture, Wrap};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -15,7 +15,7 @@ use std::sync::Arc;
 pub struct TextureFiles {
     /// Indexed by [`illum_shading::TextureId`].
     pub images: Vec<Arc<ImageTexture>>,
-    by_file: HashMap<(PathBuf, Wrap), Texture>,
+    by_file: HashMap<(PathBuf, Wrap, Filter), Texture>,
     /// Bytes the loaded pyramids hold.
     pub bytes: u64,
 }
@@ -23,21 +23,33 @@ pub struct TextureFiles {
 impl TextureFiles {
     /// The texture of the image at `path` (loaded on first use), or why it cannot be read.
     pub fn load(&mut self, path: &Path, wrap: Wrap, limits: &Limits) -> Result<Texture, String> {
+        self.load_filtered(path, wrap, Filter::Mipmap, limits)
+    }
+
+    /// [`TextureFiles::load`] with a choice of filter.
+    pub fn load_filtered(
+        &mut self,
+        path: &Path,
+        wrap: Wrap,
+        filter: Filter,
+        limits: &Limits,
+    ) -> Result<Texture, String> {
         let canonical = std::fs::canonicalize(path)
             .map_err(|e| format!("cannot read the texture {}: {e}", path.display()))?;
-        if let Some(t) = self.by_file.get(&(canonical.clone(), wrap)) {
+        if let Some(t) = self.by_file.get(&(canonical.clone(), wrap, filter)) {
             return Ok(*t);
         }
         let budget = limits.max_memory.saturating_sub(self.bytes);
-        let image = decode(path, wrap, budget)
+        let mut image = decode(path, wrap, budget)
             .map_err(|why| format!("cannot read the texture {}: {why}", path.display()))?;
+        image.filter = filter;
         self.bytes += image.heap_bytes() as u64;
         let t = Texture::Image {
             id: self.images.len() as u32,
             max: image.max(),
         };
         self.images.push(Arc::new(image));
-        self.by_file.insert((canonical, wrap), t);
+        self.by_file.insert((canonical, wrap, filter), t);
         Ok(t)
     }
 }

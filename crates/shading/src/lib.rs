@@ -22,4 +22,4 @@ pub use delta::Delta;
 pub use light::{Incidence, Light, LightKind};
 pub use material::{Brdf, Material};
 pub use model::ReflectionModel;
-pub use texture::{Checker, ImageTexture, MaterialTextures, Texture, TextureId, Wrap};
+pub use texture::{Checker, Filter, ImageTexture, MaterialTextures, Texture, TextureId, Wrap};

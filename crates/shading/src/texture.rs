@@ -18,6 +18,17 @@ pub enum Wrap {
     Clamp,
 }
 
+/// How an image is read over a footprint.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Filter {
+    /// Trilinear mip-mapping sized by the ray differential (the default).
+    #[default]
+    Mipmap,
+    /// Bilinear in the full-resolution image whatever the footprint (aliases where texels
+    /// are smaller than pixels; for comparisons).
+    Bilinear,
+}
+
 /// One texture a coefficient is multiplied by.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Texture {
@@ -187,6 +198,7 @@ fn reduce(c: f32, n: u32, wrap: Wrap) -> f32 {
 pub struct ImageTexture {
     levels: Vec<Level>,
     pub wrap: Wrap,
+    pub filter: Filter,
     max: Rgb,
 }
 
@@ -214,7 +226,12 @@ impl ImageTexture {
             let next = last.half();
             levels.push(next);
         }
-        Some(ImageTexture { levels, wrap, max })
+        Some(ImageTexture {
+            levels,
+            wrap,
+            filter: Filter::Mipmap,
+            max,
+        })
     }
 
     /// Bytes the pyramid holds (about 4/3 of the image's).
@@ -263,7 +280,7 @@ impl ImageTexture {
     /// Without a footprint, bilinear in level 0.
     #[inline]
     pub fn lookup(&self, uv: Vec2, duv: Option<(Vec2, Vec2)>) -> Rgb {
-        let Some((dx, dy)) = duv else {
+        let (Some((dx, dy)), Filter::Mipmap) = (duv, self.filter) else {
             return self.bilinear(uv);
         };
         let (w, h) = (self.levels[0].width as f32, self.levels[0].height as f32);
@@ -402,6 +419,13 @@ mod tests {
         assert_eq!(t.lookup(uv, two), t.levels[1].bilinear(uv, Wrap::Repeat));
         let eight = Some((Vec2::new(2.0, 0.0), Vec2::ZERO));
         assert_eq!(t.lookup(uv, eight).x, 3.5);
+        let mut b = t.clone();
+        b.filter = Filter::Bilinear;
+        assert_eq!(
+            b.lookup(uv, eight),
+            t.bilinear(uv),
+            "bilinear ignores the footprint"
+        );
         // √8 texels: halfway (in log2) between levels 1 and 2.
         let mid = Some((Vec2::new(8f32.sqrt() / 4.0, 0.0), Vec2::ZERO));
         let want = (t.levels[1].bilinear(uv, Wrap::Repeat) + Rgb::new(3.5, 0.0, 1.0)) * 0.5;
