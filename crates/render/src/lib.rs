@@ -15,6 +15,7 @@
 pub mod adaptive;
 pub(crate) mod area;
 pub mod camera;
+pub mod differential;
 pub mod exr_header;
 pub mod film;
 pub mod frame;
@@ -29,6 +30,7 @@ pub mod settings;
 pub mod stats;
 pub mod stream;
 pub mod tone;
+mod texturing;
 pub mod world;
 
 pub use camera::{Camera, Projection};
@@ -38,4 +40,4 @@ pub use plan::EffectPlan;
 pub use settings::{AaMode, IntegratorKind, LightSampling, RenderSettings};
 pub use stats::{RayCounts, RenderStats};
 pub use tone::{Tone, ToneCurve};
-pub use world::{Scene, World};
+pub use world::{Scene, Textures, World};

@@ -3,6 +3,7 @@
 //! (`adaptive`) both build on this file, and it uses neither.
 
 use crate::camera::Camera;
+use crate::differential::camera_differential;
 use crate::integrator::Tracer;
 use crate::sampler::{PixelRng, grid_offset, mix64, permute, strata};
 use crate::settings::IntegratorKind;
@@ -65,6 +66,13 @@ pub(crate) fn sample(
         return Rgb::ZERO;
     };
     stats.rays.camera += 1;
+    // Only texture lookups read the differential.
+    let diff = if tracer.world.textures.images.is_empty() {
+        None
+    } else {
+        let spacing = 1.0 / (s.spp.max(1) as f32).sqrt();
+        camera_differential(camera, (fx, fy), (s.width, s.height), spacing)
+    };
     // One arm per integrator, each in its own file.
     let value = match s.integrator {
         // One tracer (integrator.rs): the local integrator is the Whitted tracer with the
@@ -72,12 +80,20 @@ pub(crate) fn sample(
         // stream, after the lens's.
         IntegratorKind::Local | IntegratorKind::Whitted => {
             let mut deepest = 0;
-            let value = tracer.radiance(&ray, 0, Rgb::ONE, &mut stream, stats, &mut deepest);
+            let value = tracer.radiance_with_differential(
+                &ray,
+                diff.as_ref(),
+                0,
+                Rgb::ONE,
+                &mut stream,
+                stats,
+                &mut deepest,
+            );
             stats.record_tree_depth(deepest);
             value
         }
         // Path tracing (path.rs): its random numbers from the sample's own stream.
-        IntegratorKind::Path => tracer.path_radiance(&ray, &mut stream, stats),
+        IntegratorKind::Path => tracer.path_radiance_with_differential(&ray, diff, &mut stream, stats),
     };
     // Last line of defence (pbrt-v4 does the same per camera sample): count and replace.
     if value.is_finite() {

@@ -10,10 +10,11 @@ use crate::wavefront_text::{Line, Word, finite_number, index, located};
 use rayon::prelude::*;
 use std::path::Path;
 
-/// How many positions and normals the file defines and how many triangles its faces fan into
+/// How many positions, texture coordinates and normals the file defines and how many triangles its faces fan into
 /// (so the building pass allocates each array once, exactly).
 pub struct Prescan {
     pub positions: u64,
+    pub texcoords: u64,
     pub normals: u64,
     pub triangles: u64,
 }
@@ -34,6 +35,7 @@ pub fn prescan_obj(file: &Path, text: &[u8], chunks: &[Chunk]) -> Result<Prescan
         .map_or([0; 3], |c| [0, 1, 2].map(|k| c.before[k] + c.inside[k]));
     Ok(Prescan {
         positions: counts[0] as u64,
+        texcoords: counts[1] as u64,
         normals: counts[2] as u64,
         triangles: total,
     })
