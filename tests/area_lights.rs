@@ -309,3 +309,61 @@ fn bad_area_light_keys_are_located_errors() {
         assert!(err.contains(says), "{to}: must say {says:?}: {err}");
     }
 }
+
+/// Area-light samples come from each camera sample's own stream: the same bits with 1 or 2
+/// threads and in a cropped window, under every integrator (adaptive AA included).
+#[test]
+fn area_light_renders_are_the_same_bits_for_any_threads_and_window() {
+    use illum_render::{AaMode, PixelWindow};
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let loaded = illum_scene::load_file(&root.join("scenes/soft-shadow.toml")).expect("loads");
+    let scene = loaded.scene;
+    let pool = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    };
+    let (one, two) = (pool(1), pool(2));
+    for (integrator, aa) in [
+        (illum_render::IntegratorKind::Local, AaMode::Fixed),
+        (illum_render::IntegratorKind::Whitted, AaMode::Adaptive),
+        (illum_render::IntegratorKind::Path, AaMode::Fixed),
+    ] {
+        let mut s = scene.settings;
+        (s.width, s.height, s.spp, s.light_samples) = (40, 30, 2, 4);
+        (s.integrator, s.aa) = (integrator, aa);
+        let go = |s: &RenderSettings, p: &rayon::ThreadPool| {
+            p.install(|| render(&scene.world, &scene.camera, s, Hooks::default()).film)
+        };
+        let full = go(&s, &one);
+        assert_eq!(
+            full.pixels,
+            go(&s, &two).pixels,
+            "{integrator:?}: 1 vs 2 threads"
+        );
+        let window = PixelWindow {
+            x0: 7,
+            y0: 5,
+            x1: 29,
+            y1: 23,
+        };
+        let crop = go(
+            &RenderSettings {
+                window: Some(window),
+                ..s
+            },
+            &two,
+        );
+        for y in window.y0..window.y1 {
+            for x in window.x0..window.x1 {
+                let c = crop.get(x - window.x0, y - window.y0);
+                assert_eq!(
+                    c,
+                    full.get(x, y),
+                    "{integrator:?}: pixel ({x}, {y}) cropped"
+                );
+            }
+        }
+    }
+}

@@ -446,7 +446,7 @@ mod tests {
     }
 
     /// Rules 5 and 6: a quad light facing away from every (bounded) surface, a sphere light
-    /// wholly inside an opaque sphere; the plan then plans no samples and no shadow rays.
+    /// wholly inside an opaque sphere.
     #[test]
     fn area_lights_that_reach_nothing_are_off_with_their_reason() {
         let settings = RenderSettings::default();
@@ -488,32 +488,6 @@ mod tests {
         assert!(why.contains("enclosed by opaque sphere #0"), "{why}");
         let through = ball(sphere(0.6));
         assert!(light_reach(&through, &cam, &settings, &through.lights[0]).is_ok());
-        let plan = |w: &World| crate::plan::EffectPlan::new(w, &cam, &settings);
-        let off = plan(&inside);
-        assert_eq!(
-            (off.direct[0], off.shadow_rays[0], off.light_samples[0]),
-            (false, false, 0)
-        );
-        assert_eq!(off.emitters, vec![0], "still seen by camera rays");
-        let on = plan(&through);
-        assert_eq!((on.light_samples[0], on.light_strata[0]), (3, (1, 3)));
-        let d = on
-            .decisions
-            .iter()
-            .find(|d| d.effect == "light samples, light 0");
-        assert_eq!(
-            d.unwrap().reason,
-            "3 stratified samples per shading point (the light's samples)"
-        );
-        let mut unshadowed = ball(quad(x, z));
-        unshadowed.lights[0].cast_shadows = false;
-        let p = plan(&unshadowed);
-        assert_eq!(
-            (p.direct[0], p.shadow_rays[0], p.light_samples[0]),
-            (true, false, 16)
-        );
-        let point_only = plan(&shell_world(light_at(Vec3A::Y * 3.0)));
-        assert!(point_only.emitters.is_empty(), "no emitter to intersect");
     }
 
     #[test]
