@@ -17,7 +17,8 @@
 //!    4, 8, 16, 32 cells per unit of parameter, first with the grid as the surface
 //!    (`exact = false`), then with exact Newton refinement (`exact = true`);
 //! 7. `light_samples`, only for scenes with area lights ([`Ladder::with_light_samples`]): 1,
-//!    4, 16, 64 stratified samples per shading point for every area light, top depth, spp 1.
+//!    4, 16, 64 stratified samples per shading point for every area light without its own
+//!    `samples`, top depth, spp 1.
 //!
 //! A setting appears once: where a sweep would repeat a setting an earlier sweep already has,
 //! the row is not repeated: `min_weight` 0 and spp 1 are the last row of step 2. So the full
@@ -72,8 +73,8 @@ pub struct Setting {
     /// `Some((n, exact))`: every parametric surface re-gridded at `n` with `exact`; `None`: as
     /// the scene has them.
     pub tessellation: Option<(u32, bool)>,
-    /// `Some(n)`: every area light takes `n` samples per shading point; `None`: as the scene
-    /// and flags say.
+    /// `Some(n)`: `light_samples = n` (every area light without its own `samples`); `None`: as
+    /// the scene and flags say.
     pub light_samples: Option<u32>,
 }
 
@@ -254,8 +255,8 @@ impl Ladder {
     }
 
     /// This ladder with the `light_samples` sweep added (for scenes with area lights): the
-    /// Whitted tracer at the top depth and one sample per pixel, every area light at each of
-    /// [`LIGHT_SAMPLES`]. The reference stays the scene's own light samples at the top spp.
+    /// Whitted tracer at the top depth and one sample per pixel, every area light without its
+    /// own `samples` at each of [`LIGHT_SAMPLES`]. The reference stays the scene's own light samples at the top spp.
     pub fn with_light_samples(mut self) -> Ladder {
         let Some(top) = self.steps.iter().map(|s| s.setting.max_depth).max() else {
             return self;
