@@ -367,3 +367,41 @@ fn area_light_renders_are_the_same_bits_for_any_threads_and_window() {
         }
     }
 }
+
+/// One shadow ray per light sample, none for a light with `cast_shadows = false` (the plan
+/// turns them off). A sphere of radius 0.2 at height 1 hides the middle of the cone of a light
+/// of radius 0.5 at height 2: the floor point sees the ring between half-angles θ1 and θ2,
+/// `sin θ1 = 0.2`, `sin θ2 = 0.25`, and the pixel is `kd·L·(sin²θ2 − sin²θ1)`.
+#[test]
+fn shadow_rays_follow_cast_shadows() {
+    let light =
+        "kind = \"sphere\"\ncenter = [0.0, 2.0, 0.0]\nradius = 0.5\nradiance = [3.0, 3.0, 3.0]";
+    let blocker = "\n[[object]]\nkind = \"sphere\"\ncenter = [0.0, 1.0, 0.0]\nradius = 0.2\nmaterial = \"floor\"\n";
+    let settings = "integrator = \"local\"\nlight_samples = 4096";
+    for cast in [true, false] {
+        let light = format!("{light}\ncast_shadows = {cast}");
+        let open_text = floor_scene(&light, [0.0, 1.0, 3.0], [0.0; 3], settings, 0.0);
+        let scene = load(&(open_text.clone() + blocker));
+        let out = render(
+            &scene.world,
+            &scene.camera,
+            &scene.settings,
+            Hooks::default(),
+        );
+        let open = pixel(&open_text);
+        let got = f64::from(out.film.get(0, 0).x);
+        let shadow_rays = out.stats.rays.shadow;
+        println!(
+            "cast_shadows = {cast}: {shadow_rays} shadow rays, {got:.5} (unblocked {open:.5})"
+        );
+        if cast {
+            assert_eq!(shadow_rays, 4096);
+            let want = 0.5 * 3.0 * (0.25f64.powi(2) - 0.2f64.powi(2));
+            println!("  ring closed form {want:.5}");
+            assert!((got / want - 1.0).abs() < 0.01, "{got} vs {want}");
+        } else {
+            assert_eq!(shadow_rays, 0);
+            assert_eq!(got, open, "no shadow: the blocker changes nothing");
+        }
+    }
+}
