@@ -74,6 +74,7 @@ pub fn attributes(
         ("illum:aa_max_level".into(), s.aa_max_level.to_string()),
         ("illum:max_depth".into(), s.max_depth.to_string()),
         ("illum:min_weight".into(), s.min_weight.to_string()),
+        ("illum:light_samples".into(), s.light_samples.to_string()),
         ("illum:seed".into(), s.seed.to_string()),
         (
             "illum:rays".into(),
