@@ -68,7 +68,21 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
             names.join(", ")
         }
     );
-    println!("  lights: {}", scene.world.lights.len());
+    let kinds: Vec<&str> = (scene.world.lights.iter())
+        .map(|l| match &l.kind {
+            illum_shading::LightKind::Point { .. } => "point",
+            illum_shading::LightKind::Directional { .. } => "directional",
+            illum_shading::LightKind::Area(a) => match a.shape {
+                illum_shading::AreaShape::Sphere { .. } => "sphere",
+                illum_shading::AreaShape::Quad { .. } => "quad",
+            },
+        })
+        .collect();
+    if kinds.is_empty() {
+        println!("  lights: 0");
+    } else {
+        println!("  lights: {} ({})", kinds.len(), kinds.join(", "));
+    }
     if job.warnings.is_empty() {
         println!("  warnings: none");
     } else {
