@@ -221,7 +221,15 @@ impl Tracer<'_> {
             RayKind::Reflection => stats.rays.reflection += 1,
             RayKind::Refraction => stats.rays.refraction += 1,
         }
-        Some(self.radiance_with_differential(&ray, diff, depth + 1, child_weight, stream, stats, deepest))
+        Some(self.radiance_with_differential(
+            &ray,
+            diff,
+            depth + 1,
+            child_weight,
+            stream,
+            stats,
+            deepest,
+        ))
     }
 
     /// The local model at a hit, summed over lights:
