@@ -6,7 +6,7 @@ use crate::differential::RayDifferential;
 use crate::world::World;
 use illum_geometry::{SurfaceHit, texture_uv};
 use illum_math::Rgb;
-use illum_shading::{Material, Texture};
+use illum_shading::{Filter, Material, Texture};
 
 /// `m` with `ka`, `kd`, `ks` multiplied by their textures at `hit`; `None` when `m` has no
 /// texture (use it as it is: no copy on the untextured path).
@@ -33,6 +33,16 @@ pub(crate) fn material_at(
         .unwrap_or_default();
     // A world built without its primitives cannot say where on the shape the hit is: its
     // images read as 1 (the coefficients as written).
+    let images = &world.textures.images;
+    let mipmapped = |tex: Option<Texture>| match tex {
+        Some(Texture::Image { id, .. }) => images
+            .get(id as usize)
+            .is_some_and(|i| i.filter == Filter::Mipmap),
+        _ => false,
+    };
+    // Only a mip-mapped lookup reads the footprint.
+    let diff =
+        diff.filter(|_| mipmapped(t.ambient) || mipmapped(t.diffuse) || mipmapped(t.specular));
     let footprint = world.primitives.get(hit.prim as usize).map(|p| {
         let offsets = diff.and_then(|d| d.footprint(hit.point, hit.geom_normal));
         texture_uv(&p.shape, hit, &map, offsets)
@@ -47,8 +57,14 @@ pub(crate) fn material_at(
             }
         }
     };
-    out.ambient *= factor(t.ambient);
-    out.diffuse *= factor(t.diffuse);
+    let kd = factor(t.diffuse);
+    // One lookup when ka and kd name the same texture (MTL exporters often write both).
+    out.ambient *= if t.ambient == t.diffuse {
+        kd
+    } else {
+        factor(t.ambient)
+    };
+    out.diffuse *= kd;
     out.specular *= factor(t.specular);
     Some(out)
 }

@@ -91,6 +91,11 @@ impl Material {
     /// has image textures (the integrator looks those up by their coordinates).
     #[inline]
     pub fn procedural_at(&self, p: Vec3A) -> Option<Material> {
+        let t = self.textures;
+        let image = |t: Option<Texture>| matches!(t, Some(Texture::Image { .. }));
+        if image(t.ambient) || image(t.diffuse) || image(t.specular) {
+            return None;
+        }
         let mut m = *self;
         let apply = |k: &mut Rgb, t: Option<Texture>| match t {
             Some(Texture::Checker(c)) => {
@@ -100,7 +105,6 @@ impl Material {
             Some(Texture::Image { .. }) => false,
             None => true,
         };
-        let t = self.textures;
         (apply(&mut m.ambient, t.ambient)
             & apply(&mut m.diffuse, t.diffuse)
             & apply(&mut m.specular, t.specular))

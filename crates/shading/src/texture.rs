@@ -127,14 +127,14 @@ struct Level {
 }
 
 impl Level {
+    /// Texel index of column (or row) `c` of `n`, wrapped.
     #[inline]
-    fn texel(&self, x: i64, y: i64, wrap: Wrap) -> Rgb {
-        let (w, h) = (i64::from(self.width), i64::from(self.height));
-        let (x, y) = match wrap {
-            Wrap::Repeat => (x.rem_euclid(w), y.rem_euclid(h)),
-            Wrap::Clamp => (x.clamp(0, w - 1), y.clamp(0, h - 1)),
-        };
-        Rgb::from(self.texels[(y * w + x) as usize])
+    fn wrap_index(c: i64, n: u32, wrap: Wrap) -> usize {
+        let n = i64::from(n);
+        (match wrap {
+            Wrap::Repeat => c.rem_euclid(n),
+            Wrap::Clamp => c.clamp(0, n - 1),
+        }) as usize
     }
 
     /// Bilinear interpolation between the four texel centres around `(u, v)` (`v` up).
@@ -142,18 +142,29 @@ impl Level {
     fn bilinear(&self, uv: Vec2, wrap: Wrap) -> Rgb {
         let x = uv.x * self.width as f32 - 0.5;
         let y = (1.0 - uv.y) * self.height as f32 - 0.5;
-        if !(x.is_finite() && y.is_finite()) {
-            return self.texel(0, 0, wrap);
-        }
-        // Far outside the image the coordinate loses its fraction; repeat needs only it, and
-        // clamp only its side, so both are taken into a range where i64 and f32 are exact.
-        let (x, y) = (reduce(x, self.width, wrap), reduce(y, self.height, wrap));
+        let (x, y) = if x.is_finite() && y.is_finite() {
+            // Far outside the image the coordinate loses its fraction; repeat needs only it,
+            // and clamp only its side, so both are taken into a range where i64 and f32 are
+            // exact.
+            (reduce(x, self.width, wrap), reduce(y, self.height, wrap))
+        } else {
+            (0.0, 0.0)
+        };
         let (x0, y0) = (x.floor(), y.floor());
         let (fx, fy) = (x - x0, y - y0);
         let (ix, iy) = (x0 as i64, y0 as i64);
-        let top = self.texel(ix, iy, wrap) * (1.0 - fx) + self.texel(ix + 1, iy, wrap) * fx;
-        let bottom =
-            self.texel(ix, iy + 1, wrap) * (1.0 - fx) + self.texel(ix + 1, iy + 1, wrap) * fx;
+        let (c0, c1) = (
+            Self::wrap_index(ix, self.width, wrap),
+            Self::wrap_index(ix + 1, self.width, wrap),
+        );
+        let w = self.width as usize;
+        let (r0, r1) = (
+            Self::wrap_index(iy, self.height, wrap) * w,
+            Self::wrap_index(iy + 1, self.height, wrap) * w,
+        );
+        let t = |i: usize| Rgb::from(self.texels[i]);
+        let top = t(r0 + c0) * (1.0 - fx) + t(r0 + c1) * fx;
+        let bottom = t(r1 + c0) * (1.0 - fx) + t(r1 + c1) * fx;
         top * (1.0 - fy) + bottom * fy
     }
 
