@@ -283,3 +283,32 @@ fn mip_mapping_quarters_the_aliasing_energy_of_unfiltered_lookups() {
         "mip-mapped {e_mip} vs unfiltered {e_unfiltered}"
     );
 }
+
+/// A sphere wears an image with its north pole at the top row: a 1×2 image, red above blue,
+/// lights the upper half of the sphere red and the lower half blue.
+#[test]
+fn sphere_texture_has_the_north_pole_at_the_top_row() {
+    let dir = scratch("texture-sphere");
+    let mut img = image::RgbImage::new(1, 2);
+    img.put_pixel(0, 0, image::Rgb([255, 0, 0]));
+    img.put_pixel(0, 1, image::Rgb([0, 0, 255]));
+    img.save(dir.join("poles.png")).unwrap();
+    let text = SceneText::new(32, 32)
+        .orthographic_camera([0.0, 0.0, 5.0], [0.0; 3], 2.2)
+        .directional_light([0.0, 0.0, -1.0])
+        .phong("m", [0.0; 3], [1.0; 3], [0.0; 3], 1.0)
+        .key("diffuse_texture", "poles.png")
+        .key("texture_wrap", "clamp")
+        .sphere([0.0; 3], 1.0, "m");
+    let s = write(&dir, "s.toml", &text.text());
+    let out = dir.join("s.png");
+    render(&s, &out, &[]);
+    let img = read_png(&out);
+    let top = img.get_pixel(16, 3).0;
+    let bottom = img.get_pixel(16, 28).0;
+    assert!(top[0] > 100 && top[2] < 30, "upper half red: {top:?}");
+    assert!(
+        bottom[2] > 100 && bottom[0] < 30,
+        "lower half blue: {bottom:?}"
+    );
+}
