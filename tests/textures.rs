@@ -247,36 +247,85 @@ fn aliasing_energy(w: usize, h: usize, img: &[[f32; 3]], reference: &[[f32; 3]])
 /// world unit): at 1 spp, mip-mapping by the camera ray's differential leaves at most a
 /// quarter of the aliasing energy that unfiltered (bilinear, full-resolution) lookups leave,
 /// both measured against 256 samples per pixel of unfiltered lookups.
-#[test]
-fn mip_mapping_quarters_the_aliasing_energy_of_unfiltered_lookups() {
-    let dir = scratch("texture-mip");
+fn fine_checker(dir: &Path) {
     let mut img = image::GrayImage::new(64, 64);
     for (x, y, px) in img.enumerate_pixels_mut() {
         px.0 = [if (x / 2 + y / 2) % 2 == 0 { 255 } else { 0 }];
     }
     img.save(dir.join("fine.png")).unwrap();
-    let scene = |filter: &str, spp: u32| {
-        let text = SceneText::new(64, 48)
+}
+
+/// Aliasing energy of 1-spp unfiltered and mip-mapped renders of `scene(filter, spp)` against
+/// 256 spp of unfiltered lookups.
+fn energies(dir: &Path, scene: impl Fn(&str, u32) -> SceneText) -> (f64, f64) {
+    let exr = |filter: &str, spp: u32| {
+        let s = write(
+            dir,
+            &format!("{filter}-{spp}.toml"),
+            &scene(filter, spp).text(),
+        );
+        let out = dir.join(format!("{filter}-{spp}.exr"));
+        render(&s, &out, &[]);
+        read_exr(&out)
+    };
+    let (w, h, reference) = exr("bilinear", 256);
+    let (_, _, unfiltered) = exr("bilinear", 1);
+    let (_, _, mipmapped) = exr("mipmap", 1);
+    (
+        aliasing_energy(w, h, &unfiltered, &reference),
+        aliasing_energy(w, h, &mipmapped, &reference),
+    )
+}
+
+/// A plane receding to the horizon under a fine checker image (2×2-texel cells, 64 texels a
+/// world unit): at 1 spp, mip-mapping by the camera ray's differential leaves at most a
+/// quarter of the aliasing energy that unfiltered (bilinear, full-resolution) lookups leave,
+/// both measured against 256 samples per pixel of unfiltered lookups.
+#[test]
+fn mip_mapping_quarters_the_aliasing_energy_of_unfiltered_lookups() {
+    let dir = scratch("texture-mip");
+    fine_checker(&dir);
+    let (e_unfiltered, e_mip) = energies(&dir, |filter, spp| {
+        SceneText::new(64, 48)
             .key("spp", spp)
             .camera([0.0, 1.0, 0.0], [0.0, 0.75, -4.0])
             .directional_light([0.0, -1.0, 0.0])
             .phong("floor", [0.0; 3], [1.0; 3], [0.0; 3], 1.0)
             .key("diffuse_texture", "fine.png")
             .key("texture_filter", filter)
-            .plane([0.0, 1.0, 0.0], 0.0, "floor");
-        write(&dir, &format!("{filter}-{spp}.toml"), &text.text())
-    };
-    let exr = |filter: &str, spp: u32| {
-        let out = dir.join(format!("{filter}-{spp}.exr"));
-        render(&scene(filter, spp), &out, &[]);
-        read_exr(&out)
-    };
-    let (w, h, reference) = exr("bilinear", 256);
-    let (_, _, unfiltered) = exr("bilinear", 1);
-    let (_, _, mipmapped) = exr("mipmap", 1);
-    let e_unfiltered = aliasing_energy(w, h, &unfiltered, &reference);
-    let e_mip = aliasing_energy(w, h, &mipmapped, &reference);
+            .plane([0.0, 1.0, 0.0], 0.0, "floor")
+    });
     eprintln!("aliasing energy: unfiltered {e_unfiltered:.3}, mip-mapped {e_mip:.3}");
+    assert!(e_unfiltered > 1.0, "the test scene aliases: {e_unfiltered}");
+    assert!(
+        e_mip <= 0.25 * e_unfiltered,
+        "mip-mapped {e_mip} vs unfiltered {e_unfiltered}"
+    );
+}
+
+/// The same floor seen only in a mirror ceiling (Whitted): the differentials are carried
+/// through the reflection, so the mip-mapped render again leaves at most a quarter of the
+/// unfiltered aliasing (were they dropped at the mirror, both would read level 0 alike).
+#[test]
+fn ray_differentials_are_carried_through_a_mirror() {
+    let dir = scratch("texture-mirror");
+    fine_checker(&dir);
+    let (e_unfiltered, e_mip) = energies(&dir, |filter, spp| {
+        SceneText::new(64, 48)
+            .key("spp", spp)
+            .key("integrator", "whitted")
+            .camera([0.0, 1.0, 0.0], [0.0, 3.6, -4.0])
+            .directional_light([0.0, -1.0, 0.0])
+            .key("cast_shadows", false)
+            .phong("floor", [0.0; 3], [1.0; 3], [0.0; 3], 1.0)
+            .key("diffuse_texture", "fine.png")
+            .key("texture_filter", filter)
+            .phong("mirror", [0.0; 3], [0.0; 3], [0.0; 3], 1.0)
+            .key("reflect", [1.0; 3])
+            .plane([0.0, 1.0, 0.0], 0.0, "floor")
+            .plane([0.0, -1.0, 0.0], -2.0, "mirror")
+    });
+    eprintln!("through a mirror: unfiltered {e_unfiltered:.3}, mip-mapped {e_mip:.3}");
     assert!(e_unfiltered > 1.0, "the test scene aliases: {e_unfiltered}");
     assert!(
         e_mip <= 0.25 * e_unfiltered,
