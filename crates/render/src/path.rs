@@ -152,22 +152,14 @@ impl Tracer<'_> {
         ray: &Ray,
         dir: Vec3A,
     ) -> Option<RayDifferential> {
-        let n_in = if o.entering {
-            hit.shading_normal
+        let (n_in, g_in) = if o.entering {
+            (hit.shading_normal, hit.geom_normal)
         } else {
-            -hit.shading_normal
+            (-hit.shading_normal, -hit.geom_normal)
         };
-        if dir
-            == illum_math::vector::reflect_above(
-                ray.dir,
-                n_in,
-                if o.entering {
-                    hit.geom_normal
-                } else {
-                    -hit.geom_normal
-                },
-            )
-        {
+        // The delta branches give these directions exactly; a lobe sample equals the mirror
+        // direction with probability 0 and never goes below the surface.
+        if dir == illum_math::vector::reflect_above(ray.dir, n_in, g_in) {
             return d.reflected(hit.point, n_in);
         }
         if dir.dot(n_in) < 0.0 && m.transmits() {
