@@ -4,10 +4,12 @@
 //! file of its own; `pixel::sample` picks one by a `match` on [`crate::IntegratorKind`].
 
 use crate::area::{emitter_blocks, nearest_emitter, stratified};
+use crate::differential::RayDifferential;
 use crate::plan::EffectPlan;
 use crate::settings::RenderSettings;
 use crate::stats::RenderStats;
 use crate::stream::SampleStream;
+use crate::texturing::material_at;
 use crate::world::World;
 use illum_geometry::SurfaceHit;
 use illum_math::spawn::{spawn_ray, spawn_ray_to};
@@ -66,9 +68,25 @@ impl Tracer<'_> {
     /// Radiance arriving along `ray` at tree level `depth` (0 = camera ray), whose contribution
     /// to the pixel is scaled by `weight` (used only by adaptive depth control). `deepest`
     /// records the deepest level traced; `stream` holds the sample's numbers for area lights.
+    /// Textures are read at their finest level.
     pub fn radiance(
         &self,
         ray: &Ray,
+        depth: u32,
+        weight: Rgb,
+        stream: &mut SampleStream,
+        stats: &mut RenderStats,
+        deepest: &mut u32,
+    ) -> Rgb {
+        self.radiance_with_differential(ray, None, depth, weight, stream, stats, deepest)
+    }
+
+    /// [`Tracer::radiance`] of a ray with its differential `diff`, which sizes texture
+    /// lookups (mip level) here and along mirror and glass rays.
+    pub fn radiance_with_differential(
+        &self,
+        ray: &Ray,
+        diff: Option<&RayDifferential>,
         depth: u32,
         weight: Rgb,
         stream: &mut SampleStream,
@@ -85,6 +103,8 @@ impl Tracer<'_> {
         };
         stats.refine_fallbacks += u64::from(hit.refine_fallback);
         let m = &self.world.materials[hit.material as usize];
+        let textured = material_at(self.world, &hit, m, diff);
+        let m = textured.as_ref().unwrap_or(m);
         let o = orient(&hit, m);
         let v = -ray.dir;
         let mut color = self.shade_local(&hit, &o, v, m, stream, stats);
@@ -127,7 +147,8 @@ impl Tracer<'_> {
                     RayKind::Refraction
                 };
                 let dir = d.reflect_dir;
-                let branch = (dir, k, kind);
+                let rdiff = diff.and_then(|r| r.reflected(hit.point, n_in));
+                let branch = (dir, k, kind, rdiff.as_ref());
                 if let Some(c) = self.secondary(&hit, branch, depth, weight, stream, stats, deepest)
                 {
                     color += k * c;
@@ -137,14 +158,17 @@ impl Tracer<'_> {
         }
         if d.reflect != Rgb::ZERO {
             let (dir, kr) = (d.reflect_dir, d.reflect);
-            let branch = (dir, kr, RayKind::Reflection);
+            let rdiff = diff.and_then(|r| r.reflected(hit.point, n_in));
+            let branch = (dir, kr, RayKind::Reflection, rdiff.as_ref());
             if let Some(c) = self.secondary(&hit, branch, depth, weight, stream, stats, deepest) {
                 color += kr * c;
             }
         }
         if let (Some(dir), true) = (d.transmit_dir, d.transmit != Rgb::ZERO) {
             let kt = d.transmit;
-            let branch = (dir, kt, RayKind::Refraction);
+            let eta = if o.entering { 1.0 / m.ior } else { m.ior };
+            let tdiff = diff.and_then(|r| r.refracted(hit.point, n_in, eta));
+            let branch = (dir, kt, RayKind::Refraction, tdiff.as_ref());
             if let Some(c) = self.secondary(&hit, branch, depth, weight, stream, stats, deepest) {
                 color += kt * c;
             }
@@ -175,7 +199,7 @@ impl Tracer<'_> {
     fn secondary(
         &self,
         hit: &SurfaceHit,
-        (dir, k, kind): (Vec3A, Rgb, RayKind),
+        (dir, k, kind, diff): (Vec3A, Rgb, RayKind, Option<&RayDifferential>),
         depth: u32,
         weight: Rgb,
         stream: &mut SampleStream,
@@ -197,7 +221,7 @@ impl Tracer<'_> {
             RayKind::Reflection => stats.rays.reflection += 1,
             RayKind::Refraction => stats.rays.refraction += 1,
         }
-        Some(self.radiance(&ray, depth + 1, child_weight, stream, stats, deepest))
+        Some(self.radiance_with_differential(&ray, diff, depth + 1, child_weight, stream, stats, deepest))
     }
 
     /// The local model at a hit, summed over lights:
@@ -213,7 +237,8 @@ impl Tracer<'_> {
         stats: &mut RenderStats,
     ) -> Rgb {
         let model = self.settings.model;
-        let (ka, kd) = m.ambient_diffuse_at(hit.point);
+        // Textures are already applied (`material_at`).
+        let (ka, kd) = (m.ambient, m.diffuse);
         let mut out = Rgb::ZERO;
         for (i, light) in self.world.lights.iter().enumerate() {
             // Ambient: neither attenuated nor shadowed.
@@ -426,6 +451,7 @@ mod tests {
             materials: vec![floor, blocker],
             lights: vec![light],
             background: Rgb::ZERO,
+            textures: Default::default(),
         }
     }
 

@@ -4,8 +4,9 @@
 //! [`light`], [`material`], [`object`] with one file per kind), the typed span-aware TOML
 //! reader behind it ([`toml_reader`]), scene errors that name the file, line, column and key
 //! ([`error`]), OBJ meshes validated into triangles ([`obj`]) with their MTL materials
-//! ([`mtl`]), PLY meshes ([`ply`]), and the resource limits checked before any work starts
-//! ([`limits`]). Nothing is rendered here; nothing downstream parses text.
+//! ([`mtl`]) and their image textures ([`texture`]), PLY meshes ([`ply`]), and the resource
+//! limits checked before any work starts ([`limits`]). Nothing is rendered here; nothing
+//! downstream parses text.
 #![forbid(unsafe_code)]
 
 pub mod camera;
@@ -19,6 +20,7 @@ pub mod obj;
 pub mod object;
 pub mod ply;
 pub mod settings;
+pub mod texture;
 pub mod toml_reader;
 mod wavefront_text;
 
