@@ -10,9 +10,8 @@ use ply_rs_bw::ply::{ElementDef, Encoding, Header, PropertyType, ScalarType};
 use std::io::Cursor;
 use std::path::Path;
 
-/// An element the mesh reads: its name, its place among the elements, its count.
+/// An element the mesh reads: its place among the elements, its count.
 pub struct ElementAt {
-    pub name: String,
     pub position: usize,
     pub count: usize,
 }
@@ -140,7 +139,6 @@ pub fn read(bytes: &[u8], file: &Path) -> Result<Layout, SceneError> {
     };
     for (position, (name, def)) in layout.header.elements.iter().enumerate() {
         let at = || ElementAt {
-            name: name.clone(),
             position,
             count: def.count,
         };

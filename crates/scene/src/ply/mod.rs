@@ -72,21 +72,21 @@ pub fn parse_ply(bytes: &[u8], path: &Path, limits: &Limits) -> Result<PlyMesh, 
         .map_err(|e| SceneError::new(path, None, "face", e.message))?;
     let mut reader = Reader::new(path, bytes, &layout);
     let mut body = Body::new(bytes, &layout);
-    for element in &layout.header.elements {
-        let def = element.1;
-        if Some(def.name.as_str()) == layout.vertex.as_ref().map(|v| v.name.as_str()) {
-            for i in 0..def.count {
-                let (v, place) = body.next::<Vertex>(path, def, i)?;
-                reader.vertex(&v, &place, i)?;
-            }
-        } else if Some(def.name.as_str()) == layout.face.as_ref().map(|f| f.name.as_str()) {
-            for i in 0..def.count {
-                let (f, place) = body.next::<Face>(path, def, i)?;
-                reader.face(&f, &place, i)?;
-            }
-        } else {
-            for i in 0..def.count {
-                body.next::<Skip>(path, def, i)?;
+    // Elements in file order; the header check made `vertex` and `face` the ones to read.
+    for (name, def) in &layout.header.elements {
+        for i in 0..def.count {
+            match name.as_str() {
+                "vertex" => {
+                    let (v, place) = body.next::<Vertex>(path, def, i)?;
+                    reader.vertex(&v, &place, i)?;
+                }
+                "face" => {
+                    let (f, place) = body.next::<Face>(path, def, i)?;
+                    reader.face(&f, &place, i)?;
+                }
+                _ => {
+                    body.next::<Skip>(path, def, i)?;
+                }
             }
         }
     }

@@ -377,3 +377,12 @@ fn big_endian_doubles_and_a_vertex_list_after_the_faces() {
     assert_eq!(m.warnings.len(), 1, "{:?}", m.warnings);
     assert!(m.warnings[0].starts_with("m.ply: `face`: 1 triangle(s) without area"));
 }
+
+#[test]
+fn crlf_line_ends_read_the_same() {
+    let text = String::from_utf8(ascii(["u", "v"]))
+        .unwrap()
+        .replace('\n', "\r\n");
+    let m = parse(text.as_bytes()).unwrap();
+    check(&m);
+}
