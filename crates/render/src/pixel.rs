@@ -68,10 +68,11 @@ pub(crate) fn sample(
     // One arm per integrator, each in its own file.
     let value = match s.integrator {
         // One tracer (integrator.rs): the local integrator is the Whitted tracer with the
-        // effect plan's secondary rays off.
+        // effect plan's secondary rays off. Its area lights' samples come from the sample's
+        // stream, after the lens's.
         IntegratorKind::Local | IntegratorKind::Whitted => {
             let mut deepest = 0;
-            let value = tracer.radiance(&ray, 0, Rgb::ONE, stats, &mut deepest);
+            let value = tracer.radiance(&ray, 0, Rgb::ONE, &mut stream, stats, &mut deepest);
             stats.record_tree_depth(deepest);
             value
         }

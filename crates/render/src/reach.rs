@@ -7,7 +7,7 @@ use crate::settings::RenderSettings;
 use crate::world::World;
 use illum_geometry::{Primitive, Shape};
 use illum_math::{Rgb, Vec3A};
-use illum_shading::{Light, LightKind};
+use illum_shading::{AreaShape, Light, LightKind};
 
 /// `used[m]`: some primitive of the accelerator carries material `m` — the answer of
 /// `Accel::used_materials`, computed from the world's input primitives when it has them
@@ -97,6 +97,8 @@ const ENCLOSURE_MARGIN: f32 = 1e-3;
 ///    never gets in; on that surface `l·n < 0` (the light is behind it), and every other point
 ///    outside is shadowed by the sphere itself. So the light lights nothing any ray can reach.
 ///
+/// 5., 6. Area lights: see [`area_reach`].
+///
 /// Anything else counts as reachable (the rule never turns off light that could matter).
 pub fn light_reach(
     world: &World,
@@ -162,6 +164,7 @@ pub(crate) fn light_reach_with(
                 );
             }
         }
+        LightKind::Area(a) => area_reach(world, camera, settings, light, &a.shape)?,
         LightKind::Point { position } => {
             for (k, p) in world.primitives.iter().enumerate() {
                 let Shape::Sphere(s) = &p.shape else {
@@ -184,6 +187,64 @@ pub(crate) fn light_reach_with(
                 {
                     return Err(format!(
                         "the point light is enclosed by opaque sphere #{k} and the camera is outside it"
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The area-light rules of [`light_reach`]: (5) a quad light whose front half-space holds no
+/// surface (every primitive bounded and strictly behind its plane, by a margin: a point there
+/// has `cos θ_light ≤ 0` for every point of the light, which then gives it nothing); (6) a sphere
+/// light that casts shadows, wholly inside an opaque sphere with every camera ray origin outside
+/// it (rule 4 for every point of the light).
+fn area_reach(
+    world: &World,
+    camera: &Camera,
+    settings: &RenderSettings,
+    light: &Light,
+    shape: &AreaShape,
+) -> Result<(), String> {
+    match *shape {
+        AreaShape::Quad { corner, normal, .. } => {
+            let behind = world.primitives.iter().all(|p| {
+                let Some((lo, hi)) = p.shape.bounds() else {
+                    return false;
+                };
+                let margin = ENCLOSURE_MARGIN * (hi - lo + corner.abs()).max_element();
+                // The box corner farthest along the normal.
+                let far = Vec3A::select(normal.cmpge(Vec3A::ZERO), hi, lo);
+                (far - corner).dot(normal) < -margin
+            });
+            if behind {
+                return Err(
+                    "every surface lies behind the quad light's emitting side: it lights nothing"
+                        .into(),
+                );
+            }
+        }
+        AreaShape::Sphere { center, radius } => {
+            for (k, p) in world.primitives.iter().enumerate() {
+                let Shape::Sphere(s) = &p.shape else {
+                    continue;
+                };
+                let opaque = world
+                    .materials
+                    .get(p.material as usize)
+                    .is_some_and(|m| m.transmit == Rgb::ZERO);
+                let inside =
+                    (center - s.center).length() + radius < s.radius * (1.0 - ENCLOSURE_MARGIN);
+                let outside = camera_outside(
+                    camera,
+                    settings,
+                    s.center,
+                    s.radius * (1.0 + ENCLOSURE_MARGIN),
+                );
+                if light.cast_shadows && opaque && inside && outside {
+                    return Err(format!(
+                        "the sphere light is enclosed by opaque sphere #{k} and the camera is outside it"
                     ));
                 }
             }
@@ -384,6 +445,84 @@ mod tests {
         let mut bare = world.clone();
         bare.primitives.clear();
         assert_eq!(used_materials(&bare), expect);
+    }
+
+    fn area(shape: illum_shading::AreaShape, samples: Option<u32>) -> Light {
+        Light {
+            kind: LightKind::Area(illum_shading::AreaLight { shape, samples }),
+            ..light_at(Vec3A::ZERO)
+        }
+    }
+
+    /// Rules 5 and 6: a quad light facing away from every (bounded) surface, a sphere light
+    /// wholly inside an opaque sphere; the plan then plans no samples and no shadow rays.
+    #[test]
+    fn area_lights_that_reach_nothing_are_off_with_their_reason() {
+        let settings = RenderSettings::default();
+        let cam = camera(
+            Vec3A::new(0.0, 0.0, 5.0),
+            Projection::Perspective { fov_y_deg: 60.0 },
+        );
+        let ball = |light: Light| {
+            let mut w = shell_world(light);
+            w = World::new(
+                vec![w.primitives[0].clone()],
+                w.materials,
+                w.lights,
+                Rgb::ZERO,
+            );
+            w
+        };
+        let quad = |edge_u: Vec3A, edge_v: Vec3A| {
+            area(
+                AreaShape::quad(Vec3A::new(-1.0, 2.0, -1.0), edge_u, edge_v).unwrap(),
+                None,
+            )
+        };
+        let (x, z) = (Vec3A::X * 2.0, Vec3A::Z * 2.0);
+        // x × z = −y: the quad at y = 2 faces the unit sphere below it; z × x faces away.
+        let facing = ball(quad(x, z));
+        assert!(light_reach(&facing, &cam, &settings, &facing.lights[0]).is_ok());
+        let away = ball(quad(z, x));
+        let why = light_reach(&away, &cam, &settings, &away.lights[0]).unwrap_err();
+        assert!(why.contains("behind the quad light"), "{why}");
+        let sphere = |r: f32| {
+            area(
+                AreaShape::sphere(Vec3A::new(0.0, 0.5, 0.0), r).unwrap(),
+                Some(3),
+            )
+        };
+        let inside = ball(sphere(0.3));
+        let why = light_reach(&inside, &cam, &settings, &inside.lights[0]).unwrap_err();
+        assert!(why.contains("enclosed by opaque sphere #0"), "{why}");
+        let through = ball(sphere(0.6));
+        assert!(light_reach(&through, &cam, &settings, &through.lights[0]).is_ok());
+        let plan = |w: &World| crate::plan::EffectPlan::new(w, &cam, &settings);
+        let off = plan(&inside);
+        assert_eq!(
+            (off.direct[0], off.shadow_rays[0], off.light_samples[0]),
+            (false, false, 0)
+        );
+        assert_eq!(off.emitters, vec![0], "still seen by camera rays");
+        let on = plan(&through);
+        assert_eq!((on.light_samples[0], on.light_strata[0]), (3, (1, 3)));
+        let d = on
+            .decisions
+            .iter()
+            .find(|d| d.effect == "light samples, light 0");
+        assert_eq!(
+            d.unwrap().reason,
+            "3 stratified samples per shading point (the light's samples)"
+        );
+        let mut unshadowed = ball(quad(x, z));
+        unshadowed.lights[0].cast_shadows = false;
+        let p = plan(&unshadowed);
+        assert_eq!(
+            (p.direct[0], p.shadow_rays[0], p.light_samples[0]),
+            (true, false, 16)
+        );
+        let point_only = plan(&shell_world(light_at(Vec3A::Y * 3.0)));
+        assert!(point_only.emitters.is_empty(), "no emitter to intersect");
     }
 
     #[test]
