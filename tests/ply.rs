@@ -266,3 +266,40 @@ fn truncated_and_corrupt_ply_files_exit_2_naming_the_file_and_the_key() {
         assert!(err.contains(says), "{what}: {says:?} in {err}");
     }
 }
+
+#[test]
+fn texture_coordinates_reach_the_mesh() {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    let dir = scratch("ply_uvs");
+    let s = write(
+        &dir,
+        "s.toml",
+        &scene(&format!(
+            "kind = \"mesh\"\npath = \"{}\"",
+            data.join("colour_quads.ply").display()
+        )),
+    );
+    let loaded = illum_scene::load_file(&s).unwrap();
+    let mesh = loaded
+        .scene
+        .world
+        .primitives
+        .iter()
+        .find_map(|p| match &p.shape {
+            illum_geometry::Shape::Mesh(m) => Some(m.clone()),
+            _ => None,
+        })
+        .expect("a mesh");
+    assert!(mesh.has_uvs());
+    // Face `4 0 3 2 1` fans into (0, 3, 2) and (0, 2, 1); `texture_u texture_v` of those vertices.
+    let uv = |u: f32, v: f32| illum_math::Vec2::new(u, v);
+    assert_eq!(
+        mesh.corner_uvs(0),
+        Some([uv(0.0, 0.0), uv(0.0, 0.5), uv(0.5, 0.5)])
+    );
+    // The fifth triangle is the face `3 3 6 2` (the two quads gave four).
+    assert_eq!(
+        mesh.corner_uvs(4),
+        Some([uv(0.0, 0.5), uv(0.5, 1.0), uv(0.5, 0.5)])
+    );
+}

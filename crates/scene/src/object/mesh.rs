@@ -10,6 +10,7 @@ use crate::obj::{MtlUse, load_obj_with};
 use crate::ply::load_ply;
 use crate::toml_reader::{Result, Table, Value};
 use illum_geometry::{MaterialId, Shape, TriangleMesh};
+use illum_math::Vec2;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -128,6 +129,13 @@ fn ply_mesh(
     } else {
         ply.triangles.clone()
     };
+    // Per-vertex texture coordinates likewise share the position indices.
+    let uv_indices = if ply.uvs.is_empty() {
+        Vec::new()
+    } else {
+        ply.triangles.clone()
+    };
+    let uvs = ply.uvs.iter().map(|&t| Vec2::from_array(t)).collect();
     let mesh = TriangleMesh::new(
         ply.positions,
         ply.triangles,
@@ -135,6 +143,7 @@ fn ply_mesh(
         normal_indices,
         Vec::new(),
     )
+    .and_then(|m| m.with_uvs(uvs, uv_indices))
     .map_err(|e| pv.error(format!("{}: {e}", path.display())))?;
     Ok(Shape::Mesh(Arc::new(mesh)))
 }
