@@ -225,6 +225,10 @@ fn the_shipped_ply_loads_with_its_warnings() {
         st["bvh"]["mesh_triangles"], 5,
         "two quads and a triangle → 5 triangles"
     );
+    assert_eq!(
+        st["bvh"]["mesh_degenerate_skipped"], 1,
+        "the accelerator skips the triangle the warning counts"
+    );
     assert_eq!(st["nonfinite_samples"], 0);
 }
 
