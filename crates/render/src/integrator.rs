@@ -78,15 +78,14 @@ impl Tracer<'_> {
         stats: &mut RenderStats,
         deepest: &mut u32,
     ) -> Rgb {
-        self.radiance_with_differential(ray, None, depth, weight, stream, stats, deepest)
+        self.radiance_with_differential((ray, None), depth, weight, stream, stats, deepest)
     }
 
     /// [`Tracer::radiance`] of a ray with its differential `diff`, which sizes texture
     /// lookups (mip level) here and along mirror and glass rays.
     pub fn radiance_with_differential(
         &self,
-        ray: &Ray,
-        diff: Option<&RayDifferential>,
+        (ray, diff): (&Ray, Option<&RayDifferential>),
         depth: u32,
         weight: Rgb,
         stream: &mut SampleStream,
@@ -222,8 +221,7 @@ impl Tracer<'_> {
             RayKind::Refraction => stats.rays.refraction += 1,
         }
         Some(self.radiance_with_differential(
-            &ray,
-            diff,
+            (&ray, diff),
             depth + 1,
             child_weight,
             stream,

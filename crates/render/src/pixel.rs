@@ -81,8 +81,7 @@ pub(crate) fn sample(
         IntegratorKind::Local | IntegratorKind::Whitted => {
             let mut deepest = 0;
             let value = tracer.radiance_with_differential(
-                &ray,
-                diff.as_ref(),
+                (&ray, diff.as_ref()),
                 0,
                 Rgb::ONE,
                 &mut stream,
