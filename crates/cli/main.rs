@@ -23,6 +23,7 @@ mod samples;
 mod stats_json;
 mod study;
 mod tile;
+mod view;
 
 use clap::{CommandFactory, Parser, Subcommand};
 use std::process::ExitCode;
@@ -52,6 +53,9 @@ enum Command {
     Study(study::StudyArgs),
     /// Assemble tile EXRs (from `render --tile` or `--crop`) into one image.
     Merge(merge::MergeArgs),
+    /// Serve a live view of a scene on http://127.0.0.1 (a free port): the local model while
+    /// the camera moves, the chosen integrator refining when it rests; reloads on file changes.
+    View(view::ViewArgs),
     /// Print a shell completion script.
     Completions {
         #[arg(value_enum)]
@@ -67,6 +71,7 @@ fn main() -> ExitCode {
         Command::Compare(a) => compare::run(&a),
         Command::Study(a) => study::run(&a),
         Command::Merge(a) => merge::run(&a),
+        Command::View(a) => view::run(&a),
         Command::Completions { shell } => {
             clap_complete::generate(shell, &mut Cli::command(), "illum", &mut std::io::stdout());
             Ok(())

@@ -1,0 +1,642 @@
+//! The render loop and the state it shares with the page's connections.
+//!
+//! While the camera moves, the local model renders at a resolution scaled down until a frame
+//! takes under [`DRAG_FRAME_SECONDS`]; once it rests for [`STILL_AFTER`], the local model at
+//! full resolution, then the chosen integrator in sample slices (`RenderSettings::sample_range`:
+//! each sample depends only on pixel, index and seed, so slices weighted by their counts are
+//! the full render) accumulated until the target sample count. Any change raises the render's
+//! cancel flag and starts over; one thread renders, on one pool, for the whole session.
+
+use crate::orbit::Orbit;
+use crate::source::{self, Source};
+use illum_render::{
+    AaMode, Camera, EffectPlan, Film, Hooks, IntegratorKind, RenderOutput, RenderSettings,
+    render_with_plan,
+};
+use illum_shading::ReflectionModel;
+use illum_study::metrics::{ImageRef, relmse};
+use serde_json::{Value, json};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Condvar, Mutex, MutexGuard};
+use std::time::{Duration, Instant};
+use tungstenite::Bytes;
+
+/// The camera counts as resting this long after its last move.
+pub const STILL_AFTER: Duration = Duration::from_millis(150);
+/// A frame while dragging should take at most this (render and encoding): 30 frames a second
+/// with room for the page.
+pub const DRAG_FRAME_SECONDS: f64 = 0.025;
+/// Largest downscale while dragging (each side divided by at most this).
+const MAX_DRAG_DIVISOR: u32 = 8;
+/// The path tracer accumulates up to this many samples per pixel (or the scene's `spp`, when
+/// larger).
+pub const PATH_TARGET_SPP: u32 = 256;
+/// A slice of samples should take about this long, so a change is answered within it.
+const SLICE_SECONDS: f64 = 0.25;
+
+/// The effects a page may switch off, by the name it sends, when the plan turned them on.
+pub const SWITCHES: &[&str] = &[
+    "reflection",
+    "refraction",
+    "transmitted_shadows",
+    "shadows",
+    "specular",
+    "scatter",
+    "environment",
+];
+
+/// Whether the plan turned switch `name` on.
+fn planned(plan: &EffectPlan, name: &str) -> bool {
+    match name {
+        "reflection" => plan.reflection,
+        "refraction" => plan.refraction,
+        "transmitted_shadows" => plan.transmitted_shadows,
+        "shadows" => plan.shadow_rays.iter().any(|s| *s),
+        "specular" => plan.specular,
+        "scatter" => plan.scatter,
+        "environment" => plan.environment,
+        _ => false,
+    }
+}
+
+/// Switches `name` off in `plan` (only ever off: a plan may not turn on what the plan proved
+/// changes no pixel).
+fn switch_off(plan: &mut EffectPlan, name: &str) {
+    match name {
+        "reflection" => plan.reflection = false,
+        "refraction" => plan.refraction = false,
+        "transmitted_shadows" => plan.transmitted_shadows = false,
+        "shadows" => plan.shadow_rays.iter_mut().for_each(|s| *s = false),
+        "specular" => plan.specular = false,
+        "scatter" => plan.scatter = false,
+        "environment" => plan.environment = false,
+        _ => {}
+    }
+}
+
+/// What the page chose.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ViewState {
+    pub orbit: Orbit,
+    pub integrator: IntegratorKind,
+    pub model: ReflectionModel,
+    /// Effects switched off ([`SWITCHES`] names).
+    pub off: Vec<String>,
+}
+
+/// One change the page asks for.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Command {
+    Orbit { dx: f32, dy: f32 },
+    Pan { dx: f32, dy: f32 },
+    Zoom { steps: f32 },
+    Integrator(IntegratorKind),
+    Model(ReflectionModel),
+    Effect { name: String, on: bool },
+    /// Back to the scene file's camera.
+    Reset,
+    Save,
+}
+
+/// Everything the render thread and the connections share, behind one lock.
+pub struct Control {
+    pub source: Arc<Source>,
+    /// The orbit of the scene file's camera, for [`Command::Reset`] and to tell whether a
+    /// reload moved the camera.
+    pub home: Orbit,
+    pub view: ViewState,
+    /// Raised by every change; a render belongs to the generation it started in.
+    pub generation: u64,
+    pub last_move: Option<Instant>,
+    /// Reloads that succeeded (0: the scene as started).
+    pub scene_version: u64,
+    /// The scene file's current error, if its last edit broke it (the last good scene stays).
+    pub scene_error: Option<Value>,
+    pub status_id: u64,
+    /// Files of the scene: the one it was started with and those it names.
+    pub files: Vec<PathBuf>,
+}
+
+/// The newest frame, as every connection sends it.
+#[derive(Clone)]
+pub struct Frame {
+    pub id: u64,
+    /// The figures, a JSON text (`"type": "frame"`).
+    pub meta: String,
+    pub png: Bytes,
+    pub camera: (illum_math::Vec3A, illum_math::Vec3A, illum_math::Vec3A),
+}
+
+pub struct Shared {
+    pub control: Mutex<Control>,
+    pub wake: Condvar,
+    /// The running still render's cancel flag (drag frames are short and never cancelled).
+    pub cancel: AtomicBool,
+    pub latest: Mutex<Option<Frame>>,
+    pub stop: AtomicBool,
+    pub scene_path: PathBuf,
+    pub width: u32,
+    pub height: u32,
+}
+
+/// A lock that a panicked holder cannot poison for the others (the data stay consistent:
+/// every writer finishes its update before anything can panic).
+pub fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+impl Shared {
+    pub fn new(scene_path: PathBuf, src: Source, width: u32, height: u32) -> Option<Shared> {
+        let cam = src.loaded.scene.camera;
+        let home = Orbit::new(cam.eye, src.look_at, src.up)?;
+        let settings = src.loaded.scene.settings;
+        let files = source::files(&scene_path, &src.text);
+        Some(Shared {
+            control: Mutex::new(Control {
+                view: ViewState {
+                    orbit: home,
+                    integrator: settings.integrator,
+                    model: settings.model,
+                    off: Vec::new(),
+                },
+                home,
+                source: Arc::new(src),
+                generation: 1,
+                last_move: None,
+                scene_version: 0,
+                scene_error: None,
+                status_id: 1,
+                files,
+            }),
+            wake: Condvar::new(),
+            cancel: AtomicBool::new(false),
+            latest: Mutex::new(None),
+            stop: AtomicBool::new(false),
+            scene_path,
+            width,
+            height,
+        })
+    }
+
+    /// Marks a change: a new generation, the running render cancelled, the loop woken.
+    fn changed(&self, c: &mut Control, moved: bool) {
+        c.generation += 1;
+        if moved {
+            c.last_move = Some(Instant::now());
+        }
+        self.cancel.store(true, Ordering::SeqCst);
+        self.wake.notify_all();
+    }
+
+    /// Applies a page's command; "save" answers with what it wrote.
+    pub fn apply(&self, cmd: Command) -> Result<Option<Value>, String> {
+        let mut c = lock(&self.control);
+        let half_height = c.source.loaded.scene.camera.half_height();
+        let before = c.view.clone();
+        match cmd {
+            Command::Orbit { dx, dy } => c.view.orbit.orbit(dx, dy),
+            Command::Pan { dx, dy } => c.view.orbit.pan(dx, dy, self.height, half_height),
+            Command::Zoom { steps } => c.view.orbit.zoom(steps),
+            Command::Integrator(k) => c.view.integrator = k,
+            Command::Model(m) => c.view.model = m,
+            Command::Effect { name, on } => {
+                if !SWITCHES.contains(&name.as_str()) {
+                    return Err(format!(
+                        "unknown effect {name:?}; the switches are {}",
+                        SWITCHES.join(", ")
+                    ));
+                }
+                c.view.off.retain(|n| *n != name);
+                if !on {
+                    c.view.off.push(name);
+                    c.view.off.sort();
+                }
+            }
+            Command::Reset => c.view.orbit = c.home,
+            Command::Save => {
+                drop(c);
+                return self.save().map(Some);
+            }
+        }
+        if c.view != before {
+            let moved = c.view.orbit != before.orbit;
+            self.changed(&mut c, moved);
+        }
+        Ok(None)
+    }
+
+    /// Writes the current frame's camera into a copy of the scene and its image beside it.
+    fn save(&self) -> Result<Value, String> {
+        let frame = lock(&self.latest).clone().ok_or("no frame to save yet")?;
+        let text = lock(&self.control).source.text.clone();
+        let (eye, look_at, up) = frame.camera;
+        let edited = crate::save::with_camera(&text, eye, look_at, up)
+            .ok_or("the scene file has no [camera] table to write the camera into")?;
+        let (toml_path, png_path) = crate::save::free_names(&self.scene_path);
+        let write = |p: &std::path::Path, bytes: &[u8]| {
+            illum_render::output::write_atomic(p, |w| std::io::Write::write_all(w, bytes))
+                .map_err(|e| format!("{}: cannot write: {e}", p.display()))
+        };
+        write(&toml_path, edited.as_bytes())?;
+        write(&png_path, &frame.png)?;
+        Ok(json!({
+            "type": "saved",
+            "scene": toml_path.display().to_string(),
+            "image": png_path.display().to_string(),
+        }))
+    }
+
+    /// A reloaded scene replaces the current one (the view's camera stays unless the file's
+    /// camera changed); a broken one is kept as the error to show.
+    pub fn reloaded(&self, result: Result<Source, illum_scene::SceneError>) {
+        let mut c = lock(&self.control);
+        match result {
+            Ok(src) => {
+                let cam = src.loaded.scene.camera;
+                if let Some(home) = Orbit::new(cam.eye, src.look_at, src.up) {
+                    if home != c.home {
+                        c.home = home;
+                        c.view.orbit = home;
+                    }
+                }
+                c.files = source::files(&self.scene_path, &src.text);
+                c.source = Arc::new(src);
+                c.scene_error = None;
+                c.scene_version += 1;
+                self.changed(&mut c, false);
+            }
+            Err(e) => {
+                c.scene_error = Some(source::error_json(&e));
+                self.wake.notify_all();
+            }
+        }
+        c.status_id += 1;
+    }
+
+    /// The status message: the scene, its error if any, its files.
+    pub fn status(&self, clients: usize) -> (u64, String) {
+        let c = lock(&self.control);
+        let dir = self.scene_path.parent().unwrap_or(std::path::Path::new(""));
+        let files: Vec<String> = c
+            .files
+            .iter()
+            .map(|f| f.strip_prefix(dir).unwrap_or(f).display().to_string())
+            .collect();
+        let v = json!({
+            "type": "status",
+            "scene": self.scene_path.display().to_string(),
+            "scene_version": c.scene_version,
+            "scene_error": c.scene_error,
+            "files": files,
+            "clients": clients,
+        });
+        (c.status_id, v.to_string())
+    }
+}
+
+/// What the loop does next.
+enum Step {
+    Wait(Option<Duration>),
+    Drag,
+    Still,
+}
+
+/// A still view's accumulation so far.
+struct Progress {
+    generation: u64,
+    preview_done: bool,
+    sum: Vec<[f64; 3]>,
+    done: u32,
+    slice: u32,
+    finished: bool,
+}
+
+/// The path render at its target, for the error of the other images of the same view.
+struct Reference {
+    key: String,
+    film: Film,
+    label: String,
+}
+
+/// A snapshot of what to render.
+struct Job {
+    generation: u64,
+    source: Arc<Source>,
+    view: ViewState,
+    scene_version: u64,
+}
+
+pub fn render_loop(shared: &Shared, pool: &rayon::ThreadPool) {
+    let mut progress: Option<Progress> = None;
+    let mut drag_generation = 0u64;
+    let mut divisor = 1u32;
+    let mut reference: Option<Reference> = None;
+    let mut frame_id = 0u64;
+    loop {
+        let (job, step) = {
+            let mut c = lock(&shared.control);
+            loop {
+                if shared.stop.load(Ordering::SeqCst) {
+                    return;
+                }
+                let step = next_step(&c, &progress, drag_generation);
+                match step {
+                    Step::Wait(t) => {
+                        let t = t.unwrap_or(Duration::from_millis(200));
+                        c = shared.wake.wait_timeout(c, t).map_or_else(|e| e.into_inner().0, |r| r.0);
+                    }
+                    step => {
+                        shared.cancel.store(false, Ordering::SeqCst);
+                        let job = Job {
+                            generation: c.generation,
+                            source: c.source.clone(),
+                            view: c.view.clone(),
+                            scene_version: c.scene_version,
+                        };
+                        break (job, step);
+                    }
+                }
+            }
+        };
+        let frame = match step {
+            Step::Drag => {
+                drag_generation = job.generation;
+                let t = Instant::now();
+                let (w, h) = (
+                    (shared.width / divisor).max(1),
+                    (shared.height / divisor).max(1),
+                );
+                let s = settings(&job, w, h, IntegratorKind::Local, 1, None);
+                let out = render(pool, &job, &s, None);
+                let png = encode(&out.film);
+                let seconds = t.elapsed().as_secs_f64();
+                // Fewer pixels when a frame is slow, more when it is quick (the area changes by
+                // about a factor of two per step either way, so it settles).
+                if seconds > DRAG_FRAME_SECONDS && divisor < MAX_DRAG_DIVISOR {
+                    divisor += 1;
+                } else if seconds < 0.4 * DRAG_FRAME_SECONDS && divisor > 1 {
+                    divisor -= 1;
+                }
+                Some((out, png, "moving", 1, 1, None))
+            }
+            Step::Still => still(shared, pool, &job, &mut progress, &mut reference),
+            Step::Wait(_) => None,
+        };
+        let Some((out, png, stage, done, target, error)) = frame else {
+            continue;
+        };
+        frame_id += 1;
+        let camera = job.view.orbit.camera(&job.source.loaded.scene.camera);
+        let meta = figures(
+            frame_id, &job, &out, stage, done, target, error, &camera, shared,
+        );
+        let o = &job.view.orbit;
+        *lock(&shared.latest) = Some(Frame {
+            id: frame_id,
+            meta,
+            png: Bytes::from(png),
+            camera: (o.eye(), o.target, o.up),
+        });
+    }
+}
+
+fn next_step(c: &Control, progress: &Option<Progress>, drag_generation: u64) -> Step {
+    if let Some(t) = c.last_move {
+        let since = t.elapsed();
+        if since < STILL_AFTER {
+            if drag_generation == c.generation {
+                return Step::Wait(Some(STILL_AFTER - since));
+            }
+            return Step::Drag;
+        }
+    }
+    match progress {
+        Some(p) if p.generation == c.generation && p.finished => Step::Wait(None),
+        _ => Step::Still,
+    }
+}
+
+/// The render settings of `job` at `w × h`.
+fn settings(
+    job: &Job,
+    w: u32,
+    h: u32,
+    integrator: IntegratorKind,
+    spp: u32,
+    range: Option<(u32, u32)>,
+) -> RenderSettings {
+    let mut s = job.source.loaded.scene.settings;
+    s.width = w;
+    s.height = h;
+    s.window = None;
+    s.integrator = integrator;
+    s.model = job.view.model;
+    s.spp = spp;
+    s.sample_range = range;
+    if integrator == IntegratorKind::Local && range.is_some() {
+        s.aa = AaMode::Fixed;
+    }
+    s
+}
+
+fn plan_of(job: &Job, camera: &Camera, s: &RenderSettings) -> EffectPlan {
+    let scene = &job.source.loaded.scene;
+    let mut plan =
+        EffectPlan::with_names(&scene.world, camera, s, &job.source.loaded.material_names);
+    for name in &job.view.off {
+        switch_off(&mut plan, name);
+    }
+    plan
+}
+
+fn render(
+    pool: &rayon::ThreadPool,
+    job: &Job,
+    s: &RenderSettings,
+    cancel: Option<&AtomicBool>,
+) -> RenderOutput {
+    let scene = &job.source.loaded.scene;
+    let camera = job.view.orbit.camera(&scene.camera);
+    let plan = plan_of(job, &camera, s);
+    pool.install(|| render_with_plan(&scene.world, &camera, s, plan, Hooks { progress: None, cancel }))
+}
+
+/// PNG with fast compression and the Sub filter: a 640×360 frame encodes in milliseconds.
+pub fn encode(film: &Film) -> Vec<u8> {
+    use image::ImageEncoder;
+    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+    let bytes = illum_render::output::film_to_srgb8(film);
+    let mut out = Vec::with_capacity(bytes.len() / 4);
+    let enc = PngEncoder::new_with_quality(&mut out, CompressionType::Fast, FilterType::Sub);
+    // Writing into a Vec fails only on a size mismatch, which film_to_srgb8 rules out.
+    let _ = enc.write_image(
+        &bytes,
+        film.width(),
+        film.height(),
+        image::ExtendedColorType::Rgb8,
+    );
+    out
+}
+
+type Rendered = (RenderOutput, Vec<u8>, &'static str, u32, u32, Option<(f64, String)>);
+
+/// One step of a still view: the local preview, then the next slice of the chosen integrator.
+fn still(
+    shared: &Shared,
+    pool: &rayon::ThreadPool,
+    job: &Job,
+    progress: &mut Option<Progress>,
+    reference: &mut Option<Reference>,
+) -> Option<Rendered> {
+    let (w, h) = (shared.width, shared.height);
+    let scene_settings = job.source.loaded.scene.settings;
+    let kind = job.view.integrator;
+    let p = match progress {
+        Some(p) if p.generation == job.generation => p,
+        _ => progress.insert(Progress {
+            generation: job.generation,
+            preview_done: kind == IntegratorKind::Local,
+            sum: vec![[0.0; 3]; (w * h) as usize],
+            done: 0,
+            slice: 1,
+            finished: false,
+        }),
+    };
+    let cancel = Some(&shared.cancel);
+    if !p.preview_done {
+        let s = settings(job, w, h, IntegratorKind::Local, 1, None);
+        let out = render(pool, job, &s, cancel);
+        if !out.complete {
+            return None;
+        }
+        p.preview_done = true;
+        let png = encode(&out.film);
+        return Some((out, png, "preview", 1, 1, None));
+    }
+    let adaptive = scene_settings.aa == AaMode::Adaptive && kind != IntegratorKind::Path;
+    let target = match kind {
+        IntegratorKind::Path => scene_settings.spp.max(PATH_TARGET_SPP),
+        _ => scene_settings.spp.max(1),
+    };
+    let t = Instant::now();
+    let (out, n) = if adaptive {
+        let s = settings(job, w, h, kind, target, None);
+        (render(pool, job, &s, cancel), target)
+    } else {
+        let n = p.slice.min(target - p.done);
+        let s = settings(job, w, h, kind, target, Some((p.done, p.done + n)));
+        (render(pool, job, &s, cancel), n)
+    };
+    if !out.complete {
+        return None;
+    }
+    if t.elapsed().as_secs_f64() < SLICE_SECONDS / 2.0 {
+        p.slice = (p.slice * 2).min(1024);
+    }
+    let weight = f64::from(n);
+    for (s, px) in p.sum.iter_mut().zip(&out.film.pixels) {
+        s[0] += weight * f64::from(px.x);
+        s[1] += weight * f64::from(px.y);
+        s[2] += weight * f64::from(px.z);
+    }
+    p.done += n;
+    p.finished = p.done >= target || adaptive;
+    let total = f64::from(p.done);
+    let mut film = out.film.clone();
+    for (px, s) in film.pixels.iter_mut().zip(&p.sum) {
+        *px = illum_math::Rgb::new(
+            (s[0] / total) as f32,
+            (s[1] / total) as f32,
+            (s[2] / total) as f32,
+        );
+    }
+    let key = reference_key(job);
+    if kind == IntegratorKind::Path && p.finished {
+        *reference = Some(Reference {
+            key: key.clone(),
+            film: film.clone(),
+            label: format!("path, {} spp", p.done),
+        });
+    }
+    let error = reference.as_ref().filter(|r| r.key == key).map(|r| {
+        let e = relmse(&ImageRef::of_film(&film), &ImageRef::of_film(&r.film));
+        (e, r.label.clone())
+    });
+    let png = encode(&film);
+    let stage = if p.finished { "done" } else { "refining" };
+    let (done, out) = (p.done, RenderOutput { film, ..out });
+    Some((out, png, stage, done, target, error))
+}
+
+/// What makes two views the same image up to the integrator: camera, model, switches, scene.
+fn reference_key(job: &Job) -> String {
+    let o = &job.view.orbit;
+    format!(
+        "{:?} {:?} {:?} {:?} {:?} {}",
+        o.eye(),
+        o.target,
+        job.view.model,
+        job.view.off,
+        Arc::as_ptr(&job.source),
+        job.scene_version
+    )
+}
+
+#[allow(clippy::too_many_arguments)]
+fn figures(
+    id: u64,
+    job: &Job,
+    out: &RenderOutput,
+    stage: &str,
+    done: u32,
+    target: u32,
+    error: Option<(f64, String)>,
+    camera: &Camera,
+    shared: &Shared,
+) -> String {
+    let rays = out.stats.rays.total();
+    let seconds = out.seconds.max(1e-9);
+    let full = settings(job, shared.width, shared.height, job.view.integrator, target, None);
+    let plan = EffectPlan::with_names(
+        &job.source.loaded.scene.world,
+        camera,
+        &full,
+        &job.source.loaded.material_names,
+    );
+    let switches: Vec<Value> = SWITCHES
+        .iter()
+        .filter(|n| planned(&plan, n))
+        .map(|n| json!({"name": n, "on": !job.view.off.iter().any(|o| o == n)}))
+        .collect();
+    let decisions: Vec<Value> = plan
+        .decisions
+        .iter()
+        .map(|d| json!({"effect": d.effect, "enabled": d.enabled, "reason": d.reason}))
+        .collect();
+    let o = &job.view.orbit;
+    let v3 = |v: illum_math::Vec3A| [v.x, v.y, v.z];
+    json!({
+        "type": "frame",
+        "id": id,
+        "width": out.film.width(),
+        "height": out.film.height(),
+        "full_width": shared.width,
+        "full_height": shared.height,
+        "stage": stage,
+        "integrator": if stage == "moving" || stage == "preview" { "local" } else { job.view.integrator.name() },
+        "chosen_integrator": job.view.integrator.name(),
+        "model": job.view.model.name(),
+        "spp": done,
+        "target_spp": target,
+        "render_ms": out.seconds * 1e3,
+        "rays": rays,
+        "rays_per_second": rays as f64 / seconds,
+        "error": error.as_ref().map(|e| json!({"relmse": e.0, "against": e.1})),
+        "scene_version": job.scene_version,
+        "camera": {"eye": v3(o.eye()), "look_at": v3(o.target), "up": v3(o.up)},
+        "switches": switches,
+        "decisions": decisions,
+    })
+    .to_string()
+}

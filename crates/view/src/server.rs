@@ -1,0 +1,251 @@
+//! The HTTP side: one request per connection (`Connection: close`), its head read within
+//! [`MAX_HEAD_BYTES`] and parsed by httparse, no body accepted, GET only. It serves the page,
+//! the newest frame, the figures, the scene's own files and the WebSocket; every other path is
+//! 404, a path with `..` is 400, and more than [`RATE_PER_SECOND`] requests in a second are
+//! answered 429 without being read further.
+
+use crate::live::{Shared, lock};
+use std::io::{Read, Write};
+use std::net::TcpStream;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// The page, served from the binary.
+pub const PAGE: &str = include_str!("page.html");
+
+/// Largest request head (request line and headers) read; a larger one is refused with 431.
+pub const MAX_HEAD_BYTES: usize = 8 << 10;
+/// Requests accepted per second (a token bucket of this size, refilled at this rate): far
+/// above what the page sends (one load, one WebSocket), far below what would load the machine.
+pub const RATE_PER_SECOND: f64 = 200.0;
+/// Connections handled at once; more wait in the kernel's backlog.
+pub const MAX_CONNECTIONS: usize = 32;
+/// WebSocket connections at once: a second tab shares the view, a fifth gets a refusal.
+pub const MAX_VIEWERS: usize = 4;
+/// How long a client may take to send its request head or to take a response.
+const IO_TIMEOUT: Duration = Duration::from_secs(5);
+
+/// A token bucket: `allow` is false once the burst is spent until it refills.
+pub struct Rate {
+    state: Mutex<(f64, Instant)>,
+    per_second: f64,
+}
+
+impl Rate {
+    pub fn new(per_second: f64) -> Rate {
+        Rate {
+            state: Mutex::new((per_second, Instant::now())),
+            per_second,
+        }
+    }
+
+    pub fn allow(&self) -> bool {
+        let mut s = lock(&self.state);
+        let now = Instant::now();
+        s.0 = (s.0 + now.duration_since(s.1).as_secs_f64() * self.per_second).min(self.per_second);
+        s.1 = now;
+        if s.0 >= 1.0 {
+            s.0 -= 1.0;
+            true
+        } else {
+            false
+        }
+    }
+}
+
+/// What the HTTP side shares.
+pub struct Server {
+    pub shared: Arc<Shared>,
+    pub rate: Rate,
+    pub connections: AtomicUsize,
+    pub viewers: AtomicUsize,
+    /// `host:port` values the Host header may carry (DNS rebinding: a page from another origin
+    /// resolving its name to 127.0.0.1 sends its own name).
+    pub hosts: Vec<String>,
+}
+
+impl Server {
+    /// Whether `host` (a Host header, or an Origin's host) names this server; an empty entry
+    /// in `hosts` (bound to every interface) allows any.
+    fn allows(&self, host: &str) -> bool {
+        self.hosts
+            .iter()
+            .any(|h| h.is_empty() || h.eq_ignore_ascii_case(host))
+    }
+}
+
+pub fn respond(stream: &mut TcpStream, code: u16, kind: &str, body: &[u8]) {
+    let reason = match code {
+        200 => "OK",
+        400 => "Bad Request",
+        403 => "Forbidden",
+        404 => "Not Found",
+        405 => "Method Not Allowed",
+        413 => "Payload Too Large",
+        429 => "Too Many Requests",
+        431 => "Request Header Fields Too Large",
+        503 => "Service Unavailable",
+        _ => "Error",
+    };
+    let head = format!(
+        "HTTP/1.1 {code} {reason}\r\nContent-Type: {kind}\r\nContent-Length: {}\r\n\
+         Cache-Control: no-store\r\nX-Content-Type-Options: nosniff\r\n\
+         Content-Security-Policy: default-src 'none'; script-src 'unsafe-inline'; \
+         style-src 'unsafe-inline'; img-src blob:; connect-src 'self'\r\n\
+         Connection: close\r\n\r\n",
+        body.len()
+    );
+    let _ = stream.write_all(head.as_bytes());
+    let _ = stream.write_all(body);
+    let _ = stream.flush();
+}
+
+pub fn error_text(stream: &mut TcpStream, code: u16, message: &str) {
+    respond(stream, code, "text/plain; charset=utf-8", format!("{message}\n").as_bytes());
+}
+
+/// Reads the request head: the bytes up to the blank line, or `Err(code)`.
+fn read_head(stream: &mut TcpStream) -> Result<Vec<u8>, u16> {
+    let mut buf = Vec::with_capacity(1024);
+    let mut chunk = [0u8; 1024];
+    loop {
+        if buf.windows(4).any(|w| w == b"\r\n\r\n") {
+            return Ok(buf);
+        }
+        if buf.len() > MAX_HEAD_BYTES {
+            return Err(431);
+        }
+        match stream.read(&mut chunk) {
+            Ok(0) | Err(_) => return Err(400),
+            Ok(n) => buf.extend_from_slice(&chunk[..n]),
+        }
+    }
+}
+
+/// One connection, on its own thread.
+pub fn handle(server: &Arc<Server>, mut stream: TcpStream) {
+    let _ = stream.set_read_timeout(Some(IO_TIMEOUT));
+    let _ = stream.set_write_timeout(Some(IO_TIMEOUT));
+    let head = match read_head(&mut stream) {
+        Ok(h) => h,
+        Err(431) => {
+            return error_text(
+                &mut stream,
+                431,
+                &format!("the request head is larger than {MAX_HEAD_BYTES} bytes"),
+            );
+        }
+        Err(code) => return error_text(&mut stream, code, "incomplete request"),
+    };
+    let mut headers = [httparse::EMPTY_HEADER; 32];
+    let mut req = httparse::Request::new(&mut headers);
+    match req.parse(&head) {
+        Ok(httparse::Status::Complete(_)) => {}
+        Err(httparse::Error::TooManyHeaders) => {
+            return error_text(&mut stream, 431, "more than 32 headers");
+        }
+        _ => return error_text(&mut stream, 400, "malformed request"),
+    }
+    let header = |name: &str| {
+        req.headers
+            .iter()
+            .find(|h| h.name.eq_ignore_ascii_case(name))
+            .map(|h| String::from_utf8_lossy(h.value).into_owned())
+    };
+    let method = req.method.unwrap_or("");
+    let target = req.path.unwrap_or("");
+    if method != "GET" {
+        return error_text(&mut stream, 405, "only GET is served");
+    }
+    let length = header("content-length").map(|v| v.trim().to_string());
+    if header("transfer-encoding").is_some() || length.is_some_and(|l| l != "0") {
+        return error_text(&mut stream, 413, "requests carry no body");
+    }
+    let host = header("host").unwrap_or_default();
+    if !server.allows(&host) {
+        return error_text(&mut stream, 403, &format!("unknown Host {host:?}"));
+    }
+    let path = target.split(['?', '#']).next().unwrap_or("");
+    let decoded = percent_decode(path);
+    if decoded.split(['/', '\\']).any(|part| part == "..") || decoded.contains('\0') {
+        return error_text(&mut stream, 400, "a path may not leave the scene's folder (`..`)");
+    }
+    let shared = &server.shared;
+    match decoded.as_str() {
+        "/" | "/index.html" => respond(&mut stream, 200, "text/html; charset=utf-8", PAGE.as_bytes()),
+        "/frame.png" => match lock(&shared.latest).clone() {
+            Some(f) => respond(&mut stream, 200, "image/png", &f.png),
+            None => error_text(&mut stream, 503, "no frame rendered yet"),
+        },
+        "/frame.json" => match lock(&shared.latest).clone() {
+            Some(f) => respond(&mut stream, 200, "application/json", f.meta.as_bytes()),
+            None => error_text(&mut stream, 503, "no frame rendered yet"),
+        },
+        "/status.json" => {
+            let (_, status) = shared.status(server.viewers.load(Ordering::SeqCst));
+            respond(&mut stream, 200, "application/json", status.as_bytes());
+        }
+        "/ws" => {
+            let key = header("sec-websocket-key");
+            let upgrade = header("upgrade").is_some_and(|u| u.eq_ignore_ascii_case("websocket"));
+            let origin_ok = header("origin").is_none_or(|o| {
+                let o = o.trim_start_matches("http://");
+                server.allows(o)
+            });
+            match key {
+                _ if !origin_ok => error_text(&mut stream, 403, "the WebSocket is for this server's own page"),
+                Some(key) if upgrade => crate::socket::session(server, stream, key.trim()),
+                _ => error_text(&mut stream, 400, "/ws is a WebSocket: send Upgrade: websocket"),
+            }
+        }
+        p => match p.strip_prefix("/files/").and_then(|rel| scene_file(shared, rel)) {
+            Some(bytes) => respond(&mut stream, 200, "text/plain; charset=utf-8", &bytes),
+            None => error_text(&mut stream, 404, &format!("{p}: not served (the page is at /)")),
+        },
+    }
+}
+
+/// A file of the scene by its path relative to the scene's folder, if it is one.
+fn scene_file(shared: &Shared, rel: &str) -> Option<Vec<u8>> {
+    let dir = shared.scene_path.parent()?;
+    let files = lock(&shared.control).files.clone();
+    let file = files.iter().find(|f| f.strip_prefix(dir).is_ok_and(|r| r == std::path::Path::new(rel)))?;
+    std::fs::read(file).ok()
+}
+
+/// `%XX` escapes decoded (so `%2e%2e` is seen as `..`); invalid escapes stay as written.
+fn percent_decode(s: &str) -> String {
+    let b = s.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        let hex = |c: u8| (c as char).to_digit(16);
+        if b[i] == b'%' && i + 2 < b.len() {
+            if let (Some(h), Some(l)) = (hex(b[i + 1]), hex(b[i + 2])) {
+                out.push((h * 16 + l) as u8);
+                i += 3;
+                continue;
+            }
+        }
+        out.push(b[i]);
+        i += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn escapes_decode_and_the_bucket_empties() {
+        assert_eq!(percent_decode("/files/%2e%2e/x%20y"), "/files/../x y");
+        assert_eq!(percent_decode("/a%2"), "/a%2");
+        assert_eq!(percent_decode("/a%zz%41"), "/a%zzA");
+        let r = Rate::new(5.0);
+        let allowed = (0..20).filter(|_| r.allow()).count();
+        // Five at once, and at most one more refilled while the loop ran.
+        assert!((5..=6).contains(&allowed), "{allowed}");
+    }
+}
