@@ -65,7 +65,10 @@ fn input(message: impl Into<String>) -> ViewError {
 pub fn run(opts: &Options, stop: &AtomicBool) -> Result<(), ViewError> {
     let src = source::load(&opts.scene).map_err(|e| input(e.to_string()))?;
     let s = src.loaded.scene.settings;
-    let (width, height) = (opts.width.unwrap_or(s.width), opts.height.unwrap_or(s.height));
+    let (width, height) = (
+        opts.width.unwrap_or(s.width),
+        opts.height.unwrap_or(s.height),
+    );
     if width > MAX_SIDE || height > MAX_SIDE {
         return Err(input(format!(
             "{width}×{height}: the viewer renders frames of at most {MAX_SIDE} pixels a side"
@@ -75,8 +78,12 @@ pub fn run(opts: &Options, stop: &AtomicBool) -> Result<(), ViewError> {
         eprintln!("warning: {w}");
     }
     let max_depth = s.max_depth;
-    let shared = Shared::new(opts.scene.clone(), src, width, height)
-        .ok_or_else(|| input(format!("{}: the camera's eye equals its look_at", opts.scene.display())))?;
+    let shared = Shared::new(opts.scene.clone(), src, width, height).ok_or_else(|| {
+        input(format!(
+            "{}: the camera's eye equals its look_at",
+            opts.scene.display()
+        ))
+    })?;
     let shared = Arc::new(shared);
     let ip = opts.bind.unwrap_or(IpAddr::V4(Ipv4Addr::LOCALHOST));
     let listener = TcpListener::bind(SocketAddr::new(ip, opts.port))
@@ -171,9 +178,15 @@ fn accept(server: &Arc<Server>, listener: &TcpListener, stop: &AtomicBool) {
             let _ = stream.set_write_timeout(Some(Duration::from_millis(200)));
             let _ = std::io::Read::read(&mut stream, &mut [0u8; 4096]);
             let (code, why) = if limited {
-                (429, format!("more than {RATE_PER_SECOND} requests a second; try again"))
+                (
+                    429,
+                    format!("more than {RATE_PER_SECOND} requests a second; try again"),
+                )
             } else {
-                (503, format!("{MAX_CONNECTIONS} connections are open already"))
+                (
+                    503,
+                    format!("{MAX_CONNECTIONS} connections are open already"),
+                )
             };
             server::error_text(&mut stream, code, &why);
             continue;

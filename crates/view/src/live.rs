@@ -88,12 +88,23 @@ pub struct ViewState {
 /// One change the page asks for.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Command {
-    Orbit { dx: f32, dy: f32 },
-    Pan { dx: f32, dy: f32 },
-    Zoom { steps: f32 },
+    Orbit {
+        dx: f32,
+        dy: f32,
+    },
+    Pan {
+        dx: f32,
+        dy: f32,
+    },
+    Zoom {
+        steps: f32,
+    },
     Integrator(IntegratorKind),
     Model(ReflectionModel),
-    Effect { name: String, on: bool },
+    Effect {
+        name: String,
+        on: bool,
+    },
     /// Back to the scene file's camera.
     Reset,
     Save,
@@ -254,11 +265,11 @@ impl Shared {
         match result {
             Ok(src) => {
                 let cam = src.loaded.scene.camera;
-                if let Some(home) = Orbit::new(cam.eye, src.look_at, src.up) {
-                    if home != c.home {
-                        c.home = home;
-                        c.view.orbit = home;
-                    }
+                if let Some(home) = Orbit::new(cam.eye, src.look_at, src.up)
+                    && home != c.home
+                {
+                    c.home = home;
+                    c.view.orbit = home;
                 }
                 c.files = source::files(&self.scene_path, &src.text);
                 c.source = Arc::new(src);
@@ -322,6 +333,7 @@ struct Reference {
 /// A snapshot of what to render.
 struct Job {
     generation: u64,
+    home: Orbit,
     source: Arc<Source>,
     view: ViewState,
     scene_version: u64,
@@ -344,12 +356,16 @@ pub fn render_loop(shared: &Shared, pool: &rayon::ThreadPool) {
                 match step {
                     Step::Wait(t) => {
                         let t = t.unwrap_or(Duration::from_millis(200));
-                        c = shared.wake.wait_timeout(c, t).map_or_else(|e| e.into_inner().0, |r| r.0);
+                        c = shared
+                            .wake
+                            .wait_timeout(c, t)
+                            .map_or_else(|e| e.into_inner().0, |r| r.0);
                     }
                     step => {
                         shared.cancel.store(false, Ordering::SeqCst);
                         let job = Job {
                             generation: c.generation,
+                            home: c.home,
                             source: c.source.clone(),
                             view: c.view.clone(),
                             scene_version: c.scene_version,
@@ -387,17 +403,40 @@ pub fn render_loop(shared: &Shared, pool: &rayon::ThreadPool) {
             continue;
         };
         frame_id += 1;
-        let camera = job.view.orbit.camera(&job.source.loaded.scene.camera);
+        let camera = job.camera();
         let meta = figures(
             frame_id, &job, &out, stage, done, target, error, &camera, shared,
         );
-        let o = &job.view.orbit;
         *lock(&shared.latest) = Some(Frame {
             id: frame_id,
             meta,
             png: Bytes::from(png),
-            camera: (o.eye(), o.target, o.up),
+            camera: job.vectors(),
         });
+    }
+}
+
+impl Job {
+    /// The scene file's own camera until the view moves (the orbit's round trip through angles
+    /// is exact only to rounding), so the unmoved view renders what `illum render` renders.
+    /// (eye, look_at, up) of [`Job::camera`], as the scene file writes them.
+    fn vectors(&self) -> (illum_math::Vec3A, illum_math::Vec3A, illum_math::Vec3A) {
+        let o = &self.view.orbit;
+        if *o == self.home {
+            let s = &self.source;
+            (s.loaded.scene.camera.eye, s.look_at, s.up)
+        } else {
+            (o.eye(), o.target, o.up)
+        }
+    }
+
+    fn camera(&self) -> Camera {
+        let base = self.source.loaded.scene.camera;
+        if self.view.orbit == self.home {
+            base
+        } else {
+            self.view.orbit.camera(&base)
+        }
     }
 }
 
@@ -457,9 +496,20 @@ fn render(
     cancel: Option<&AtomicBool>,
 ) -> RenderOutput {
     let scene = &job.source.loaded.scene;
-    let camera = job.view.orbit.camera(&scene.camera);
+    let camera = job.camera();
     let plan = plan_of(job, &camera, s);
-    pool.install(|| render_with_plan(&scene.world, &camera, s, plan, Hooks { progress: None, cancel }))
+    pool.install(|| {
+        render_with_plan(
+            &scene.world,
+            &camera,
+            s,
+            plan,
+            Hooks {
+                progress: None,
+                cancel,
+            },
+        )
+    })
 }
 
 /// PNG with fast compression and the Sub filter: a 640×360 frame encodes in milliseconds.
@@ -479,7 +529,14 @@ pub fn encode(film: &Film) -> Vec<u8> {
     out
 }
 
-type Rendered = (RenderOutput, Vec<u8>, &'static str, u32, u32, Option<(f64, String)>);
+type Rendered = (
+    RenderOutput,
+    Vec<u8>,
+    &'static str,
+    u32,
+    u32,
+    Option<(f64, String)>,
+);
 
 /// One step of a still view: the local preview, then the next slice of the chosen integrator.
 fn still(
@@ -597,7 +654,14 @@ fn figures(
 ) -> String {
     let rays = out.stats.rays.total();
     let seconds = out.seconds.max(1e-9);
-    let full = settings(job, shared.width, shared.height, job.view.integrator, target, None);
+    let full = settings(
+        job,
+        shared.width,
+        shared.height,
+        job.view.integrator,
+        target,
+        None,
+    );
     let plan = EffectPlan::with_names(
         &job.source.loaded.scene.world,
         camera,
@@ -614,7 +678,7 @@ fn figures(
         .iter()
         .map(|d| json!({"effect": d.effect, "enabled": d.enabled, "reason": d.reason}))
         .collect();
-    let o = &job.view.orbit;
+    let (eye, look_at, up) = job.vectors();
     let v3 = |v: illum_math::Vec3A| [v.x, v.y, v.z];
     json!({
         "type": "frame",
@@ -634,7 +698,7 @@ fn figures(
         "rays_per_second": rays as f64 / seconds,
         "error": error.as_ref().map(|e| json!({"relmse": e.0, "against": e.1})),
         "scene_version": job.scene_version,
-        "camera": {"eye": v3(o.eye()), "look_at": v3(o.target), "up": v3(o.up)},
+        "camera": {"eye": v3(eye), "look_at": v3(look_at), "up": v3(up)},
         "switches": switches,
         "decisions": decisions,
     })

@@ -91,8 +91,8 @@ impl Orbit {
         if !steps.is_finite() {
             return;
         }
-        self.distance = (self.distance * (ZOOM_PER_STEP * steps.clamp(-50.0, 50.0)).exp())
-            .clamp(1e-3, 1e6);
+        self.distance =
+            (self.distance * (ZOOM_PER_STEP * steps.clamp(-50.0, 50.0)).exp()).clamp(1e-3, 1e6);
     }
 
     /// (forward, right, up) of the camera on this orbit.
@@ -112,7 +112,6 @@ impl Orbit {
         c.up = up;
         c
     }
-
 }
 
 #[cfg(test)]
@@ -165,8 +164,13 @@ mod tests {
     fn the_unmoved_orbit_gives_the_scene_camera() {
         let eye = Vec3A::new(0.0, 2.2, 7.5);
         let look = Vec3A::new(0.0, 0.7, 0.0);
-        let base = Camera::new(eye, look, Vec3A::Y, Projection::Perspective { fov_y_deg: 38.0 })
-            .unwrap();
+        let base = Camera::new(
+            eye,
+            look,
+            Vec3A::Y,
+            Projection::Perspective { fov_y_deg: 38.0 },
+        )
+        .unwrap();
         let c = Orbit::new(eye, look, Vec3A::Y).unwrap().camera(&base);
         assert!(close(c.eye, base.eye) && close(c.forward, base.forward));
         assert!(close(c.right, base.right) && close(c.up, base.up));

@@ -27,8 +27,7 @@ fn text<'a>(v: &'a Value, key: &str) -> Result<&'a str, String> {
 
 /// Parses one message.
 pub fn parse(message: &str) -> Result<Command, String> {
-    let v: Value =
-        serde_json::from_str(message).map_err(|e| format!("not JSON: {e}"))?;
+    let v: Value = serde_json::from_str(message).map_err(|e| format!("not JSON: {e}"))?;
     if !v.is_object() {
         return Err("a message is a JSON object with an `op`".into());
     }
@@ -103,7 +102,10 @@ mod tests {
         assert!(err("{oops").starts_with("not JSON"));
         assert_eq!(err("[1]"), "a message is a JSON object with an `op`");
         assert_eq!(err(r#"{"op":"orbit","dx":1}"#), "`dy` must be a number");
-        assert_eq!(err(r#"{"op":"zoom","steps":1e300}"#), "`steps` must be a finite number of f32 range");
+        assert_eq!(
+            err(r#"{"op":"zoom","steps":1e300}"#),
+            "`steps` must be a finite number of f32 range"
+        );
         assert!(err(r#"{"op":"fly"}"#).starts_with("unknown op \"fly\""));
         assert!(err(r#"{"op":"model","value":"cook"}"#).contains("phong or blinn"));
     }

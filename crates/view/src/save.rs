@@ -77,6 +77,9 @@ mod tests {
             "# top\n[render]\nwidth = 10\n\n[camera]\nup = [0.0, 1.0, 0.0]\n\
              eye = [1.0, 2.0, 3.5]\nlook_at = [0.0, 0.0, 0.0]\nfov_y = 38.0\n\n[[light]]\nup = 1\n"
         );
-        assert_eq!(with_camera("[render]\n", Vec3A::ONE, Vec3A::ZERO, Vec3A::Y), None);
+        assert_eq!(
+            with_camera("[render]\n", Vec3A::ONE, Vec3A::ZERO, Vec3A::Y),
+            None
+        );
     }
 }

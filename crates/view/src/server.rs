@@ -102,7 +102,12 @@ pub fn respond(stream: &mut TcpStream, code: u16, kind: &str, body: &[u8]) {
 }
 
 pub fn error_text(stream: &mut TcpStream, code: u16, message: &str) {
-    respond(stream, code, "text/plain; charset=utf-8", format!("{message}\n").as_bytes());
+    respond(
+        stream,
+        code,
+        "text/plain; charset=utf-8",
+        format!("{message}\n").as_bytes(),
+    );
 }
 
 /// Reads the request head: the bytes up to the blank line, or `Err(code)`.
@@ -169,11 +174,20 @@ pub fn handle(server: &Arc<Server>, mut stream: TcpStream) {
     let path = target.split(['?', '#']).next().unwrap_or("");
     let decoded = percent_decode(path);
     if decoded.split(['/', '\\']).any(|part| part == "..") || decoded.contains('\0') {
-        return error_text(&mut stream, 400, "a path may not leave the scene's folder (`..`)");
+        return error_text(
+            &mut stream,
+            400,
+            "a path may not leave the scene's folder (`..`)",
+        );
     }
     let shared = &server.shared;
     match decoded.as_str() {
-        "/" | "/index.html" => respond(&mut stream, 200, "text/html; charset=utf-8", PAGE.as_bytes()),
+        "/" | "/index.html" => respond(
+            &mut stream,
+            200,
+            "text/html; charset=utf-8",
+            PAGE.as_bytes(),
+        ),
         "/frame.png" => match lock(&shared.latest).clone() {
             Some(f) => respond(&mut stream, 200, "image/png", &f.png),
             None => error_text(&mut stream, 503, "no frame rendered yet"),
@@ -194,14 +208,29 @@ pub fn handle(server: &Arc<Server>, mut stream: TcpStream) {
                 server.allows(o)
             });
             match key {
-                _ if !origin_ok => error_text(&mut stream, 403, "the WebSocket is for this server's own page"),
+                _ if !origin_ok => error_text(
+                    &mut stream,
+                    403,
+                    "the WebSocket is for this server's own page",
+                ),
                 Some(key) if upgrade => crate::socket::session(server, stream, key.trim()),
-                _ => error_text(&mut stream, 400, "/ws is a WebSocket: send Upgrade: websocket"),
+                _ => error_text(
+                    &mut stream,
+                    400,
+                    "/ws is a WebSocket: send Upgrade: websocket",
+                ),
             }
         }
-        p => match p.strip_prefix("/files/").and_then(|rel| scene_file(shared, rel)) {
+        p => match p
+            .strip_prefix("/files/")
+            .and_then(|rel| scene_file(shared, rel))
+        {
             Some(bytes) => respond(&mut stream, 200, "text/plain; charset=utf-8", &bytes),
-            None => error_text(&mut stream, 404, &format!("{p}: not served (the page is at /)")),
+            None => error_text(
+                &mut stream,
+                404,
+                &format!("{p}: not served (the page is at /)"),
+            ),
         },
     }
 }
@@ -210,7 +239,10 @@ pub fn handle(server: &Arc<Server>, mut stream: TcpStream) {
 fn scene_file(shared: &Shared, rel: &str) -> Option<Vec<u8>> {
     let dir = shared.scene_path.parent()?;
     let files = lock(&shared.control).files.clone();
-    let file = files.iter().find(|f| f.strip_prefix(dir).is_ok_and(|r| r == std::path::Path::new(rel)))?;
+    let file = files.iter().find(|f| {
+        f.strip_prefix(dir)
+            .is_ok_and(|r| r == std::path::Path::new(rel))
+    })?;
     std::fs::read(file).ok()
 }
 
@@ -221,12 +253,13 @@ fn percent_decode(s: &str) -> String {
     let mut i = 0;
     while i < b.len() {
         let hex = |c: u8| (c as char).to_digit(16);
-        if b[i] == b'%' && i + 2 < b.len() {
-            if let (Some(h), Some(l)) = (hex(b[i + 1]), hex(b[i + 2])) {
-                out.push((h * 16 + l) as u8);
-                i += 3;
-                continue;
-            }
+        if b[i] == b'%'
+            && i + 2 < b.len()
+            && let (Some(h), Some(l)) = (hex(b[i + 1]), hex(b[i + 2]))
+        {
+            out.push((h * 16 + l) as u8);
+            i += 3;
+            continue;
         }
         out.push(b[i]);
         i += 1;

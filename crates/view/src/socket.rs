@@ -80,8 +80,7 @@ pub fn session(server: &Arc<Server>, mut stream: TcpStream, key: &str) {
         }
         let frame = lock(&shared.latest).clone();
         if let Some(f) = frame.filter(|f| f.id != sent_frame) {
-            if ws.send(Message::text(f.meta)).is_err() || ws.send(Message::binary(f.png)).is_err()
-            {
+            if ws.send(Message::text(f.meta)).is_err() || ws.send(Message::binary(f.png)).is_err() {
                 return;
             }
             sent_frame = f.id;
@@ -100,7 +99,9 @@ pub fn session(server: &Arc<Server>, mut stream: TcpStream, key: &str) {
             },
             Ok(Message::Binary(_)) => Some(bad("binary messages are not accepted; send JSON text")),
             Ok(_) => None,
-            Err(Error::Io(e)) if matches!(e.kind(), ErrorKind::WouldBlock | ErrorKind::TimedOut) => {
+            Err(Error::Io(e))
+                if matches!(e.kind(), ErrorKind::WouldBlock | ErrorKind::TimedOut) =>
+            {
                 None
             }
             Err(Error::Capacity(e)) => {
@@ -113,10 +114,10 @@ pub fn session(server: &Arc<Server>, mut stream: TcpStream, key: &str) {
             }
             Err(_) => return,
         };
-        if let Some(r) = reply {
-            if ws.send(Message::text(r)).is_err() {
-                return;
-            }
+        if let Some(r) = reply
+            && ws.send(Message::text(r)).is_err()
+        {
+            return;
         }
     }
 }

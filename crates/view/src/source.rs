@@ -26,7 +26,9 @@ pub fn load(path: &Path) -> Result<Source, SceneError> {
     // One read for the loader and for the camera keys, so the two cannot see different files;
     // the loader reads it itself only to word an error (missing, too large, not UTF-8).
     let text = match std::fs::read(path) {
-        Ok(b) if (b.len() as u64) <= illum_scene::load::MAX_SCENE_BYTES => String::from_utf8(b).ok(),
+        Ok(b) if (b.len() as u64) <= illum_scene::load::MAX_SCENE_BYTES => {
+            String::from_utf8(b).ok()
+        }
         _ => None,
     };
     let Some(text) = text else {
@@ -172,7 +174,10 @@ mod tests {
         let text = "[[object]]\nkind = \"mesh\"\npath = \"m/a.obj\"\nmaterial = \"nothing.obj\"\n";
         std::fs::write(&scene, text).unwrap();
         let f = files(&scene, text);
-        assert_eq!(f, vec![scene.clone(), dir.join("m/a.obj"), dir.join("m/a.mtl")]);
+        assert_eq!(
+            f,
+            vec![scene.clone(), dir.join("m/a.obj"), dir.join("m/a.mtl")]
+        );
         let before = stamps(&f);
         std::fs::write(dir.join("m/a.mtl"), "newmtl longer\n").unwrap();
         assert_ne!(stamps(&f), before);
@@ -184,8 +189,11 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("illum-view-err-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let scene = dir.join("s.toml");
-        std::fs::write(&scene, "[camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov_y = 500\n")
-            .unwrap();
+        std::fs::write(
+            &scene,
+            "[camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov_y = 500\n",
+        )
+        .unwrap();
         let e = load(&scene).err().unwrap();
         let j = error_json(&e);
         assert_eq!(j["key"], "camera.fov_y");
