@@ -3,14 +3,17 @@
 //! refines the same view (the path tracer progressively, its sample count shown).
 //!
 //! One page served from the binary ([`server::PAGE`]) over a loopback HTTP server
-//! ([`server`]), frames and commands over one WebSocket per tab ([`socket`], [`protocol`]), one
-//! render thread ([`live`]) that moves the camera ([`orbit`]), a watcher that reloads the
-//! scene when it or a file it names changes ([`source`]), and "save" ([`save`]).
+//! ([`server`], its limits in [`http`]), frames and commands over one WebSocket per tab
+//! ([`socket`], [`protocol`]), one render thread ([`frames`]) on the shared state ([`live`])
+//! that moves the camera ([`orbit`]), a watcher that reloads the scene when it or a file it
+//! names changes ([`source`]), and "save" ([`save`]).
 //!
-//! Files depend one way: `lib` → `server` → `socket` → `protocol` → `live` → `orbit`,
-//! `source`, `save`.
+//! Files depend one way: `lib` → `server` → `socket` → `http`, `protocol` → `live` →
+//! `orbit`, `source`, `save`; `lib` → `frames` → `live`.
 #![forbid(unsafe_code)]
 
+pub mod frames;
+pub mod http;
 pub mod live;
 pub mod orbit;
 pub mod protocol;
@@ -19,8 +22,8 @@ pub mod server;
 pub mod socket;
 pub mod source;
 
+use http::{MAX_CONNECTIONS, RATE_PER_SECOND, Rate, Server};
 use live::{Shared, lock};
-use server::{MAX_CONNECTIONS, RATE_PER_SECOND, Rate, Server};
 use std::net::{IpAddr, Ipv4Addr, SocketAddr, TcpListener};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -139,7 +142,7 @@ pub fn run(opts: &Options, stop: &AtomicBool) -> Result<(), ViewError> {
     eprintln!("illum view: serving {}; Ctrl-C stops", opts.scene.display());
     let _ = std::io::Write::flush(&mut std::io::stdout());
     std::thread::scope(|scope| {
-        let render = scope.spawn(|| live::render_loop(&shared, &pool));
+        let render = scope.spawn(|| frames::render_loop(&shared, &pool));
         let watch = scope.spawn(|| watch(&shared));
         accept(&server, &listener, stop);
         shared.stop.store(true, Ordering::SeqCst);
@@ -188,7 +191,7 @@ fn accept(server: &Arc<Server>, listener: &TcpListener, stop: &AtomicBool) {
                     format!("{MAX_CONNECTIONS} connections are open already"),
                 )
             };
-            server::error_text(&mut stream, code, &why);
+            http::error_text(&mut stream, code, &why);
             continue;
         }
         server.connections.fetch_add(1, Ordering::SeqCst);

@@ -3,9 +3,9 @@
 //! capped at [`MAX_MESSAGE_BYTES`]; more than [`MESSAGES_PER_SECOND`] a second are answered
 //! with an error and dropped.
 
+use crate::http::{MAX_VIEWERS, Rate, Server, error_text};
 use crate::live::lock;
 use crate::protocol;
-use crate::server::{MAX_VIEWERS, Rate, Server, error_text};
 use serde_json::json;
 use std::io::ErrorKind;
 use std::net::TcpStream;
