@@ -441,3 +441,37 @@ fn bad_requests_get_errors_and_the_server_keeps_serving() {
 fn illum_view_rate() -> f64 {
     200.0
 }
+
+#[test]
+fn an_edit_of_a_mesh_the_scene_names_reloads_the_view() {
+    let dir = scratch("view-mesh");
+    let obj = "v -1 -1 0\nv 1 -1 0\nv 0 1 0\nf 1 2 3\n";
+    write(&dir, "tri.obj", obj);
+    let text = SceneText::new(32, 24)
+        .camera([0.0, 0.0, 4.0], [0.0; 3])
+        .point_light([0.0, 2.0, 4.0])
+        .phong("m", [0.1; 3], [0.7; 3], [0.0; 3], 1.0)
+        .table("[[object]]\nkind = \"mesh\"\npath = \"tri.obj\"\nmaterial = \"m\"")
+        .text();
+    let path = write(&dir, "s.toml", &text);
+    let v = start(&path);
+    let (_, files) = get(&v.addr, "/status.json");
+    let files: Value = serde_json::from_slice(&files).unwrap();
+    assert_eq!(files["files"], serde_json::json!(["s.toml", "tri.obj"]));
+    assert_eq!(
+        get(&v.addr, "/files/tri.obj"),
+        (200, obj.as_bytes().to_vec())
+    );
+    let mut ws = socket(&v.addr);
+    let (_, before) = frame(&mut ws, |f| f["stage"] == "done");
+    // The triangle's apex moves from the top of the frame to the middle.
+    write(&dir, "tri.obj", "v -1 -1 0\nv 1 -1 0\nv 0 0.1 0\nf 1 2 3\n");
+    let (_, after) = frame(&mut ws, |f| f["scene_version"] == 1 && f["stage"] == "done");
+    assert_ne!(before, after);
+    let lit = |img: &image::RgbImage, x, y| img.get_pixel(x, y).0 != [0, 0, 0];
+    // Row 10 sees y ≈ 0.29 at the centre: inside the first triangle, above the second.
+    assert!(
+        lit(&before, 16, 10) && !lit(&after, 16, 10),
+        "the apex moved below row 10"
+    );
+}

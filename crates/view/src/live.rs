@@ -264,6 +264,17 @@ impl Shared {
         c.status_id += 1;
     }
 
+    /// The status message's version: it changes with the scene, its error and its files.
+    pub fn status_id(&self) -> u64 {
+        lock(&self.control).status_id
+    }
+
+    /// The newest frame, unless it is `seen`.
+    pub fn frame_after(&self, seen: u64) -> Option<Frame> {
+        let f = lock(&self.latest);
+        f.as_ref().filter(|f| f.id != seen).cloned()
+    }
+
     /// The status message: the scene, its error if any, its files.
     pub fn status(&self, clients: usize) -> (u64, String) {
         let c = lock(&self.control);

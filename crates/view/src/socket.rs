@@ -61,7 +61,7 @@ pub fn session(server: &Arc<Server>, mut stream: TcpStream, key: &str) {
     let mut ws = WebSocket::from_raw_socket(stream, Role::Server, Some(config));
     let shared = &server.shared;
     let rate = Rate::new(MESSAGES_PER_SECOND);
-    let (mut sent_frame, mut sent_status) = (0u64, 0u64);
+    let (mut sent_frame, mut sent_status) = (0u64, (0u64, 0usize));
     loop {
         if shared.stop.load(Ordering::SeqCst) {
             let _ = ws.close(Some(CloseFrame {
@@ -71,15 +71,16 @@ pub fn session(server: &Arc<Server>, mut stream: TcpStream, key: &str) {
             let _ = ws.flush();
             return;
         }
-        let (status_id, status) = shared.status(server.viewers.load(Ordering::SeqCst));
-        if status_id != sent_status {
+        // Status and frame are looked at without building anything unless they changed.
+        let version = (shared.status_id(), server.viewers.load(Ordering::SeqCst));
+        if version != sent_status {
+            let (_, status) = shared.status(version.1);
             if ws.send(Message::text(status)).is_err() {
                 return;
             }
-            sent_status = status_id;
+            sent_status = version;
         }
-        let frame = lock(&shared.latest).clone();
-        if let Some(f) = frame.filter(|f| f.id != sent_frame) {
+        if let Some(f) = shared.frame_after(sent_frame) {
             if ws.send(Message::text(f.meta)).is_err() || ws.send(Message::binary(f.png)).is_err() {
                 return;
             }
