@@ -475,3 +475,23 @@ fn an_edit_of_a_mesh_the_scene_names_reloads_the_view() {
         "the apex moved below row 10"
     );
 }
+
+#[test]
+fn a_scene_that_does_not_load_at_start_is_a_located_error_exit_2() {
+    let dir = scratch("view-start");
+    let broken = scene("[0.0, 0.0, 0.0]").replace("radius = 1.0", "radius = \"big\"");
+    let path = write(&dir, "s.toml", &broken);
+    let o = common::run(&["view", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = common::stderr(&o);
+    let line = broken
+        .lines()
+        .position(|l| l.starts_with("radius"))
+        .unwrap()
+        + 1;
+    assert!(
+        err.contains(&format!("s.toml:{line}:10: `object[0].radius`")),
+        "{err}"
+    );
+    assert!(o.stdout.is_empty(), "no URL for a view that does not start");
+}

@@ -71,6 +71,7 @@ pub fn respond(stream: &mut TcpStream, code: u16, kind: &str, body: &[u8]) {
         403 => "Forbidden",
         404 => "Not Found",
         405 => "Method Not Allowed",
+        408 => "Request Timeout",
         413 => "Payload Too Large",
         429 => "Too Many Requests",
         431 => "Request Header Fields Too Large",

@@ -111,20 +111,19 @@ pub fn run(opts: &Options, stop: &AtomicBool) -> Result<(), ViewError> {
             message: format!("cannot start render threads: {e}"),
         })?;
     let port = addr.port();
+    let bound = match ip {
+        IpAddr::V4(v4) => format!("{v4}:{port}"),
+        IpAddr::V6(v6) => format!("[{v6}]:{port}"),
+    };
     let mut hosts = vec![
         format!("127.0.0.1:{port}"),
         format!("localhost:{port}"),
         format!("[::1]:{port}"),
+        bound.clone(),
     ];
-    if !ip.is_loopback() {
-        hosts.push(match ip {
-            IpAddr::V4(v4) => format!("{v4}:{port}"),
-            IpAddr::V6(v6) => format!("[{v6}]:{port}"),
-        });
-        if ip.is_unspecified() {
-            // Bound to every interface: any name the machine is reached by.
-            hosts.push(String::new());
-        }
+    if ip.is_unspecified() {
+        // Bound to every interface: any name the machine is reached by.
+        hosts.push(String::new());
     }
     let server = Arc::new(Server {
         shared: shared.clone(),
@@ -133,10 +132,10 @@ pub fn run(opts: &Options, stop: &AtomicBool) -> Result<(), ViewError> {
         viewers: AtomicUsize::new(0),
         hosts,
     });
-    let shown = if ip.is_unspecified() || ip.is_loopback() {
+    let shown = if ip.is_unspecified() {
         format!("127.0.0.1:{port}")
     } else {
-        addr.to_string()
+        bound
     };
     println!("illum view: http://{shown}/");
     eprintln!("illum view: serving {}; Ctrl-C stops", opts.scene.display());

@@ -20,8 +20,10 @@ pub const MAX_HEAD_BYTES: usize = 8 << 10;
 /// How long a client may take to send its request head or to take a response.
 const IO_TIMEOUT: Duration = Duration::from_secs(5);
 
-/// Reads the request head: the bytes up to the blank line, or `Err(code)`.
+/// Reads the request head: the bytes up to the blank line, or `Err(code)`. The whole head must
+/// arrive within [`IO_TIMEOUT`] (a client trickling bytes cannot hold a connection longer).
 fn read_head(stream: &mut TcpStream) -> Result<Vec<u8>, u16> {
+    let start = std::time::Instant::now();
     let mut buf = Vec::with_capacity(1024);
     let mut chunk = [0u8; 1024];
     loop {
@@ -30,6 +32,10 @@ fn read_head(stream: &mut TcpStream) -> Result<Vec<u8>, u16> {
         }
         if buf.len() > MAX_HEAD_BYTES {
             return Err(431);
+        }
+        let left = IO_TIMEOUT.saturating_sub(start.elapsed());
+        if left.is_zero() || stream.set_read_timeout(Some(left)).is_err() {
+            return Err(408);
         }
         match stream.read(&mut chunk) {
             Ok(0) | Err(_) => return Err(400),
@@ -51,6 +57,7 @@ pub fn handle(server: &Arc<Server>, mut stream: TcpStream) {
                 &format!("the request head is larger than {MAX_HEAD_BYTES} bytes"),
             );
         }
+        Err(408) => return error_text(&mut stream, 408, "the request head took too long"),
         Err(code) => return error_text(&mut stream, code, "incomplete request"),
     };
     let mut headers = [httparse::EMPTY_HEADER; 32];

@@ -4,7 +4,6 @@
 //! with an error and dropped.
 
 use crate::http::{MAX_VIEWERS, Rate, Server, error_text};
-use crate::live::lock;
 use crate::protocol;
 use serde_json::json;
 use std::io::ErrorKind;
