@@ -111,7 +111,7 @@ pub fn render_loop(shared: &Shared, pool: &rayon::ThreadPool) {
                     (shared.width / divisor).max(1),
                     (shared.height / divisor).max(1),
                 );
-                let s = settings(&job, w, h, IntegratorKind::Local, 1, None);
+                let s = quick_settings(&job, w, h);
                 let out = render(pool, &job, &s, None);
                 let png = encode(&out.film);
                 let seconds = t.elapsed().as_secs_f64();
@@ -201,9 +201,14 @@ fn settings(
     s.model = job.view.model;
     s.spp = spp;
     s.sample_range = range;
-    if integrator == IntegratorKind::Local && range.is_some() {
-        s.aa = AaMode::Fixed;
-    }
+    s
+}
+
+/// The local model at one sample per pixel (the pixel centre), fixed anti-aliasing: the
+/// frames while the camera moves and the full-resolution preview.
+fn quick_settings(job: &Job, w: u32, h: u32) -> RenderSettings {
+    let mut s = settings(job, w, h, IntegratorKind::Local, 1, None);
+    s.aa = AaMode::Fixed;
     s
 }
 
@@ -290,7 +295,7 @@ fn still(
     };
     let cancel = Some(&shared.cancel);
     if !p.preview_done {
-        let s = settings(job, w, h, IntegratorKind::Local, 1, None);
+        let s = quick_settings(job, w, h);
         let out = render(pool, job, &s, cancel);
         if !out.complete {
             return None;
