@@ -73,6 +73,7 @@ pub fn render_loop(shared: &Shared, pool: &rayon::ThreadPool) {
     let mut divisor = 1u32;
     let mut reference: Option<Reference> = None;
     let mut frame_id = 0u64;
+    let mut plan_cache: Option<PlanFigures> = None;
     loop {
         let (job, step) = {
             let mut c = lock(&shared.control);
@@ -131,9 +132,9 @@ pub fn render_loop(shared: &Shared, pool: &rayon::ThreadPool) {
             continue;
         };
         frame_id += 1;
-        let camera = job.camera();
+        let plan = plan_figures(&job, shared, target, stage == "moving", &mut plan_cache);
         let meta = figures(
-            frame_id, &job, &out, stage, done, target, error, &camera, shared,
+            frame_id, &job, &out, stage, done, target, error, plan, shared,
         );
         *lock(&shared.latest) = Some(crate::live::Frame {
             id: frame_id,
@@ -145,8 +146,6 @@ pub fn render_loop(shared: &Shared, pool: &rayon::ThreadPool) {
 }
 
 impl Job {
-    /// The scene file's own camera until the view moves (the orbit's round trip through angles
-    /// is exact only to rounding), so the unmoved view renders what `illum render` renders.
     /// (eye, look_at, up) of [`Job::camera`], as the scene file writes them.
     fn vectors(&self) -> (illum_math::Vec3A, illum_math::Vec3A, illum_math::Vec3A) {
         let o = &self.view.orbit;
@@ -158,6 +157,8 @@ impl Job {
         }
     }
 
+    /// The scene file's own camera until the view moves (the orbit's round trip through angles
+    /// is exact only to rounding), so the unmoved view renders what `illum render` renders.
     fn camera(&self) -> Camera {
         let base = self.source.loaded.scene.camera;
         if self.view.orbit == self.home {
@@ -373,6 +374,68 @@ fn reference_key(job: &Job) -> String {
     )
 }
 
+/// The plan of the chosen integrator on the full frame as the page lists it: the switches
+/// (effects it turned on, and whether the page turned them off) and every decision.
+struct PlanFigures {
+    key: String,
+    switches: Value,
+    decisions: Value,
+}
+
+/// The plan's figures for `job`; while the camera moves, those of the last frame with the same
+/// integrator, model, switches and scene (the plan's proofs can take milliseconds on a large
+/// mesh, a frame's budget).
+fn plan_figures<'a>(
+    job: &Job,
+    shared: &Shared,
+    target: u32,
+    moving: bool,
+    cache: &'a mut Option<PlanFigures>,
+) -> &'a PlanFigures {
+    let key = format!(
+        "{:?} {:?} {:?} {:?} {}",
+        job.view.integrator,
+        job.view.model,
+        job.view.off,
+        Arc::as_ptr(&job.source),
+        job.scene_version
+    );
+    if !(moving && cache.as_ref().is_some_and(|c| c.key == key)) {
+        *cache = None;
+    }
+    cache.get_or_insert_with(|| {
+        let full = settings(
+            job,
+            shared.width,
+            shared.height,
+            job.view.integrator,
+            target,
+            None,
+        );
+        let plan = EffectPlan::with_names(
+            &job.source.loaded.scene.world,
+            &job.camera(),
+            &full,
+            &job.source.loaded.material_names,
+        );
+        let switches: Vec<Value> = SWITCHES
+            .iter()
+            .filter(|n| planned(&plan, n))
+            .map(|n| json!({"name": n, "on": !job.view.off.iter().any(|o| o == n)}))
+            .collect();
+        let decisions: Vec<Value> = plan
+            .decisions
+            .iter()
+            .map(|d| json!({"effect": d.effect, "enabled": d.enabled, "reason": d.reason}))
+            .collect();
+        PlanFigures {
+            key,
+            switches: Value::from(switches),
+            decisions: Value::from(decisions),
+        }
+    })
+}
+
 #[allow(clippy::too_many_arguments)]
 fn figures(
     id: u64,
@@ -382,35 +445,11 @@ fn figures(
     done: u32,
     target: u32,
     error: Option<(f64, String)>,
-    camera: &Camera,
+    plan: &PlanFigures,
     shared: &Shared,
 ) -> String {
     let rays = out.stats.rays.total();
     let seconds = out.seconds.max(1e-9);
-    let full = settings(
-        job,
-        shared.width,
-        shared.height,
-        job.view.integrator,
-        target,
-        None,
-    );
-    let plan = EffectPlan::with_names(
-        &job.source.loaded.scene.world,
-        camera,
-        &full,
-        &job.source.loaded.material_names,
-    );
-    let switches: Vec<Value> = SWITCHES
-        .iter()
-        .filter(|n| planned(&plan, n))
-        .map(|n| json!({"name": n, "on": !job.view.off.iter().any(|o| o == n)}))
-        .collect();
-    let decisions: Vec<Value> = plan
-        .decisions
-        .iter()
-        .map(|d| json!({"effect": d.effect, "enabled": d.enabled, "reason": d.reason}))
-        .collect();
     let (eye, look_at, up) = job.vectors();
     let v3 = |v: illum_math::Vec3A| [v.x, v.y, v.z];
     json!({
@@ -432,8 +471,8 @@ fn figures(
         "error": error.as_ref().map(|e| json!({"relmse": e.0, "against": e.1})),
         "scene_version": job.scene_version,
         "camera": {"eye": v3(eye), "look_at": v3(look_at), "up": v3(up)},
-        "switches": switches,
-        "decisions": decisions,
+        "switches": plan.switches,
+        "decisions": plan.decisions,
     })
     .to_string()
 }
