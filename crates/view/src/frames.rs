@@ -1,4 +1,4 @@
-//! The render loop and the state it shares with the page's connections.
+//! The render loop, on the state of [`crate::live`].
 //!
 //! While the camera moves, the local model renders at a resolution scaled down until a frame
 //! takes under [`DRAG_FRAME_SECONDS`]; once it rests for [`STILL_AFTER`], the local model at
@@ -26,8 +26,9 @@ pub const STILL_AFTER: Duration = Duration::from_millis(150);
 /// A frame while dragging should take at most this (render and encoding): 30 frames a second
 /// with room for the page.
 pub const DRAG_FRAME_SECONDS: f64 = 0.025;
-/// Largest downscale while dragging (each side divided by at most this).
-const MAX_DRAG_DIVISOR: u32 = 8;
+/// Steps of the resolution while dragging: step k divides each side by 2^(k/2), so each step
+/// halves the pixel count, down to an eighth of each side at the last.
+const DRAG_STEPS: i32 = 6;
 /// The path tracer accumulates up to this many samples per pixel (or the scene's `spp`, when
 /// larger).
 pub const PATH_TARGET_SPP: u32 = 256;
@@ -70,7 +71,7 @@ struct Job {
 pub fn render_loop(shared: &Shared, pool: &rayon::ThreadPool) {
     let mut progress: Option<Progress> = None;
     let mut drag_generation = 0u64;
-    let mut divisor = 1u32;
+    let mut drag_step = 0i32;
     let mut reference: Option<Reference> = None;
     let mut frame_id = 0u64;
     let mut plan_cache: Option<PlanFigures> = None;
@@ -108,20 +109,21 @@ pub fn render_loop(shared: &Shared, pool: &rayon::ThreadPool) {
             Step::Drag => {
                 drag_generation = job.generation;
                 let t = Instant::now();
-                let (w, h) = (
-                    (shared.width / divisor).max(1),
-                    (shared.height / divisor).max(1),
-                );
+                let side = |n: u32| {
+                    ((f64::from(n) * 0.5f64.powf(f64::from(drag_step) / 2.0)).round() as u32).max(1)
+                };
+                let (w, h) = (side(shared.width), side(shared.height));
                 let s = quick_settings(&job, w, h);
                 let out = render(pool, &job, &s, None);
                 let png = encode(&out.film);
                 let seconds = t.elapsed().as_secs_f64();
-                // Fewer pixels when a frame is slow, more when it is quick (the area changes by
-                // about a factor of two per step either way, so it settles).
-                if seconds > DRAG_FRAME_SECONDS && divisor < MAX_DRAG_DIVISOR {
-                    divisor += 1;
-                } else if seconds < 0.4 * DRAG_FRAME_SECONDS && divisor > 1 {
-                    divisor -= 1;
+                // Half the pixels when a frame is slow, twice when it is quick; a step changes
+                // the time by about 2×, inside the 2.5× between the two thresholds, so the size
+                // settles instead of flipping between two.
+                if seconds > DRAG_FRAME_SECONDS && drag_step < DRAG_STEPS {
+                    drag_step += 1;
+                } else if seconds < 0.4 * DRAG_FRAME_SECONDS && drag_step > 0 {
+                    drag_step -= 1;
                 }
                 Some((out, png, "moving", 1, 1, None))
             }
