@@ -495,3 +495,51 @@ fn a_scene_that_does_not_load_at_start_is_a_located_error_exit_2() {
     );
     assert!(o.stdout.is_empty(), "no URL for a view that does not start");
 }
+
+#[test]
+fn a_moved_view_accumulated_in_slices_is_the_render_of_its_saved_copy() {
+    let dir = scratch("view-default");
+    let text =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/default.toml"))
+            .unwrap()
+            .replace("width = 800\nheight = 450", "width = 320\nheight = 180");
+    let path = write(&dir, "default.toml", &text);
+    let v = start(&path);
+    let mut ws = socket(&v.addr);
+    frame(&mut ws, |f| f["stage"] == "done");
+    // One move, so every frame after it is of the one camera that "save" writes.
+    send(&mut ws, r#"{"op":"orbit","dx":-400,"dy":0}"#);
+    let (done, shown) = frame(&mut ws, |f| {
+        f["stage"] == "done" && f["camera"]["eye"][2].as_f64() < Some(0.0)
+    });
+    assert_eq!(done["integrator"], "local");
+    send(&mut ws, r#"{"op":"save"}"#);
+    json(&mut ws, |m| m["type"] == "saved");
+    let out = dir.join("copy.png");
+    common::render(&dir.join("default.view-1.toml"), &out, &[]);
+    let reference = common::read_png(&out);
+    // The 16 samples were accumulated in slices of 1, 2, 4, 8 and 1: the same samples as one
+    // render of the saved camera, their slice means added in f64 where the render sums them
+    // in f32, so a pixel may round to the next level, never further. (A camera off by an ulp
+    // flips checker cells near the horizon by tens of levels.)
+    assert_eq!(done["spp"], 16);
+    let level = |a: &image::Rgb<u8>, b: &image::Rgb<u8>| {
+        a.0.iter()
+            .zip(b.0)
+            .map(|(x, y)| x.abs_diff(y))
+            .max()
+            .unwrap_or(0)
+    };
+    let off: Vec<u8> = shown
+        .pixels()
+        .zip(reference.pixels())
+        .map(|(a, b)| level(a, b))
+        .filter(|d| *d > 0)
+        .collect();
+    assert!(off.iter().all(|d| *d == 1), "{off:?}");
+    assert!(
+        off.len() * 1000 <= (320 * 180),
+        "{} pixels a level off",
+        off.len()
+    );
+}

@@ -102,14 +102,17 @@ impl Orbit {
         (forward, right, right.cross(forward))
     }
 
-    /// `base` (its projection and whatever else it carries) moved onto this orbit.
+    /// `base` (its projection and whatever else it carries) moved onto this orbit. The frame
+    /// is [`Camera::new`]'s from (eye, target, up), so a scene file given these three values
+    /// (what "save" writes) renders the same rays, bit for bit.
     pub fn camera(&self, base: &Camera) -> Camera {
-        let (forward, right, up) = self.frame();
         let mut c = *base;
-        c.eye = self.eye();
-        c.forward = forward;
-        c.right = right;
-        c.up = up;
+        if let Ok(f) = Camera::new(self.eye(), self.target, self.up, base.projection) {
+            c.eye = f.eye;
+            c.forward = f.forward;
+            c.right = f.right;
+            c.up = f.up;
+        }
         c
     }
 }
