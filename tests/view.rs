@@ -327,6 +327,18 @@ fn bad_requests_get_errors_and_the_server_keeps_serving() {
     let v = start(&path);
     let a = v.addr.as_str();
     let ok = |what: &str| assert_eq!(get(a, "/").0, 200, "still serving after {what}");
+    let threads = || {
+        let status = std::fs::read_to_string(format!("/proc/{}/status", v.child.id()));
+        status.ok().and_then(|s| {
+            s.lines()
+                .find_map(|l| l.strip_prefix("Threads:"))
+                .and_then(|n| n.trim().parse::<u32>().ok())
+        })
+    };
+    // Settled: the first frame rendered, no connection open.
+    frame(&mut socket(a), |f| f["stage"] == "done");
+    std::thread::sleep(Duration::from_millis(300));
+    let before = threads();
     assert_eq!(get(a, "/nope").0, 404);
     ok("an unknown path");
     assert_eq!(get(a, "/files/../../etc/passwd").0, 400);
@@ -435,6 +447,14 @@ fn bad_requests_get_errors_and_the_server_keeps_serving() {
     ok("a thousand requests");
     let mut ws = socket(a);
     frame(&mut ws, |f| f["stage"] == "done");
+    drop(ws);
+    // Every connection's thread ends (each within its poll or timeout): as many threads as
+    // before the first request.
+    let t = Instant::now();
+    while threads() != before && t.elapsed() < PATIENCE {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert_eq!(threads(), before, "threads before the requests and after");
 }
 
 /// The server's request rate (requests a second, and its burst): `server::RATE_PER_SECOND`.
