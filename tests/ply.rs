@@ -307,3 +307,68 @@ fn texture_coordinates_reach_the_mesh() {
         Some([uv(0.0, 0.5), uv(0.5, 1.0), uv(0.5, 0.5)])
     );
 }
+
+/// A quad with texture coordinates rotated a quarter turn (so the planar mapping of a mesh
+/// without them gives another picture), as OBJ `vt` and as PLY `u v`: the same image bits.
+#[test]
+fn a_textured_quad_renders_the_same_from_ply_and_obj() {
+    let dir = scratch("ply_textured");
+    image::RgbImage::from_fn(4, 4, |x, y| {
+        image::Rgb([
+            (60 * x + 20) as u8,
+            (60 * y + 20) as u8,
+            if x == y { 255 } else { 0 },
+        ])
+    })
+    .save(dir.join("grid.png"))
+    .unwrap();
+    let p = [
+        [-1.0, 0.0, -1.0],
+        [1.0, 0.0, -1.0],
+        [1.0, 0.0, 1.0],
+        [-1.0, 0.0, 1.0],
+    ];
+    let t = [[0.0, 1.0], [0.0, 0.0], [1.0, 0.0], [1.0, 1.0]];
+    let mut obj = String::new();
+    let mut ply = String::from(
+        "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n\
+         property float z\nproperty float s\nproperty float t\nelement face 1\n\
+         property list uchar int vertex_indices\nend_header\n",
+    );
+    for i in 0..4 {
+        obj += &format!(
+            "v {} {} {}\nvt {} {}\n",
+            p[i][0], p[i][1], p[i][2], t[i][0], t[i][1]
+        );
+        ply += &format!(
+            "{} {} {} {} {}\n",
+            p[i][0], p[i][1], p[i][2], t[i][0], t[i][1]
+        );
+    }
+    obj += "f 1/1 4/4 3/3 2/2\n";
+    ply += "4 0 3 2 1\n";
+    write(&dir, "q.obj", &obj);
+    write(&dir, "q.ply", &ply);
+    let mut images = Vec::new();
+    for file in ["q.obj", "q.ply"] {
+        let text = SceneText::new(32, 32)
+            .orthographic_camera([0.0, 3.0, 0.001], [0.0; 3], 2.2)
+            .point_light([0.0, 4.0, 0.0])
+            .phong("tex", [0.2; 3], [0.8; 3], [0.0; 3], 1.0)
+            .key("diffuse_texture", "grid.png")
+            .table(format!(
+                "[[object]]\nkind = \"mesh\"\npath = \"{file}\"\nmaterial = \"tex\""
+            ));
+        let s = write(&dir, &format!("{file}.toml"), &text.text());
+        let out = dir.join(format!("{file}.exr"));
+        render(&s, &out, &[]);
+        images.push(read_exr(&out).2);
+    }
+    let colours: std::collections::BTreeSet<[u32; 3]> = bits(&images[0]).into_iter().collect();
+    assert!(
+        colours.len() > 8,
+        "the texture shows ({} colours)",
+        colours.len()
+    );
+    assert!(bits(&images[0]) == bits(&images[1]), "PLY u v = OBJ vt");
+}

@@ -108,11 +108,19 @@ pub fn read(bytes: &[u8], file: &Path) -> Result<Layout, SceneError> {
             let line = lines(bytes).nth(n.checked_sub(1)?)?;
             Some(Location::from_bytes(bytes, line.start..line.start))
         });
+        let why = one_line(&e);
+        // The grammar's own report is a debug dump; the quoted line shows what it saw.
+        let why = match why.split_once(" String: ") {
+            Some((head, _)) if head == "Couldn't parse line." => "a line is none of ply, \
+                format, comment, obj_info, element, property, end_header (or a misspelt type)"
+                .to_string(),
+            _ => why,
+        };
         SceneError::new(
             file,
             location,
             "",
-            format!("not a PLY header this reader accepts: {}", one_line(&e)),
+            format!("not a PLY header this reader accepts: {why}"),
         )
     })?;
     let head = &bytes[..body_start.min(bytes.len())];
