@@ -93,7 +93,9 @@ pub(crate) fn sample(
             value
         }
         // Path tracing (path.rs): its random numbers from the sample's own stream.
-        IntegratorKind::Path => tracer.path_radiance_with_differential(&ray, diff, &mut stream, stats),
+        IntegratorKind::Path => {
+            tracer.path_radiance_with_differential(&ray, diff, &mut stream, stats)
+        }
     };
     // Last line of defence (pbrt-v4 does the same per camera sample): count and replace.
     if value.is_finite() {
