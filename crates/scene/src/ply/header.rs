@@ -111,7 +111,7 @@ pub fn read(bytes: &[u8], file: &Path) -> Result<Layout, SceneError> {
         let why = one_line(&e);
         // The grammar's own report is a debug dump; the quoted line shows what it saw.
         let why = match why.split_once(" String: ") {
-            Some((head, _)) if head == "Couldn't parse line." => "a line is none of ply, \
+            Some(("Couldn't parse line.", _)) => "a line is none of ply, \
                 format, comment, obj_info, element, property, end_header (or a misspelt type)"
                 .to_string(),
             _ => why,
