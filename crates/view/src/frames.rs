@@ -115,7 +115,7 @@ pub fn render_loop(shared: &Shared, pool: &rayon::ThreadPool) {
                 let (w, h) = (side(shared.width), side(shared.height));
                 let s = quick_settings(&job, w, h);
                 let out = render(pool, &job, &s, None);
-                let png = encode(&out.film);
+                let png = encode(&out.film, &s.tone());
                 let seconds = t.elapsed().as_secs_f64();
                 // Half the pixels when a frame is slow, twice when it is quick; a step changes
                 // the time by about 2×, inside the 2.5× between the two thresholds, so the size
@@ -248,11 +248,12 @@ fn render(
     })
 }
 
-/// PNG with fast compression and the Sub filter: a 640×360 frame encodes in milliseconds.
-pub fn encode(film: &Film) -> Vec<u8> {
+/// PNG with fast compression and the Sub filter: a 640×360 frame encodes in milliseconds. The
+/// scene's exposure and tone curve apply, as in `illum render`'s PNG.
+pub fn encode(film: &Film, tone: &illum_render::Tone) -> Vec<u8> {
     use image::ImageEncoder;
     use image::codecs::png::{CompressionType, FilterType, PngEncoder};
-    let bytes = illum_render::output::film_to_srgb8(film);
+    let bytes = illum_render::output::film_to_srgb8_toned(film, tone);
     let mut out = Vec::with_capacity(bytes.len() / 4);
     let enc = PngEncoder::new_with_quality(&mut out, CompressionType::Fast, FilterType::Sub);
     // Writing into a Vec fails only on a size mismatch, which film_to_srgb8 rules out.
@@ -304,7 +305,7 @@ fn still(
             return None;
         }
         p.preview_done = true;
-        let png = encode(&out.film);
+        let png = encode(&out.film, &s.tone());
         return Some((out, png, "preview", 1, 1, None));
     }
     let adaptive = scene_settings.aa == AaMode::Adaptive && kind != IntegratorKind::Path;
@@ -356,7 +357,7 @@ fn still(
         let e = relmse(&ImageRef::of_film(&film), &ImageRef::of_film(&r.film));
         (e, r.label.clone())
     });
-    let png = encode(&film);
+    let png = encode(&film, &scene_settings.tone());
     let stage = if p.finished { "done" } else { "refining" };
     let (done, out) = (p.done, RenderOutput { film, ..out });
     Some((out, png, stage, done, target, error))
