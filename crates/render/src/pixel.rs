@@ -3,7 +3,7 @@
 //! (`adaptive`) both build on this file, and it uses neither.
 
 use crate::camera::Camera;
-use crate::differential::camera_differential;
+use crate::differential::{RayDifferential, camera_differential};
 use crate::integrator::Tracer;
 use crate::sampler::{PixelRng, grid_offset, mix64, permute, strata};
 use crate::settings::IntegratorKind;
@@ -41,6 +41,32 @@ fn lens_position(key: SampleKey, seed: u64, stream: &mut SampleStream) -> [f32; 
     ]
 }
 
+/// The offset rays of the camera sample at film position `(x, y)` through lens position `lens`
+/// (`None`: the pinhole's). Through a lens they start at the sample's own lens point and pass
+/// through the plane-of-focus points of the film positions `s` right and down (pbrt-v4's
+/// thin-lens ray differentials), so the footprint is the pinhole's at every depth; offset rays
+/// from the eye would add the lens offset to it off focus.
+#[inline]
+fn sample_differential(
+    camera: &Camera,
+    (x, y): (f32, f32),
+    (width, height): (u32, u32),
+    s: f32,
+    lens: Option<[f32; 2]>,
+) -> Option<RayDifferential> {
+    let Some(u) = lens else {
+        return camera_differential(camera, (x, y), (width, height), s);
+    };
+    let rx = camera.lens_ray(x + s, y, width, height, u)?;
+    let ry = camera.lens_ray(x, y + s, width, height, u)?;
+    Some(RayDifferential {
+        rx_origin: rx.origin,
+        rx_dir: rx.dir,
+        ry_origin: ry.origin,
+        ry_dir: ry.dir,
+    })
+}
+
 /// One camera sample at film position `(fx, fy)`: never NaN or infinite.
 #[inline]
 pub(crate) fn sample(
@@ -55,11 +81,12 @@ pub(crate) fn sample(
     stats.samples += 1;
     // A pinhole draws nothing from the stream; a lens takes its first two numbers.
     let mut stream = SampleStream::new(key.x, key.y, key.index, s.seed);
-    let ray = if camera.lens().is_some() {
-        let u = lens_position(key, s.seed, &mut stream);
-        camera.lens_ray(fx, fy, s.width, s.height, u)
-    } else {
-        camera.ray(fx, fy, s.width, s.height)
+    let lens = camera
+        .lens()
+        .map(|_| lens_position(key, s.seed, &mut stream));
+    let ray = match lens {
+        Some(u) => camera.lens_ray(fx, fy, s.width, s.height, u),
+        None => camera.ray(fx, fy, s.width, s.height),
     };
     let Some(ray) = ray else {
         stats.nonfinite_samples += 1;
@@ -71,7 +98,7 @@ pub(crate) fn sample(
         None
     } else {
         let spacing = 1.0 / (s.spp.max(1) as f32).sqrt();
-        camera_differential(camera, (fx, fy), (s.width, s.height), spacing)
+        sample_differential(camera, (fx, fy), (s.width, s.height), spacing, lens)
     };
     // One arm per integrator, each in its own file.
     let value = match s.integrator {
@@ -93,7 +120,9 @@ pub(crate) fn sample(
             value
         }
         // Path tracing (path.rs): its random numbers from the sample's own stream.
-        IntegratorKind::Path => tracer.path_radiance_with_differential(&ray, diff, &mut stream, stats),
+        IntegratorKind::Path => {
+            tracer.path_radiance_with_differential(&ray, diff, &mut stream, stats)
+        }
     };
     // Last line of defence (pbrt-v4 does the same per camera sample): count and replace.
     if value.is_finite() {
@@ -131,4 +160,43 @@ pub(crate) fn fixed_pixel(
         sum += sample(tracer, camera, x as f32 + dx, y as f32 + dy, key, stats);
     }
     sum * inv_count
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::camera::Projection;
+    use illum_math::Vec3A;
+
+    /// Off focus, a lens sample's footprint on a plane facing the camera is the pinhole's:
+    /// both pairs of rays meet the same plane-of-focus points, so they spread alike with depth.
+    #[test]
+    fn a_lens_samples_footprint_is_the_pinholes_at_every_depth() {
+        let pinhole = Camera::new(
+            Vec3A::ZERO,
+            -Vec3A::Z,
+            Vec3A::Y,
+            Projection::Perspective { fov_y_deg: 40.0 },
+        )
+        .unwrap();
+        let lens = pinhole.with_lens(0.25, Some(4.0)).unwrap();
+        let (film, dims, s, u) = ((20.3, 11.7), (32, 24), 0.5, [0.95, 0.1]);
+        let n = Vec3A::Z;
+        for depth in [1.5f32, 4.0, 9.0] {
+            let on_plane =
+                |r: illum_math::Ray| r.origin + r.dir * ((-depth - r.origin.z) / r.dir.z);
+            let p_pin = on_plane(pinhole.ray(film.0, film.1, dims.0, dims.1).unwrap());
+            let p_lens = on_plane(lens.lens_ray(film.0, film.1, dims.0, dims.1, u).unwrap());
+            let d_pin = sample_differential(&pinhole, film, dims, s, None).unwrap();
+            let d_lens = sample_differential(&lens, film, dims, s, Some(u)).unwrap();
+            let (px, py) = d_pin.footprint(p_pin, n).unwrap();
+            let (lx, ly) = d_lens.footprint(p_lens, n).unwrap();
+            let (want, got) = ((px - p_pin, py - p_pin), (lx - p_lens, ly - p_lens));
+            let tol = 1e-4 * want.0.length();
+            assert!(
+                (got.0 - want.0).length() < tol && (got.1 - want.1).length() < tol,
+                "depth {depth}: lens footprint {got:?}, pinhole {want:?}"
+            );
+        }
+    }
 }
