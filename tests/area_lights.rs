@@ -309,3 +309,99 @@ fn bad_area_light_keys_are_located_errors() {
         assert!(err.contains(says), "{to}: must say {says:?}: {err}");
     }
 }
+
+/// Area-light samples come from each camera sample's own stream: the same bits with 1 or 2
+/// threads and in a cropped window, under every integrator (adaptive AA included).
+#[test]
+fn area_light_renders_are_the_same_bits_for_any_threads_and_window() {
+    use illum_render::{AaMode, PixelWindow};
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let loaded = illum_scene::load_file(&root.join("scenes/soft-shadow.toml")).expect("loads");
+    let scene = loaded.scene;
+    let pool = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    };
+    let (one, two) = (pool(1), pool(2));
+    for (integrator, aa) in [
+        (illum_render::IntegratorKind::Local, AaMode::Fixed),
+        (illum_render::IntegratorKind::Whitted, AaMode::Adaptive),
+        (illum_render::IntegratorKind::Path, AaMode::Fixed),
+    ] {
+        let mut s = scene.settings;
+        (s.width, s.height, s.spp, s.light_samples) = (40, 30, 2, 4);
+        (s.integrator, s.aa) = (integrator, aa);
+        let go = |s: &RenderSettings, p: &rayon::ThreadPool| {
+            p.install(|| render(&scene.world, &scene.camera, s, Hooks::default()).film)
+        };
+        let full = go(&s, &one);
+        assert_eq!(
+            full.pixels,
+            go(&s, &two).pixels,
+            "{integrator:?}: 1 vs 2 threads"
+        );
+        let window = PixelWindow {
+            x0: 7,
+            y0: 5,
+            x1: 29,
+            y1: 23,
+        };
+        let crop = go(
+            &RenderSettings {
+                window: Some(window),
+                ..s
+            },
+            &two,
+        );
+        for y in window.y0..window.y1 {
+            for x in window.x0..window.x1 {
+                let c = crop.get(x - window.x0, y - window.y0);
+                assert_eq!(
+                    c,
+                    full.get(x, y),
+                    "{integrator:?}: pixel ({x}, {y}) cropped"
+                );
+            }
+        }
+    }
+}
+
+/// One shadow ray per light sample, none for a light with `cast_shadows = false` (the plan
+/// turns them off). A sphere of radius 0.2 at height 1 hides the middle of the cone of a light
+/// of radius 0.5 at height 2: the floor point sees the ring between half-angles θ1 and θ2,
+/// `sin θ1 = 0.2`, `sin θ2 = 0.25`, and the pixel is `kd·L·(sin²θ2 − sin²θ1)`.
+#[test]
+fn shadow_rays_follow_cast_shadows() {
+    let light =
+        "kind = \"sphere\"\ncenter = [0.0, 2.0, 0.0]\nradius = 0.5\nradiance = [3.0, 3.0, 3.0]";
+    let blocker = "\n[[object]]\nkind = \"sphere\"\ncenter = [0.0, 1.0, 0.0]\nradius = 0.2\nmaterial = \"floor\"\n";
+    let settings = "integrator = \"local\"\nlight_samples = 4096";
+    for cast in [true, false] {
+        let light = format!("{light}\ncast_shadows = {cast}");
+        let open_text = floor_scene(&light, [0.0, 1.0, 3.0], [0.0; 3], settings, 0.0);
+        let scene = load(&(open_text.clone() + blocker));
+        let out = render(
+            &scene.world,
+            &scene.camera,
+            &scene.settings,
+            Hooks::default(),
+        );
+        let open = pixel(&open_text);
+        let got = f64::from(out.film.get(0, 0).x);
+        let shadow_rays = out.stats.rays.shadow;
+        println!(
+            "cast_shadows = {cast}: {shadow_rays} shadow rays, {got:.5} (unblocked {open:.5})"
+        );
+        if cast {
+            assert_eq!(shadow_rays, 4096);
+            let want = 0.5 * 3.0 * (0.25f64.powi(2) - 0.2f64.powi(2));
+            println!("  ring closed form {want:.5}");
+            assert!((got / want - 1.0).abs() < 0.01, "{got} vs {want}");
+        } else {
+            assert_eq!(shadow_rays, 0);
+            assert_eq!(got, open, "no shadow: the blocker changes nothing");
+        }
+    }
+}

@@ -29,8 +29,8 @@ pub mod sampler;
 pub mod settings;
 pub mod stats;
 pub mod stream;
-pub mod tone;
 mod texturing;
+pub mod tone;
 pub mod world;
 
 pub use camera::{Camera, Projection};

@@ -10,9 +10,8 @@ use ply_rs_bw::ply::{ElementDef, Encoding, Header, PropertyType, ScalarType};
 use std::io::Cursor;
 use std::path::Path;
 
-/// An element the mesh reads: its name, its place among the elements, its count.
+/// An element the mesh reads: its place among the elements, its count.
 pub struct ElementAt {
-    pub name: String,
     pub position: usize,
     pub count: usize,
 }
@@ -109,11 +108,19 @@ pub fn read(bytes: &[u8], file: &Path) -> Result<Layout, SceneError> {
             let line = lines(bytes).nth(n.checked_sub(1)?)?;
             Some(Location::from_bytes(bytes, line.start..line.start))
         });
+        let why = one_line(&e);
+        // The grammar's own report is a debug dump; the quoted line shows what it saw.
+        let why = match why.split_once(" String: ") {
+            Some(("Couldn't parse line.", _)) => "a line is none of ply, \
+                format, comment, obj_info, element, property, end_header (or a misspelt type)"
+                .to_string(),
+            _ => why,
+        };
         SceneError::new(
             file,
             location,
             "",
-            format!("not a PLY header this reader accepts: {}", one_line(&e)),
+            format!("not a PLY header this reader accepts: {why}"),
         )
     })?;
     let head = &bytes[..body_start.min(bytes.len())];
@@ -140,7 +147,6 @@ pub fn read(bytes: &[u8], file: &Path) -> Result<Layout, SceneError> {
     };
     for (position, (name, def)) in layout.header.elements.iter().enumerate() {
         let at = || ElementAt {
-            name: name.clone(),
             position,
             count: def.count,
         };
