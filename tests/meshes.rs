@@ -5,17 +5,8 @@ mod common;
 use common::*;
 use std::path::Path;
 
-/// The mesh tests' scene: the material `grey` and one `[[object]]` with the keys `object`.
 fn scene(object: &str) -> String {
-    SceneText::new(48, 36)
-        .key("integrator", "whitted")
-        .camera([0.0, 1.5, 5.0], [0.0, 0.5, 0.0])
-        .key("fov_y", 45.0)
-        .point_light([2.0, 5.0, 4.0])
-        .key("ambient", [0.1; 3])
-        .phong("grey", [0.3; 3], [0.6; 3], [0.4; 3], 20.0)
-        .table(format!("[[object]]\n{object}"))
-        .text()
+    grey_object_scene([0.0, 1.5, 5.0], [0.0, 0.5, 0.0], object)
 }
 
 const CUBE_OBJ: &str = "mtllib cube.mtl\nv -0.5 0 -0.5\nv 0.5 0 -0.5\nv 0.5 1 -0.5\nv -0.5 1 -0.5\nv -0.5 0 0.5\nv 0.5 0 0.5\nv 0.5 1 0.5\nv -0.5 1 0.5\nusemtl mirror\nf 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 3 4 8 7\nf 2 3 7 6\nf 1 5 8 4\n";

@@ -8,15 +8,19 @@ use common::*;
 use std::path::Path;
 
 fn scene(object: &str) -> String {
-    SceneText::new(48, 36)
-        .key("integrator", "whitted")
-        .camera([0.0, 1.4, 2.2], [0.0, 0.1, 0.0])
-        .key("fov_y", 45.0)
-        .point_light([2.0, 5.0, 4.0])
-        .key("ambient", [0.1; 3])
-        .phong("grey", [0.3; 3], [0.6; 3], [0.4; 3], 20.0)
-        .table(format!("[[object]]\n{object}"))
-        .text()
+    grey_object_scene([0.0, 1.4, 2.2], [0.0, 0.1, 0.0], object)
+}
+
+/// A scratch directory `name` holding `s.toml`: the scene with `tests/data/colour_quads.ply`.
+fn shipped_ply_scene(name: &str) -> (std::path::PathBuf, std::path::PathBuf) {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    let dir = scratch(name);
+    let object = format!(
+        "kind = \"mesh\"\npath = \"{}\"",
+        data.join("colour_quads.ply").display()
+    );
+    let s = write(&dir, "s.toml", &scene(&object));
+    (dir, s)
 }
 
 /// A bumpy 6×6 grid of quads over [-1, 1]², with analytic normals, plus one triangle: the
@@ -199,16 +203,7 @@ fn the_same_mesh_as_ply_and_as_obj_gives_the_same_image_bits() {
 
 #[test]
 fn the_shipped_ply_loads_with_its_warnings() {
-    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
-    let dir = scratch("ply_shipped");
-    let s = write(
-        &dir,
-        "s.toml",
-        &scene(&format!(
-            "kind = \"mesh\"\npath = \"{}\"",
-            data.join("colour_quads.ply").display()
-        )),
-    );
+    let (dir, s) = shipped_ply_scene("ply_shipped");
     let json = dir.join("s.json");
     let o = render(&s, &dir.join("s.exr"), &["--stats", json.to_str().unwrap()]);
     let err = stderr(&o);
@@ -273,16 +268,7 @@ fn truncated_and_corrupt_ply_files_exit_2_naming_the_file_and_the_key() {
 
 #[test]
 fn texture_coordinates_reach_the_mesh() {
-    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
-    let dir = scratch("ply_uvs");
-    let s = write(
-        &dir,
-        "s.toml",
-        &scene(&format!(
-            "kind = \"mesh\"\npath = \"{}\"",
-            data.join("colour_quads.ply").display()
-        )),
-    );
+    let (_, s) = shipped_ply_scene("ply_uvs");
     let loaded = illum_scene::load_file(&s).unwrap();
     let mesh = loaded
         .scene

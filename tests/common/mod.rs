@@ -3,7 +3,7 @@
 
 pub mod scene;
 #[allow(unused_imports)] // not every test binary writes a scene
-pub use scene::{SceneText, sphere_scene};
+pub use scene::{SceneText, grey_object_scene, sphere_scene};
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

@@ -119,3 +119,17 @@ pub fn sphere_scene() -> SceneText {
         .phong("m", [0.1; 3], [0.5; 3], [0.5; 3], 10.0)
         .sphere([0.0; 3], 1.0, "m")
 }
+
+/// The mesh tests' scene: a 48×36 Whitted frame looking from `eye` at `target`, the material
+/// `grey`, and one `[[object]]` with the keys `object`.
+pub fn grey_object_scene(eye: V, target: V, object: &str) -> String {
+    SceneText::new(48, 36)
+        .key("integrator", "whitted")
+        .camera(eye, target)
+        .key("fov_y", 45.0)
+        .point_light([2.0, 5.0, 4.0])
+        .key("ambient", [0.1; 3])
+        .phong("grey", [0.3; 3], [0.6; 3], [0.4; 3], 20.0)
+        .table(format!("[[object]]\n{object}"))
+        .text()
+}

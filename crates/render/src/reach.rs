@@ -164,29 +164,14 @@ pub(crate) fn light_reach_with(
         }
         LightKind::Area(a) => area_reach(world, camera, settings, light, &a.shape)?,
         LightKind::Point { position } => {
-            for (k, p) in world.primitives.iter().enumerate() {
-                let Shape::Sphere(s) = &p.shape else {
-                    continue;
-                };
-                let opaque = world
-                    .materials
-                    .get(p.material as usize)
-                    .is_some_and(|m| m.transmit == Rgb::ZERO);
-                let inside = (position - s.center).length() < s.radius * (1.0 - ENCLOSURE_MARGIN);
-                if light.cast_shadows
-                    && opaque
-                    && inside
-                    && camera_outside(
-                        camera,
-                        settings,
-                        s.center,
-                        s.radius * (1.0 + ENCLOSURE_MARGIN),
-                    )
-                {
-                    return Err(format!(
-                        "the point light is enclosed by opaque sphere #{k} and the camera is outside it"
-                    ));
-                }
+            if let Some(k) = light
+                .cast_shadows
+                .then(|| enclosing_sphere(world, camera, settings, position, 0.0))
+                .flatten()
+            {
+                return Err(format!(
+                    "the point light is enclosed by opaque sphere #{k} and the camera is outside it"
+                ));
             }
         }
     }
@@ -224,31 +209,49 @@ fn area_reach(
             }
         }
         AreaShape::Sphere { center, radius } => {
-            for (k, p) in world.primitives.iter().enumerate() {
-                let Shape::Sphere(s) = &p.shape else {
-                    continue;
-                };
-                let opaque = world
-                    .materials
-                    .get(p.material as usize)
-                    .is_some_and(|m| m.transmit == Rgb::ZERO);
-                let inside =
-                    (center - s.center).length() + radius < s.radius * (1.0 - ENCLOSURE_MARGIN);
-                let outside = camera_outside(
-                    camera,
-                    settings,
-                    s.center,
-                    s.radius * (1.0 + ENCLOSURE_MARGIN),
-                );
-                if light.cast_shadows && opaque && inside && outside {
-                    return Err(format!(
-                        "the sphere light is enclosed by opaque sphere #{k} and the camera is outside it"
-                    ));
-                }
+            if let Some(k) = light
+                .cast_shadows
+                .then(|| enclosing_sphere(world, camera, settings, center, radius))
+                .flatten()
+            {
+                return Err(format!(
+                    "the sphere light is enclosed by opaque sphere #{k} and the camera is outside it"
+                ));
             }
         }
     }
     Ok(())
+}
+
+/// The first opaque sphere that holds the ball (`center`, `radius`) strictly inside it while
+/// every camera ray starts outside it (rules 4 and 6 of [`light_reach`]): a light there
+/// reaches no visible surface.
+fn enclosing_sphere(
+    world: &World,
+    camera: &Camera,
+    settings: &RenderSettings,
+    center: Vec3A,
+    radius: f32,
+) -> Option<usize> {
+    world.primitives.iter().enumerate().find_map(|(k, p)| {
+        let Shape::Sphere(s) = &p.shape else {
+            return None;
+        };
+        let opaque = world
+            .materials
+            .get(p.material as usize)
+            .is_some_and(|m| m.transmit == Rgb::ZERO);
+        let inside = (center - s.center).length() + radius < s.radius * (1.0 - ENCLOSURE_MARGIN);
+        let outside = || {
+            camera_outside(
+                camera,
+                settings,
+                s.center,
+                s.radius * (1.0 + ENCLOSURE_MARGIN),
+            )
+        };
+        (opaque && inside && outside()).then_some(k)
+    })
 }
 
 /// True when every camera ray origin lies farther than `radius` from `center`; a lens moves
