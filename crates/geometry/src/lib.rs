@@ -24,8 +24,8 @@ pub mod uv;
 pub use accel::{Accel, BruteForce, BuildSettings, BuildStats, BvhQuality, MemoryStats, Primitive};
 pub use hit::{MaterialId, SurfaceHit};
 pub use shape::{
-    BezierPatch, MeshError, NewellError, Parametric, ParametricSphere, ParametricSurface, Plane,
-    PlaneError, Shape, Sphere, Torus, Triangle, TriangleMesh,
+    AlphaMask, BezierPatch, MeshError, NewellError, Parametric, ParametricSphere,
+    ParametricSurface, Plane, PlaneError, Shape, Sphere, Torus, Triangle, TriangleMesh,
 };
 pub use transform::{Transform, TransformError};
 pub use uv::{PlanarMap, UvFootprint, texture_uv};

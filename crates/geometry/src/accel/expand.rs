@@ -139,7 +139,7 @@ pub(crate) fn expand(input: &[Primitive], dedupe: bool) -> Expanded {
                         continue;
                     };
                     let material = m.material(face, p.material);
-                    ex.prims.push(PackedPrim::new(
+                    let packed = PackedPrim::new(
                         PrimShape::MeshTri {
                             tri,
                             mesh,
@@ -147,7 +147,12 @@ pub(crate) fn expand(input: &[Primitive], dedupe: bool) -> Expanded {
                         },
                         material,
                         input_id,
-                    ));
+                    );
+                    ex.prims.push(if m.alpha_mask(material).is_some() {
+                        packed.masked()
+                    } else {
+                        packed
+                    });
                     ex.mesh_triangles += 1;
                 }
             }
@@ -159,8 +164,12 @@ pub(crate) fn expand(input: &[Primitive], dedupe: bool) -> Expanded {
     ex
 }
 
-/// The triangle's vertex bits, or `None` for a primitive that is not a plain or mesh triangle.
+/// The triangle's vertex bits, or `None` for a primitive that is not a plain or mesh triangle
+/// or is masked (a masked copy and a solid one are not the same surface).
 fn triangle_bits(p: &PackedPrim) -> Option<[u32; 9]> {
+    if p.is_masked() {
+        return None;
+    }
     match p.shape() {
         PrimShape::Triangle(t) | PrimShape::MeshTri { tri: t, .. } => {
             let [a, b, c] = [bits(t.p0), bits(t.p1), bits(t.p2)];

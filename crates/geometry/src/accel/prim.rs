@@ -51,7 +51,7 @@ pub(crate) struct Tables {
 pub(crate) struct PackedPrim {
     /// The triangle (plain, grid or mesh), or a sphere's centre in `p0` and radius in `p1.x`.
     geom: Triangle,
-    /// The kind in the top two bits ([`KIND_SHIFT`]), the surface or mesh table index below.
+    /// The kind in the top three bits ([`KIND_SHIFT`]), the surface or mesh table index below.
     kind_table: u32,
     /// Grid slot (cells) or face (mesh triangles).
     sub: u32,
@@ -62,15 +62,18 @@ pub(crate) struct PackedPrim {
 
 const _: () = assert!(std::mem::size_of::<PackedPrim>() == 64);
 
-const KIND_SHIFT: u32 = 30;
+const KIND_SHIFT: u32 = 29;
 const TABLE_MASK: u32 = (1 << KIND_SHIFT) - 1;
 const SPHERE: u32 = 0;
 const TRIANGLE: u32 = 1;
 const CELL: u32 = 2;
 const MESH_TRI: u32 = 3;
+/// A mesh triangle whose material has a cut-out mask: a kind of its own, so the hot path's
+/// kind test sends it out of line and unmasked triangles pay nothing for masks.
+const MASKED_MESH_TRI: u32 = 4;
 
 impl PackedPrim {
-    /// Packs `shape`. Table indices must be below 2^30 (each stands for an input primitive,
+    /// Packs `shape`. Table indices must be below 2^29 (each stands for an input primitive,
     /// far more than memory allows).
     pub fn new(shape: PrimShape, material: MaterialId, input: u32) -> PackedPrim {
         let (geom, kind, table, sub) = match shape {
@@ -110,12 +113,25 @@ impl PackedPrim {
                 surface: table,
                 sub: self.sub,
             },
+            // MESH_TRI or MASKED_MESH_TRI.
             _ => PrimShape::MeshTri {
                 tri: self.geom,
                 mesh: table,
                 face: self.sub,
             },
         }
+    }
+
+    /// This mesh triangle, tested against its material's cut-out mask (no effect on other kinds).
+    pub fn masked(mut self) -> PackedPrim {
+        if self.kind_table >> KIND_SHIFT == MESH_TRI {
+            self.kind_table = MASKED_MESH_TRI << KIND_SHIFT | (self.kind_table & TABLE_MASK);
+        }
+        self
+    }
+
+    pub fn is_masked(&self) -> bool {
+        self.kind_table >> KIND_SHIFT == MASKED_MESH_TRI
     }
 }
 
@@ -181,6 +197,7 @@ impl PackedPrim {
             MESH_TRI | TRIANGLE => self.intersect_triangle(&WatertightRay::new(ray), t_max),
             CELL => tables.surfaces[(self.kind_table & TABLE_MASK) as usize]
                 .intersect_cell(self.sub, &self.geom, ray, t_max),
+            MASKED_MESH_TRI => self.intersect_masked(tables, &WatertightRay::new(ray), t_max),
             _ => Sphere {
                 center: self.geom.p0,
                 radius: self.geom.p1.x,
@@ -201,7 +218,7 @@ impl PackedPrim {
     ) -> Option<ShapeHit> {
         match self.kind_table >> KIND_SHIFT {
             MESH_TRI | TRIANGLE => self.intersect_triangle(wray, t_max),
-            _ => self.intersect_not_triangle(tables, ray, t_max),
+            _ => self.intersect_not_triangle(tables, ray, wray, t_max),
         }
     }
 
@@ -214,11 +231,37 @@ impl PackedPrim {
             .map(|h| ShapeHit { sub: self.sub, ..h })
     }
 
-    /// Spheres and grid cells, out of line: kept out of the traversal closure, the triangle
-    /// path stays small enough to be inlined into obvhs's traversal loop.
+    /// Spheres, grid cells and masked triangles, out of line: kept out of the traversal
+    /// closure, the triangle path stays small enough to be inlined into obvhs's traversal loop.
     #[inline(never)]
-    fn intersect_not_triangle(&self, tables: &Tables, ray: &Ray, t_max: f32) -> Option<ShapeHit> {
+    fn intersect_not_triangle(
+        &self,
+        tables: &Tables,
+        ray: &Ray,
+        wray: &WatertightRay,
+        t_max: f32,
+    ) -> Option<ShapeHit> {
+        if self.is_masked() {
+            return self.intersect_masked(tables, wray, t_max);
+        }
         self.intersect(tables, ray, t_max)
+    }
+
+    /// A masked mesh triangle: its hit, unless the mask is clear there (the ray passes on to
+    /// whatever lies behind, for closest-hit and occlusion queries alike).
+    #[inline]
+    fn intersect_masked(
+        &self,
+        tables: &Tables,
+        wray: &WatertightRay,
+        t_max: f32,
+    ) -> Option<ShapeHit> {
+        let h = self.intersect_triangle(wray, t_max)?;
+        let mesh = &tables.meshes[(self.kind_table & TABLE_MASK) as usize];
+        match mesh.alpha_mask(self.material) {
+            Some(mask) if !mesh.solid_at(mask, self.sub as usize, &h) => None,
+            _ => Some(h),
+        }
     }
 
     #[inline]

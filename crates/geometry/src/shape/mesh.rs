@@ -7,10 +7,12 @@
 //! watertight test sees identical values on both sides of every shared edge.
 
 use super::Triangle;
+use super::alpha::AlphaMask;
 use crate::MaterialId;
 use crate::hit::{HitGeometry, ShapeHit};
 use illum_math::float::gamma;
 use illum_math::{Vec2, Vec3A};
+use std::sync::Arc;
 
 /// Why a mesh was rejected.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -56,6 +58,8 @@ pub struct TriangleMesh {
     /// corner. Both empty when the mesh has none (the planar mapping is used).
     uvs: Vec<Vec2>,
     uv_indices: Vec<[u32; 3]>,
+    /// Cut-out masks by face material (MTL `map_d`), sorted by material; empty for most meshes.
+    masks: Vec<(MaterialId, Arc<AlphaMask>)>,
 }
 
 impl TriangleMesh {
@@ -98,7 +102,46 @@ impl TriangleMesh {
             materials,
             uvs: Vec::new(),
             uv_indices: Vec::new(),
+            masks: Vec::new(),
         })
+    }
+
+    /// The mesh with cut-out masks: faces whose material has one are solid only where it is,
+    /// at their interpolated texture coordinates. Dropped when the mesh has no texture
+    /// coordinates (the caller warns); of two masks for one material the first is kept.
+    pub fn with_alpha_masks(
+        mut self,
+        mut masks: Vec<(MaterialId, Arc<AlphaMask>)>,
+    ) -> TriangleMesh {
+        if !self.has_uvs() {
+            return self;
+        }
+        masks.sort_by_key(|m| m.0);
+        masks.dedup_by_key(|m| m.0);
+        self.masks = masks;
+        self
+    }
+
+    /// The cut-out mask of faces in `material`, if any.
+    #[inline]
+    pub fn alpha_mask(&self, material: MaterialId) -> Option<&AlphaMask> {
+        if self.masks.is_empty() {
+            return None;
+        }
+        let k = self.masks.binary_search_by_key(&material, |m| m.0).ok()?;
+        Some(&self.masks[k].1)
+    }
+
+    /// True when a hit with barycentrics `hit.uv` on face `face` lands on a solid texel of
+    /// `mask` (the face's coordinates blended as [`crate::texture_uv`] blends them, so the cut
+    /// follows the colour texture exactly).
+    #[inline]
+    pub fn solid_at(&self, mask: &AlphaMask, face: usize, hit: &ShapeHit) -> bool {
+        let Some(c) = self.corner_uvs(face) else {
+            return true;
+        };
+        let (b1, b2) = (hit.uv.x, hit.uv.y);
+        mask.solid(c[0] * (1.0 - b1 - b2) + c[1] * b1 + c[2] * b2)
     }
 
     /// The mesh with texture coordinates: `uv_indices` holds, per triangle, the index into
@@ -167,6 +210,7 @@ impl TriangleMesh {
             + size_of_val(self.materials.as_slice())
             + size_of_val(self.uvs.as_slice())
             + size_of_val(self.uv_indices.as_slice())
+            + size_of_val(self.masks.as_slice())
     }
 
     /// Material of triangle `face`, or `default`.
@@ -220,6 +264,7 @@ impl TriangleMesh {
             materials: self.materials.clone(),
             uvs: self.uvs.clone(),
             uv_indices: self.uv_indices.iter().map(flip).collect(),
+            masks: self.masks.clone(),
         }
     }
 

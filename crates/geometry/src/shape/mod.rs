@@ -1,5 +1,6 @@
 //! Shapes: one file each, dispatched by `match` on [`Shape`] (no trait objects in the hot loop).
 
+mod alpha;
 mod mesh;
 pub mod parametric;
 mod plane;
@@ -8,6 +9,7 @@ mod sphere;
 pub(crate) mod tests;
 mod triangle;
 
+pub use alpha::AlphaMask;
 pub use mesh::{MeshError, TriangleMesh};
 pub use parametric::{
     BezierPatch, NewellError, Parametric, ParametricSphere, ParametricSurface, Torus,

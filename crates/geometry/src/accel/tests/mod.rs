@@ -1,12 +1,13 @@
 //! The accelerator against the brute-force reference (docs/robustness.md case 6), field for
 //! field, and the scene builders the other test files share. Beside it: `pitfalls.rs` (each
 //! obvhs pitfall of docs/obvhs.md), `meshes.rs` (meshes, parametric surfaces, deduplication),
-//! `chunked.rs` (the chunked build), and the hard cases of docs/robustness.md that need an
+//! `chunked.rs` (the chunked build), `masks.rs` (cut-out masks), and the hard cases of docs/robustness.md that need an
 //! accelerator: `watertight.rs` (cases 4–5), `adversarial.rs` (6 and 20) and
 //! `shading_normals.rs` (12–13).
 
 mod adversarial;
 mod chunked;
+mod masks;
 mod meshes;
 mod pitfalls;
 mod shading_normals;
