@@ -2,8 +2,8 @@
 //! with its file, line and column, then mapped onto illum's model (Wavefront's MTL `illum`
 //! models 0–10; every mapping is documented in README "Meshes").
 //!
-//! Texture maps `map_Ka`, `map_Kd`, `map_Ks` (and `map_d`, read but not applied) name an image
-//! relative to the MTL file, with `/` or `\` separators as exporters write them; of their
+//! Texture maps `map_Ka`, `map_Kd`, `map_Ks` and the cut-out `map_d` name an image relative to
+//! the MTL file, with `/` or `\` separators as exporters write them; of their
 //! options `-clamp on|off` is read, the others (`-bm`, `-s`, `-o`, …) are skipped with a warning.
 
 use crate::error::{Location, SceneError};
@@ -56,6 +56,8 @@ pub struct ObjMaterial {
     pub ambient_map: Option<TextureRef>,
     pub diffuse_map: Option<TextureRef>,
     pub specular_map: Option<TextureRef>,
+    /// `map_d`: a cut-out mask, the surface solid where the image's alpha is ≥ 0.5.
+    pub alpha_map: Option<TextureRef>,
 }
 
 impl ObjMaterial {
@@ -73,6 +75,7 @@ impl ObjMaterial {
             ambient_map: None,
             diffuse_map: None,
             specular_map: None,
+            alpha_map: None,
         }
     }
 }
@@ -113,12 +116,7 @@ pub fn parse_mtl(
                     "map_Ka" => m.ambient_map = Some(r),
                     "map_Kd" => m.diffuse_map = Some(r),
                     "map_Ks" => m.specular_map = Some(r),
-                    _ => warnings.push(warning(
-                        file,
-                        line.number,
-                        key,
-                        "alpha cut-outs (`map_d`) are not applied: the surface is opaque",
-                    )),
+                    _ => m.alpha_map = Some(r),
                 }
                 continue;
             }
@@ -428,13 +426,16 @@ mod tests {
             m[0].specular_map.as_ref().unwrap().path,
             Path::new("dir/s.exr")
         );
-        assert_eq!(warnings.len(), 4, "{warnings:?}");
+        assert_eq!(
+            m[0].alpha_map.as_ref().unwrap().path,
+            Path::new("dir/alpha.png")
+        );
+        assert_eq!(warnings.len(), 3, "{warnings:?}");
         assert!(
             warnings[0].starts_with("dir/m.mtl:3: `map_Ka`: option `-s`"),
             "{warnings:?}"
         );
         assert!(warnings[1].contains("option `-bm`"), "{warnings:?}");
-        assert!(warnings[3].contains("map_d"), "{warnings:?}");
         let e = parse(b"newmtl a\nmap_Kd -clamp on\n").unwrap_err();
         assert!(e.contains("names no image file"), "{e}");
         let e = ka.error("cannot read it").to_string();
@@ -481,6 +482,7 @@ mod tests {
             ambient_map: None,
             diffuse_map: None,
             specular_map: None,
+            alpha_map: None,
         }
     }
 

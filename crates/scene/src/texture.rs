@@ -2,8 +2,11 @@
 //! once per wrap mode and shared by every material that names it. 8- and 16-bit colour is
 //! sRGB-decoded (PNG and JPEG store sRGB); EXR is linear as stored. The header is read first:
 //! an image whose pyramid would not fit in the memory limit is refused before it is decoded.
+//! Cut-out masks (`map_d`) read the image's alpha channel, or its first channel when it has
+//! none, as stored (linear, not sRGB-decoded), into one bit a texel.
 
 use crate::limits::{Limits, human_bytes};
+use illum_geometry::AlphaMask;
 use illum_shading::texture::srgb_to_linear;
 use illum_shading::{Filter, ImageTexture, Texture, Wrap};
 use std::collections::HashMap;
@@ -16,7 +19,8 @@ pub struct TextureFiles {
     /// Indexed by [`illum_shading::TextureId`].
     pub images: Vec<Arc<ImageTexture>>,
     by_file: HashMap<(PathBuf, Wrap, Filter), Texture>,
-    /// Bytes the loaded pyramids hold.
+    masks: HashMap<(PathBuf, Wrap), Arc<AlphaMask>>,
+    /// Bytes the loaded pyramids and masks hold.
     pub bytes: u64,
 }
 
@@ -54,11 +58,98 @@ impl TextureFiles {
     }
 }
 
+impl TextureFiles {
+    /// The cut-out mask of the image at `path` (loaded on first use), or why it cannot be read.
+    pub fn load_alpha(
+        &mut self,
+        path: &Path,
+        wrap: Wrap,
+        limits: &Limits,
+    ) -> Result<Arc<AlphaMask>, String> {
+        let canonical = std::fs::canonicalize(path)
+            .map_err(|e| format!("cannot read the texture {}: {e}", path.display()))?;
+        if let Some(m) = self.masks.get(&(canonical.clone(), wrap)) {
+            return Ok(m.clone());
+        }
+        let budget = limits.max_memory.saturating_sub(self.bytes);
+        let (width, height, alpha) = decode_alpha(path, budget)
+            .map_err(|why| format!("cannot read the texture {}: {why}", path.display()))?;
+        let mask = AlphaMask::new(width, height, &alpha, wrap == Wrap::Clamp).ok_or_else(|| {
+            format!(
+                "cannot read the texture {}: the image is empty",
+                path.display()
+            )
+        })?;
+        self.bytes += mask.heap_bytes() as u64;
+        let mask = Arc::new(mask);
+        self.masks.insert((canonical, wrap), mask.clone());
+        Ok(mask)
+    }
+}
+
+/// Alpha (or the first channel) of every texel, row-major from the top, as stored.
+fn decode_alpha(path: &Path, budget: u64) -> Result<(u32, u32, Vec<f32>), String> {
+    let exr = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("exr"));
+    if exr {
+        use exr::prelude::*;
+        let meta = exr::meta::MetaData::read_from_file(path, false).map_err(|e| e.to_string())?;
+        let header = meta.headers.first().ok_or("the file has no image")?;
+        let has_alpha = header.channels.list.iter().any(|c| c.name.eq("A"));
+        let size = header.layer_size;
+        let (w, h) = (
+            u32::try_from(size.width()).map_err(|_| "too wide")?,
+            u32::try_from(size.height()).map_err(|_| "too tall")?,
+        );
+        check_size_for(w, h, alpha_bytes(w, h), budget)?;
+        let image = read_first_rgba_layer_from_file(
+            path,
+            |res, _| (res.width(), vec![0.0f32; res.width() * res.height()]),
+            move |(w, px), pos, (r, _g, _b, a): (f32, f32, f32, f32)| {
+                px[pos.y() * *w + pos.x()] = if has_alpha { a } else { r }
+            },
+        )
+        .map_err(|e| e.to_string())?;
+        let (_, alpha) = image.layer_data.channel_data.pixels;
+        return Ok((w, h, alpha));
+    }
+    let open = || {
+        image::ImageReader::open(path)
+            .map_err(|e| e.to_string())?
+            .with_guessed_format()
+            .map_err(|e| e.to_string())
+    };
+    let (w, h) = open()?.into_dimensions().map_err(|e| e.to_string())?;
+    check_size_for(w, h, alpha_bytes(w, h), budget)?;
+    let img = open()?.decode().map_err(|e| e.to_string())?;
+    let channel = if img.color().has_alpha() { 3 } else { 0 };
+    let alpha = img.to_rgba32f().pixels().map(|p| p.0[channel]).collect();
+    Ok((w, h, alpha))
+}
+
+/// What a mask needs while it is read besides the decoder's buffer: the mask, the float RGBA
+/// copy (8 bytes a texel beyond the buffer's) and the alpha values.
+fn alpha_bytes(w: u32, h: u32) -> u64 {
+    AlphaMask::bytes_for(w, h).saturating_add(u64::from(w) * u64::from(h) * 12)
+}
+
 /// Refuses a `width × height` image whose pyramid (and the decoder's buffer, at most 8 bytes
 /// a texel) would not fit in `budget` bytes.
 fn check_size(width: u32, height: u32, budget: u64) -> Result<(), String> {
-    let need = ImageTexture::bytes_for(width, height)
-        .saturating_add(u64::from(width) * u64::from(height) * 8);
+    check_size_for(
+        width,
+        height,
+        ImageTexture::bytes_for(width, height),
+        budget,
+    )
+}
+
+/// Refuses a `width × height` image that needs `kept` bytes besides the decoder's buffer (at
+/// most 8 bytes a texel) if that exceeds `budget`.
+fn check_size_for(width: u32, height: u32, kept: u64, budget: u64) -> Result<(), String> {
+    let need = kept.saturating_add(u64::from(width) * u64::from(height) * 8);
     if need > budget {
         return Err(format!(
             "a {width}×{height} texture needs about {}, more than the {} left of the memory \

@@ -1,7 +1,8 @@
 //! `kind = "mesh"`: an OBJ file (path relative to the scene file) with its MTL materials, or
 //! every face in the object's `material` when it gives one (the MTL files are then optional);
 //! or a PLY file (`.ply`, any case), whose faces take the object's `material`, else MTL's
-//! default grey.
+//! default grey. An MTL material's `map_d` makes its faces a cut-out (solid where the image's
+//! alpha is ≥ 0.5), which needs the OBJ's `vt` coordinates.
 
 use crate::limits::Limits;
 use crate::material::Materials;
@@ -9,7 +10,7 @@ use crate::mtl;
 use crate::obj::{MtlUse, load_obj_with};
 use crate::ply::load_ply;
 use crate::toml_reader::{Result, Table, Value};
-use illum_geometry::{MaterialId, Shape, TriangleMesh};
+use illum_geometry::{AlphaMask, MaterialId, Shape, TriangleMesh};
 use illum_math::Vec2;
 use illum_shading::Wrap;
 use std::path::Path;
@@ -63,11 +64,31 @@ pub fn mesh(
             .one_line(),
         );
     }
+    // Cut-out masks by material (MTL `map_d`).
+    let mut masks: Vec<(MaterialId, Arc<AlphaMask>)> = Vec::new();
     let (default, face_materials) = match scene_material {
         Some(m) => (m, Vec::new()),
         None => {
             let first = materials.list.len() as MaterialId;
-            for m in &obj.materials {
+            for (i, m) in obj.materials.iter().enumerate() {
+                if let Some(r) = &m.alpha_map {
+                    let wrap = if r.clamp { Wrap::Clamp } else { Wrap::Repeat };
+                    let mask = materials
+                        .textures
+                        .load_alpha(&r.path, wrap, limits)
+                        .map_err(|why| pv.error(format!("cannot load mesh: {}", r.error(why))))?;
+                    if obj.triangle_uvs.is_empty() {
+                        warnings.push(
+                            r.error(format!(
+                                "{} has no texture coordinates (`vt`): the cut-out is not applied",
+                                path.display()
+                            ))
+                            .one_line(),
+                        );
+                    } else {
+                        masks.push((first + i as MaterialId, mask));
+                    }
+                }
                 let mut material = mtl::material(m);
                 let maps = [
                     (&m.ambient_map, &mut material.textures.ambient),
@@ -116,7 +137,8 @@ pub fn mesh(
         face_materials,
     )
     .and_then(|m| m.with_uvs(obj.uvs, obj.triangle_uvs))
-    .map_err(|e| pv.error(format!("{}: {e}", path.display())))?;
+    .map_err(|e| pv.error(format!("{}: {e}", path.display())))?
+    .with_alpha_masks(masks);
     Ok((Shape::Mesh(Arc::new(mesh)), default))
 }
 
