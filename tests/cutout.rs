@@ -12,7 +12,7 @@ const QUAD_OBJ: &str = "mtllib quad.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n\
 
 /// Texel (i, j) of the 4×4 checkerboard (row 0 at the top of the image) is solid.
 fn solid(i: u32, j: u32) -> bool {
-    (i + j) % 2 == 0
+    (i + j).is_multiple_of(2)
 }
 
 /// The checkerboard as RGBA whose colour is the opposite of its alpha, so that a reader of
