@@ -259,6 +259,15 @@ fn merge_refuses_tiles_that_do_not_fit() {
     let other = dir.join("other.exr");
     render(&scene, &other, &["--tile", "0/4", "--spp", "2"]);
     expect(&first_replaced(other), "illum:spp");
+    // Another lens (flags, so the scene file and its hash are the same).
+    let lens = dir.join("lens.exr");
+    let lens_flags = ["--aperture-radius", "0.1", "--focus-distance", "4"];
+    render(
+        &scene,
+        &lens,
+        &[&["--tile", "0/4"][..], &lens_flags].concat(),
+    );
+    expect(&first_replaced(lens), "illum:lens");
     // Another scene (one colour changed): same name, different hash.
     let dir2 = dir.join("b");
     std::fs::create_dir_all(&dir2).unwrap();

@@ -109,6 +109,7 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
         eprintln!("render: {:.3} s on {} threads", out.seconds, out.threads);
     }
     let mut attributes = exr_header::attributes(&scene.settings, &out, &a.scene);
+    attributes.push(exr_header::lens(scene.camera.lens()));
     if a.header_timings {
         attributes.extend(exr_header::timings(&out));
     }

@@ -111,6 +111,20 @@ pub fn timings(out: &RenderOutput) -> Vec<(String, String)> {
     ]
 }
 
+/// `illum:lens`: the camera's lens — `pinhole`, or its aperture radius and focus distance — a
+/// setting (the lens flags override the scene file, which `illum:scene_hash` alone would miss),
+/// so `illum merge` refuses tiles rendered through different lenses.
+pub fn lens(lens: Option<crate::camera::Lens>) -> (String, String) {
+    let value = match lens {
+        None => "pinhole".to_string(),
+        Some(l) => format!(
+            "aperture_radius={} focus_distance={}",
+            l.aperture_radius, l.focus_distance
+        ),
+    };
+    ("illum:lens".into(), value)
+}
+
 /// [`attributes`] followed by [`timings`]: the header of a render that is a measurement
 /// (`illum compare` and `illum study` time every render they write).
 pub fn timed_attributes(
