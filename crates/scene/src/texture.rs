@@ -115,12 +115,7 @@ fn decode_alpha(path: &Path, budget: u64) -> Result<(u32, u32, Vec<f32>), String
         let (_, alpha) = image.layer_data.channel_data.pixels;
         return Ok((w, h, alpha));
     }
-    let open = || {
-        image::ImageReader::open(path)
-            .map_err(|e| e.to_string())?
-            .with_guessed_format()
-            .map_err(|e| e.to_string())
-    };
+    let open = || open_image(path);
     let (w, h) = open()?.into_dimensions().map_err(|e| e.to_string())?;
     check_size_for(w, h, alpha_bytes(w, h), budget)?;
     let img = open()?.decode().map_err(|e| e.to_string())?;
@@ -175,13 +170,19 @@ fn decode(path: &Path, wrap: Wrap, budget: u64) -> Result<ImageTexture, String> 
         .ok_or_else(|| "the image is empty or holds values that are not finite".to_string())
 }
 
+/// The image file at `path`, its format guessed from its bytes (opened once for the header's
+/// size check and again to decode, so nothing is decoded before the check).
+fn open_image(
+    path: &Path,
+) -> Result<image::ImageReader<std::io::BufReader<std::fs::File>>, String> {
+    image::ImageReader::open(path)
+        .map_err(|e| e.to_string())?
+        .with_guessed_format()
+        .map_err(|e| e.to_string())
+}
+
 fn decode_image(path: &Path, budget: u64) -> Result<(u32, u32, Vec<[f32; 3]>), String> {
-    let open = || {
-        image::ImageReader::open(path)
-            .map_err(|e| e.to_string())?
-            .with_guessed_format()
-            .map_err(|e| e.to_string())
-    };
+    let open = || open_image(path);
     let (w, h) = open()?.into_dimensions().map_err(|e| e.to_string())?;
     check_size(w, h, budget)?;
     let img = open()?.decode().map_err(|e| e.to_string())?;
