@@ -28,6 +28,7 @@ use obvhs::cwbvh::CwBvh;
 use obvhs::cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh;
 use obvhs::cwbvh::node::CwBvhNode;
 use obvhs::ploc::PlocBuilder;
+use rayon::prelude::*;
 use std::ops::Range;
 
 /// Number of chunks of a chunked build: one full root node.
@@ -56,69 +57,101 @@ pub(crate) fn build_chunked(
         frame.pad_box(lo, hi)
     };
     let n = prims.len();
+    // Boxes are recomputed where needed rather than kept (32 B per primitive): freeing an array
+    // that size would also raise glibc's mmap threshold past every chunk transient, which then
+    // stays in the heap (~30 MB more at the peak on the 1M-triangle knot; docs/performance.md,
+    // "Memory").
     let centroids: Vec<[f32; 3]> = (0..n as u32)
+        .into_par_iter()
         .map(|i| padded(i).center().to_array())
         .collect();
     let mut order: Vec<u32> = (0..n as u32).collect();
-    let mut ranges = Vec::with_capacity(CHUNKS);
-    median_split(&mut order, 0, &centroids, &padded, CHUNKS, &mut ranges);
+    let ranges = median_split(&mut order, 0, &centroids, &padded, CHUNKS);
     drop(centroids);
     // The root first: it needs each chunk's box, and the chunk roots follow it in slot order.
+    // (Box unions are exact min/max, so the parallel folds give the serial result.)
     let boxes: Vec<Aabb> = ranges
         .iter()
         .map(|r| {
             order[r.clone()]
-                .iter()
-                .fold(Aabb::empty(), |b, &i| b.union(&padded(i)))
+                .par_iter()
+                .fold(Aabb::empty, |b, &i| b.union(&padded(i)))
+                .reduce(Aabb::empty, |a, b| a.union(&b))
         })
         .collect();
     let total = boxes.iter().fold(Aabb::empty(), |acc, b| acc.union(b));
     let slots = assign_slots(&boxes, &total);
-    let chunk_count = slots.iter().flatten().count();
-    let mut nodes = Vec::with_capacity(1 + chunk_count + n / 4);
+    let chunks: Vec<usize> = slots.iter().flatten().copied().collect();
+    let mut nodes = Vec::with_capacity(1 + chunks.len() + n / 4);
     nodes.push(root_node(&boxes, &total, &slots));
-    nodes.resize(1 + chunk_count, CwBvhNode::default());
+    nodes.resize(1 + chunks.len(), CwBvhNode::default());
     let mut primitive_indices: Vec<u32> = Vec::with_capacity(n);
 
     let params = quality.params();
     let largest = ranges.iter().map(|r| r.len()).max().unwrap_or(0);
     let mut ploc = PlocBuilder::with_capacity(largest);
-    let mut bvh2 = Bvh2::default();
     let mut reinsertion = ReinsertionOptimizer::default();
-    let mut ids: Vec<u32> = Vec::with_capacity(largest);
     let mut chunk_boxes: Vec<Aabb> = Vec::with_capacity(largest);
-    for (j, &c) in slots.iter().flatten().enumerate() {
-        ids.clear();
-        ids.extend_from_slice(&order[ranges[c].clone()]);
-        chunk_boxes.clear();
-        chunk_boxes.extend(ids.iter().map(|&i| padded(i)));
-        // As `Accel::build_tree`: PLOC → reinsertion → conversion. (PLOC stores its `indices`
-        // in the leaves as slots of `primitive_indices`, so they must be 0..n; mapped through
-        // `ids` below, the stitched list is the leaf order of the whole scene.)
-        ploc.build_with_bvh(
-            &mut bvh2,
-            params.ploc_search_distance,
-            &chunk_boxes,
-            (0..ids.len() as u32).collect(),
-            params.sort_precision,
-            params.search_depth_threshold,
-        );
-        reinsertion.run(&mut bvh2, params.reinsertion_batch_ratio, None);
-        let wide = bvh2_to_cwbvh(&bvh2, params.max_prims_per_leaf.clamp(1, 3), true, false);
-        if cwbvh_depth(&wide) + 1 >= CWBVH_STACK {
-            return None;
-        }
-        // Chunk node k ≥ 1 goes to `base + k − 1`, its root to slot position `1 + j`.
-        let base = nodes.len() as u32;
-        let first_prim = primitive_indices.len() as u32;
-        let shift = |mut node: CwBvhNode| {
-            node.child_base_idx = base + node.child_base_idx.saturating_sub(1);
-            node.primitive_base_idx += first_prim;
-            node
+    // Two stages in a pipeline over both threads: while chunk j's BVH2 goes through obvhs's
+    // CWBVH conversion (serial), chunk j + 1 goes through PLOC and reinsertion (parallel). So
+    // two BVH2s exist at once (`built` waits for conversion, `building` is being made): ~12
+    // bytes per scene triangle more at the peak than one chunk at a time, for about a third of
+    // the build's time (docs/performance.md, "Memory"). The result is the serial build's.
+    let mut building = (Bvh2::default(), Vec::<u32>::with_capacity(largest));
+    let mut built = (Bvh2::default(), Vec::<u32>::with_capacity(largest));
+    for step in 0..=chunks.len() {
+        let next = chunks.get(step).map(|&c| &order[ranges[c].clone()]);
+        let (bvh2, ids) = &mut building;
+        let make = || {
+            let Some(next) = next else { return };
+            ids.clear();
+            ids.extend_from_slice(next);
+            chunk_boxes.clear();
+            chunk_boxes.par_extend(ids.par_iter().map(|&i| padded(i)));
+            // As `Accel::build_tree`: PLOC → reinsertion → conversion. (PLOC stores its
+            // `indices` in the leaves as slots of `primitive_indices`, so they must be 0..n;
+            // mapped through `ids` below, the stitched list is the leaf order of the whole
+            // scene.)
+            ploc.build_with_bvh(
+                bvh2,
+                params.ploc_search_distance,
+                &chunk_boxes,
+                (0..ids.len() as u32).collect(),
+                params.sort_precision,
+                params.search_depth_threshold,
+            );
+            reinsertion.run(bvh2, params.reinsertion_batch_ratio, None);
         };
-        nodes[1 + j] = shift(wide.nodes[0]);
-        nodes.extend(wide.nodes[1..].iter().map(|&node| shift(node)));
-        primitive_indices.extend(wide.primitive_indices.iter().map(|&k| ids[k as usize]));
+        let convert = || {
+            (step > 0).then(|| {
+                bvh2_to_cwbvh(&built.0, params.max_prims_per_leaf.clamp(1, 3), true, false)
+            })
+        };
+        // The conversion on this thread, PLOC on the pool.
+        let mut wide = None;
+        rayon::in_place_scope(|scope| {
+            let mut make = make;
+            scope.spawn(move |_| make());
+            wide = convert();
+        });
+        if let Some(wide) = wide {
+            if cwbvh_depth(&wide) + 1 >= CWBVH_STACK {
+                return None;
+            }
+            // Chunk node k ≥ 1 goes to `base + k − 1`, its root to slot position `step`.
+            let base = nodes.len() as u32;
+            let first_prim = primitive_indices.len() as u32;
+            let shift = |mut node: CwBvhNode| {
+                node.child_base_idx = base + node.child_base_idx.saturating_sub(1);
+                node.primitive_base_idx += first_prim;
+                node
+            };
+            nodes[step] = shift(wide.nodes[0]);
+            nodes.extend(wide.nodes[1..].iter().map(|&node| shift(node)));
+            let ids = &built.1;
+            primitive_indices.extend(wide.primitive_indices.iter().map(|&k| ids[k as usize]));
+        }
+        std::mem::swap(&mut building, &mut built);
     }
     nodes.shrink_to_fit();
     Some(CwBvh {
@@ -134,45 +167,76 @@ pub(crate) fn build_chunked(
 /// two) equal halves, recursively, at a centroid median — on the axis whose two halves' boxes
 /// (`bounds`) have the least summed surface area, the split that overlaps least (on the
 /// 1M-triangle knot it keeps the one-piece tree's node and triangle tests per ray, where the
-/// longest-axis median does not: docs/performance.md) — and pushes the
+/// longest-axis median does not: docs/performance.md) — and returns the
 /// parts' ranges, in order. The areas are estimated from 32 centroid bins per axis (one pass);
 /// ties are broken by index, so the split is the same on every run.
 fn median_split(
     ids: &mut [u32],
     offset: usize,
     centroids: &[[f32; 3]],
-    bounds: &impl Fn(u32) -> Aabb,
+    bounds: &(impl Fn(u32) -> Aabb + Sync),
     parts: usize,
-    out: &mut Vec<Range<usize>>,
-) {
+) -> Vec<Range<usize>> {
     if parts <= 1 || ids.len() < 2 {
-        out.push(offset..offset + ids.len());
-        return;
+        return std::iter::once(offset..offset + ids.len()).collect();
     }
     const BINS: usize = 32;
-    let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
-    for &i in ids.iter() {
-        let c = centroids[i as usize];
-        for k in 0..3 {
-            lo[k] = lo[k].min(c[k]);
-            hi[k] = hi[k].max(c[k]);
-        }
-    }
+    // Every reduction below is a count, a min/max or a box union: exact and order-free, so the
+    // parallel passes give the serial result whatever the thread count.
+    let (lo, hi) = ids
+        .par_iter()
+        .fold(
+            || ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]),
+            |(mut lo, mut hi), &i| {
+                let c = centroids[i as usize];
+                for k in 0..3 {
+                    lo[k] = lo[k].min(c[k]);
+                    hi[k] = hi[k].max(c[k]);
+                }
+                (lo, hi)
+            },
+        )
+        .reduce(
+            || ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]),
+            |(a, b), (c, d)| {
+                (
+                    std::array::from_fn(|k| a[k].min(c[k])),
+                    std::array::from_fn(|k| b[k].max(d[k])),
+                )
+            },
+        );
     let bin = |x: f32, k: usize| {
         let f = (x - lo[k]) / (hi[k] - lo[k]) * BINS as f32;
         // NaN (a flat axis) and the top edge land in the end bins.
         (f as usize).min(BINS - 1)
     };
-    let mut count = [[0usize; BINS]; 3];
-    let mut boxes = [[Aabb::empty(); BINS]; 3];
-    for &i in ids.iter() {
-        let (c, b) = (centroids[i as usize], bounds(i));
-        for k in 0..3 {
-            let j = bin(c[k], k);
-            count[k][j] += 1;
-            boxes[k][j] = boxes[k][j].union(&b);
-        }
-    }
+    type Bins = ([[usize; BINS]; 3], [[Aabb; BINS]; 3]);
+    let empty = || -> Bins { ([[0usize; BINS]; 3], [[Aabb::empty(); BINS]; 3]) };
+    // Per piece into one accumulator (a 4 KB fold state moved per element would cost more
+    // than the binning itself).
+    let (count, boxes) = ids
+        .par_chunks(1 << 14)
+        .map(|piece| {
+            let (mut count, mut boxes) = empty();
+            for &i in piece {
+                let (c, b) = (centroids[i as usize], bounds(i));
+                for k in 0..3 {
+                    let j = bin(c[k], k);
+                    count[k][j] += 1;
+                    boxes[k][j] = boxes[k][j].union(&b);
+                }
+            }
+            (count, boxes)
+        })
+        .reduce(empty, |(mut count, mut boxes), (c2, b2)| {
+            for k in 0..3 {
+                for j in 0..BINS {
+                    count[k][j] += c2[k][j];
+                    boxes[k][j] = boxes[k][j].union(&b2[k][j]);
+                }
+            }
+            (count, boxes)
+        });
     let mid = ids.len() / 2;
     let mut best = (f32::INFINITY, 0);
     for k in 0..3 {
@@ -203,17 +267,21 @@ fn median_split(
         if b >> 31 == 1 { !b } else { b | 0x8000_0000 }
     };
     let mut keys: Vec<u64> = ids
-        .iter()
+        .par_iter()
         .map(|&i| (u64::from(ordered(centroids[i as usize][axis])) << 32) | u64::from(i))
         .collect();
     keys.select_nth_unstable(mid);
-    for (id, k) in ids.iter_mut().zip(&keys) {
-        *id = *k as u32;
-    }
+    ids.par_iter_mut()
+        .zip(&keys)
+        .for_each(|(id, k)| *id = *k as u32);
     drop(keys);
     let (left, right) = ids.split_at_mut(mid);
-    median_split(left, offset, centroids, bounds, parts / 2, out);
-    median_split(right, offset + mid, centroids, bounds, parts / 2, out);
+    let (mut a, b) = rayon::join(
+        || median_split(left, offset, centroids, bounds, parts / 2),
+        || median_split(right, offset + mid, centroids, bounds, parts / 2),
+    );
+    a.extend(b);
+    a
 }
 
 /// Slot `s`'s octant direction (as obvhs's converter: bit 2 = −x, bit 1 = −y, bit 0 = −z).
@@ -319,13 +387,10 @@ mod tests {
         let centroids: Vec<[f32; 3]> = (0..1000)
             .map(|i| [((i * 617) % 1000) as f32, 0.5, 0.25])
             .collect();
-        let bounds = |i: u32| {
-            let c = Vec3A::from_array(centroids[i as usize]);
-            Aabb::new(c - 0.5, c + 0.5)
-        };
+        let cube = |c: [f32; 3]| Aabb::new(Vec3A::from_array(c) - 0.5, Vec3A::from_array(c) + 0.5);
+        let bounds = |i: u32| cube(centroids[i as usize]);
         let mut ids: Vec<u32> = (0..1000).collect();
-        let mut ranges = Vec::new();
-        median_split(&mut ids, 0, &centroids, &bounds, 8, &mut ranges);
+        let ranges = median_split(&mut ids, 0, &centroids, &bounds, 8);
         assert_eq!(ranges.len(), 8);
         for (k, r) in ranges.iter().enumerate() {
             assert_eq!(*r, k * 125..(k + 1) * 125);
@@ -339,13 +404,9 @@ mod tests {
         }
         // Along z instead: the split follows the axis of least overlap.
         let along_z: Vec<[f32; 3]> = centroids.iter().map(|c| [0.5, 0.25, c[0]]).collect();
-        let bounds = |i: u32| {
-            let c = Vec3A::from_array(along_z[i as usize]);
-            Aabb::new(c - 0.5, c + 0.5)
-        };
+        let bounds = |i: u32| cube(along_z[i as usize]);
         let mut ids: Vec<u32> = (0..1000).collect();
-        ranges.clear();
-        median_split(&mut ids, 0, &along_z, &bounds, 2, &mut ranges);
+        median_split(&mut ids, 0, &along_z, &bounds, 2);
         assert!(ids[..500].iter().all(|&i| along_z[i as usize][2] < 500.0));
     }
 

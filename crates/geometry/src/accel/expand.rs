@@ -8,6 +8,7 @@ use super::prim::{Dup, PackedPrim, PrimShape, Primitive, Tables};
 use crate::MaterialId;
 use crate::shape::{Parametric, ParametricSurface, Plane, Shape};
 use illum_math::Vec3A;
+use rayon::prelude::*;
 use std::collections::HashMap;
 
 /// The expanded scene. `prims` are in input order (cells of one surface in slot order).
@@ -132,12 +133,7 @@ pub(crate) fn expand(input: &[Primitive], dedupe: bool) -> Expanded {
             Shape::Mesh(m) => {
                 let mesh = ex.tables.meshes.len() as u32;
                 ex.tables.meshes.push(m.clone());
-                ex.prims.reserve(m.len());
-                for face in 0..m.len() {
-                    let Some(tri) = m.triangle(face) else {
-                        ex.mesh_degenerate += 1;
-                        continue;
-                    };
+                let packed = |face: usize, tri| {
                     let material = m.material(face, p.material);
                     let packed = PackedPrim::new(
                         PrimShape::MeshTri {
@@ -148,12 +144,31 @@ pub(crate) fn expand(input: &[Primitive], dedupe: bool) -> Expanded {
                         material,
                         input_id,
                     );
-                    ex.prims.push(if m.alpha_mask(material).is_some() {
+                    if m.alpha_mask(material).is_some() {
                         packed.masked()
                     } else {
                         packed
-                    });
-                    ex.mesh_triangles += 1;
+                    }
+                };
+                let degenerate = (0..m.len())
+                    .into_par_iter()
+                    .filter(|&face| m.triangle(face).is_none())
+                    .count();
+                ex.mesh_degenerate += degenerate;
+                ex.mesh_triangles += m.len() - degenerate;
+                if degenerate == 0 {
+                    // One face, one primitive: written in place over both threads (an indexed
+                    // collect; no transient copy of the 64 B/face array).
+                    ex.prims
+                        .par_extend((0..m.len()).into_par_iter().map(|face| {
+                            let tri = m.triangle(face).expect("counted non-degenerate");
+                            packed(face, tri)
+                        }));
+                } else {
+                    ex.prims.reserve(m.len() - degenerate);
+                    ex.prims.extend(
+                        (0..m.len()).filter_map(|face| Some(packed(face, m.triangle(face)?))),
+                    );
                 }
             }
         }
@@ -196,14 +211,15 @@ fn hash9(k: &[u32; 9]) -> u64 {
 fn dedupe_triangles(ex: &mut Expanded) {
     let mut order: Vec<(u64, u32)> = ex
         .prims
-        .iter()
+        .par_iter()
         .enumerate()
         .filter_map(|(i, p)| triangle_bits(p).map(|k| (hash9(&k), i as u32)))
         .collect();
     if order.len() < 2 {
         return;
     }
-    order.sort_unstable();
+    // The pairs are distinct (the index is in each), so every sort gives the same order.
+    order.par_sort_unstable();
     // dup_of[i] = the kept primitive that primitive i duplicates (u32::MAX: kept).
     let mut dup_of: Vec<u32> = Vec::new();
     let mut run = 0;

@@ -52,6 +52,9 @@ pub struct TriangleMesh {
     /// corner. Both empty when the mesh has none (the geometric normal is used).
     normals: Vec<Vec3A>,
     normal_indices: Vec<[u32; 3]>,
+    /// The corners' normals have their positions' indices (OBJ `f a//a b//b c//c`, PLY): then
+    /// `normal_indices` is empty and `triangles` serves for both, 12 bytes per triangle less.
+    normals_by_position: bool,
     /// Per-triangle material (empty: the primitive's material everywhere).
     materials: Vec<MaterialId>,
     /// Texture coordinates (OBJ `vt`, PLY `u`/`v`) and, per triangle, the coordinate of each
@@ -94,11 +97,17 @@ impl TriangleMesh {
         {
             return Err(MeshError::IndexOutOfRange { triangle: i });
         }
+        let normals_by_position = !normal_indices.is_empty() && normal_indices == triangles;
         Ok(TriangleMesh {
             positions,
             triangles,
             normals,
-            normal_indices,
+            normal_indices: if normals_by_position {
+                Vec::new()
+            } else {
+                normal_indices
+            },
+            normals_by_position,
             materials,
             uvs: Vec::new(),
             uv_indices: Vec::new(),
@@ -189,7 +198,7 @@ impl TriangleMesh {
     }
 
     pub fn has_normals(&self) -> bool {
-        !self.normal_indices.is_empty()
+        self.normals_by_position || !self.normal_indices.is_empty()
     }
 
     pub fn len(&self) -> usize {
@@ -261,6 +270,7 @@ impl TriangleMesh {
             triangles: self.triangles.iter().map(flip).collect(),
             normals: self.normals.iter().map(|n| tr.normal(*n)).collect(),
             normal_indices: self.normal_indices.iter().map(flip).collect(),
+            normals_by_position: self.normals_by_position,
             materials: self.materials.clone(),
             uvs: self.uvs.clone(),
             uv_indices: self.uv_indices.iter().map(flip).collect(),
@@ -287,7 +297,12 @@ impl TriangleMesh {
     ) -> HitGeometry {
         let mut g = tri.surface(hit);
         let front_face = g.geom_normal.dot(ray_dir) < 0.0;
-        let Some(corners) = self.normal_indices.get(face) else {
+        let corners = if self.normals_by_position {
+            self.triangles.get(face)
+        } else {
+            self.normal_indices.get(face)
+        };
+        let Some(corners) = corners else {
             return g;
         };
         let (b1, b2) = (hit.uv.x, hit.uv.y);
@@ -396,6 +411,54 @@ mod tests {
         let gf = flat.surface(0, &tri, h, -Vec3A::Z);
         assert_eq!(gf.shading_normal, gf.geom_normal);
         assert_eq!(gf.point.z, 0.0, "no vertex normals, no lift");
+    }
+
+    #[test]
+    fn normals_indexed_like_the_positions_share_the_position_indices() {
+        // The same surface twice: normal indices equal to the position indices (kept once), and
+        // the normals stored in reverse order with their own indices.
+        let shared = quad(true);
+        let ns: Vec<Vec3A> = [[-1.0, 1.0], [1.0, 1.0], [1.0, -1.0], [-1.0, -1.0]]
+            .iter()
+            .map(|&[x, y]| Vec3A::new(x, y, 2.0))
+            .collect();
+        let own = TriangleMesh::new(
+            shared.positions.clone(),
+            shared.triangles.clone(),
+            ns,
+            vec![[3, 2, 1], [3, 1, 0]],
+            vec![],
+        )
+        .unwrap();
+        assert!(shared.has_normals() && own.has_normals());
+        assert_eq!(own.heap_bytes() - shared.heap_bytes(), 2 * 12);
+        for (face, at) in [(0, (0.75, 0.25)), (1, (0.2, 0.7))] {
+            let tri = shared.triangle(face).unwrap();
+            let ray = Ray::new(Vec3A::new(at.0, at.1, 1.0), -Vec3A::Z).unwrap();
+            let h = tri.intersect(&ray, f32::INFINITY).unwrap();
+            let (a, b) = (
+                shared.surface(face, &tri, h, -Vec3A::Z),
+                own.surface(face, &tri, h, -Vec3A::Z),
+            );
+            assert_eq!(a.shading_normal, b.shading_normal);
+            assert_eq!(a.point, b.point);
+            assert_ne!(a.shading_normal, a.geom_normal);
+        }
+        // Mirrored, both keep their normals on the same side.
+        let tr = crate::transform::Transform::new(
+            glam::Mat3A::from_diagonal(glam::Vec3::new(-1.0, 1.0, 1.0)),
+            Vec3A::ZERO,
+        )
+        .unwrap();
+        let (ms, mo) = (shared.transformed(&tr), own.transformed(&tr));
+        let tri = ms.triangle(0).unwrap();
+        let ray = Ray::new(Vec3A::new(-0.75, 0.25, 1.0), -Vec3A::Z).unwrap();
+        let h = tri.intersect(&ray, f32::INFINITY).unwrap();
+        let (a, b) = (
+            ms.surface(0, &tri, h, -Vec3A::Z),
+            mo.surface(0, &tri, h, -Vec3A::Z),
+        );
+        assert_eq!(a.shading_normal, b.shading_normal);
     }
 
     #[test]

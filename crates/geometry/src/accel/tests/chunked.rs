@@ -102,3 +102,29 @@ fn a_chunked_mesh_with_duplicates_keeps_them_behind_their_slot() {
         agree(&accel, &brute, &ray, f32::INFINITY).unwrap_or_else(|e| panic!("{e}"));
     }
 }
+
+#[test]
+fn a_chunked_build_is_the_same_on_any_number_of_threads() {
+    // The split, the box folds and the two-stage pipeline run on the pool: the tree (every node
+    // bit and the leaf order) must not depend on how many threads it has.
+    let prims = mixed_scene(Vec3A::new(3.0, -2.0, 1e3));
+    let build = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| Accel::build_chunked_from(&prims, BuildSettings::default(), 0))
+    };
+    let wide = |a: &Accel| match &a.tree {
+        super::super::types::Tree::Wide(w) => (w.nodes.clone(), w.primitive_indices.clone()),
+        _ => panic!("forced chunking builds a CWBVH"),
+    };
+    let one = build(1);
+    assert_eq!(one.stats().chunks, CHUNKS);
+    let (nodes, order) = wide(&one);
+    for threads in [2, 3, 5] {
+        let (n, o) = wide(&build(threads));
+        assert!(n == nodes, "{threads} threads: other nodes");
+        assert_eq!(o, order, "{threads} threads: other leaf order");
+    }
+}
