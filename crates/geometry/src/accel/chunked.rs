@@ -7,8 +7,8 @@
 //! peak. A large scene is therefore built in [`CHUNKS`] spatial chunks: the primitives are split
 //! at centroid medians (the first three levels of a top-down object-median build), each chunk
 //! goes through obvhs's full pipeline on its own, and the chunk CWBVHs are stitched under one
-//! 8-wide root node as they are made. Only one chunk's transients exist at a time, so they
-//! shrink eightfold; the tree differs from the one-piece build only above the chunk roots, at
+//! 8-wide root node as they are made. At most two chunks' transients exist at a time (one in
+//! PLOC, the one before it in the CWBVH conversion), so they shrink about fourfold; the tree differs from the one-piece build only above the chunk roots, at
 //! the same traversal speed (docs/performance.md, "Memory").
 //!
 //! The stitched root is encoded as obvhs encodes every node (Ylitie, Karras, Laine, "Efficient
@@ -43,9 +43,9 @@ pub(crate) const CHUNKED_MIN: usize = 1 << 18;
 /// built. `None` when the stitched tree would be too deep for obvhs's 32-entry CWBVH traversal
 /// stack (the caller then builds in one piece, with its BVH2 fallback).
 ///
-/// Memory: the chunks are built one after the other into the final node and index arrays,
-/// reusing one PLOC builder, one BVH2 and one box buffer (equal-sized chunks: each chunk's
-/// transients land where the previous chunk's were freed).
+/// Memory: the chunks are built in slot order into the final node and index arrays, reusing
+/// one PLOC builder, two BVH2s and one box buffer (equal-sized chunks: each chunk's transients
+/// land where the one-before-last's were freed).
 pub(crate) fn build_chunked(
     prims: &[PackedPrim],
     tables: &Tables,
@@ -127,7 +127,9 @@ pub(crate) fn build_chunked(
                 bvh2_to_cwbvh(&built.0, params.max_prims_per_leaf.clamp(1, 3), true, false)
             })
         };
-        // The conversion on this thread, PLOC on the pool.
+        // The conversion on this thread and PLOC on the pool: the converter's buffers then come
+        // from one allocator arena every time (on a pool thread, glibc gives each its own
+        // arena and the peak measured 10–20 MB higher).
         let mut wide = None;
         rayon::in_place_scope(|scope| {
             let mut make = make;
