@@ -7,7 +7,9 @@
 //! ([`Accel`], one obvhs BVH) that answers closest-hit and shadow queries for the whole scene,
 //! with a brute-force reference ([`accel::BruteForce`]) it is tested against. Shapes know their
 //! material only as an opaque [`MaterialId`]: materials live one crate up.
-#![forbid(unsafe_code)]
+// `deny`, not `forbid`: `accel/wide.rs` alone allows the one call into its AVX2 traversal loops,
+// after detecting the CPU (its module doc names the benchmark that shows the need).
+#![deny(unsafe_code)]
 // `!(x > 0.0)` is how this crate rejects NaN together with the failing range (docs/robustness.md
 // case 11: the negation of a strict test is the NaN-safe one); clippy's suggested `partial_cmp`
 // hides that intent.

@@ -1,10 +1,11 @@
 //! The reference the BVH is tested against: every primitive, in input order, against the same
 //! prepared ray. No deduplication, no tree; the same tie order `(t, input, slot)`.
 
+use super::best::Best;
 use super::expand;
 use super::frame::RayFrame;
 use super::prim::{PackedPrim, Primitive, Tables};
-use super::query::{Best, closest_hit_with, planes_block, visit_planes};
+use super::query::{closest_hit_with, planes_block, visit_planes};
 use crate::shape::Plane;
 use crate::{MaterialId, SurfaceHit};
 use illum_math::Ray;

@@ -34,6 +34,7 @@
 //! Ties: hits at the same `t` are ordered by (input index, grid slot), so the BVH returns
 //! exactly what the brute-force reference [`BruteForce`] returns, in any traversal order.
 
+mod best;
 mod brute;
 mod build;
 mod chunked;
@@ -45,6 +46,7 @@ mod raw;
 #[cfg(test)]
 pub(crate) mod tests;
 mod types;
+mod wide;
 
 pub use brute::BruteForce;
 pub use frame::PAD_RELATIVE;
@@ -53,3 +55,4 @@ pub use raw::RawTraversal;
 pub use types::{
     Accel, BuildSettings, BuildStats, BvhQuality, LINEAR_MAX_PRIMS, MemoryStats, TreeLayout,
 };
+pub use wide::{NodeTest, node_hits, node_test, use_node_test};

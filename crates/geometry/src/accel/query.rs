@@ -2,71 +2,16 @@
 //! build chose (a row of primitives, the CWBVH, or the BVH2), with one tie order `(t, input,
 //! slot)` so that every traversal order returns what [`super::BruteForce`] returns.
 
+use super::best::Best;
 use super::frame::{Prepared, RayFrame};
 use super::prim::{PackedPrim, Tables};
 use super::types::{Accel, Tree};
+use super::wide::{self, ClosestQuery, OcclusionQuery};
 use crate::shape::{Plane, ShapeHit, WatertightRay};
 use crate::{MaterialId, SurfaceHit};
 use illum_math::Ray;
-// `obvhs::traverse!` names `UVec2` unqualified.
-use glam::UVec2;
 use obvhs::ray::RayHit;
 use std::ops::ControlFlow;
-
-/// The running closest hit: ordered by `(t, input, sub)` so that every visiting order agrees.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Best {
-    t_max: f32,
-    pub(crate) hit: Option<(ShapeHit, u32, usize)>,
-}
-
-impl Best {
-    #[inline(always)]
-    pub fn new(t_max: f32) -> Best {
-        Best { t_max, hit: None }
-    }
-
-    /// The `t_max` to test the next primitive with: a hit at exactly the current best `t` must
-    /// still be returned, to be compared by index.
-    #[inline(always)]
-    pub fn limit(&self) -> f32 {
-        match &self.hit {
-            Some((h, _, _)) => h.t.next_up(),
-            None => self.t_max,
-        }
-    }
-
-    /// Offers a hit of primitive `slot` (input index `input`); true when it became the best.
-    #[inline(always)]
-    pub fn offer(&mut self, h: ShapeHit, input: u32, slot: usize) -> bool {
-        let better = match &self.hit {
-            None => true,
-            Some((b, bi, _)) => (h.t, input, h.sub) < (b.t, *bi, b.sub),
-        };
-        if better {
-            self.hit = Some((h, input, slot));
-        }
-        better
-    }
-}
-
-/// The closest-hit test of the primitive at `slot` against the best hit so far, for a tree
-/// traversal: its scaled distance (`t·κ`, the traversal's units) when it became the best. One
-/// body for the CWBVH loop and the BVH2 closure; inlined into both.
-#[inline(always)]
-fn closest_test(
-    prims: &[PackedPrim],
-    tables: &Tables,
-    ray: &Ray,
-    wray: &WatertightRay,
-    kappa: f32,
-    best: &mut Best,
-    slot: usize,
-) -> Option<f32> {
-    let p = &prims[slot];
-    let h = p.intersect_in_tree(tables, ray, wray, best.limit())?;
-    best.offer(h, p.input, slot).then_some(h.t * kappa)
-}
 
 impl Accel {
     /// Closest bounded hit on the prepared ray (`t` on `prep.ray`), as `(hit, slot)`.
@@ -87,41 +32,25 @@ impl Accel {
         // Trees only: a scene of spheres small enough for the linear layout would pay the
         // triangle set-up for nothing.
         let wray = WatertightRay::new(ray);
-        let mut closure = |_: &obvhs::ray::Ray, slot: usize| -> f32 {
-            closest_test(prims, surfaces, ray, &wray, kappa, &mut best, slot)
-                .unwrap_or(f32::INFINITY)
+        let mut q = ClosestQuery {
+            prims,
+            tables: surfaces,
+            ray,
+            wray: &wray,
+            kappa,
+            best,
         };
-        let mut rh = RayHit::none();
         match &self.tree {
             Tree::Empty | Tree::Linear => {}
-            Tree::Wide(b) => {
-                // obvhs's `traverse!` with the primitive test written into the loop: the same
-                // traversal as `CwBvh::ray_traverse` (obvhs's own body of it), whose closure
-                // call LLVM left out of line — spilling the traversal's SSE state at every
-                // primitive. Accepting `t < tmax` is `ray_traverse`'s rule.
-                let mut traverse_ray = self.frame.bvh_ray(prep)?;
-                let mut state = b.new_traversal(traverse_ray.direction);
-                let mut node;
-                obvhs::traverse!(
-                    b,
-                    node,
-                    state,
-                    node.intersect_ray(&traverse_ray, state.oct_inv4),
-                    {
-                        let slot = state.primitive_id as usize;
-                        if let Some(t) =
-                            closest_test(prims, surfaces, ray, &wray, kappa, &mut best, slot)
-                        {
-                            traverse_ray.tmax = traverse_ray.tmax.min(t);
-                        }
-                    }
-                );
-            }
+            Tree::Wide(b) => wide::closest(b, self.frame.bvh_ray(prep)?, &mut q),
             Tree::Binary(b) => {
-                b.ray_traverse(self.frame.bvh_ray(prep)?, &mut rh, &mut closure);
+                let mut rh = RayHit::none();
+                b.ray_traverse(self.frame.bvh_ray(prep)?, &mut rh, |_, slot| {
+                    wide::closest_test(&mut q, slot).unwrap_or(f32::INFINITY)
+                });
             }
         }
-        best.hit.map(|(h, _, slot)| (h, slot))
+        q.best.hit.map(|(h, _, slot)| (h, slot))
     }
 
     /// The nearest hit with `0 < t < t_max`.
@@ -153,45 +82,27 @@ impl Accel {
                 .any(|p| blocks(p.intersect(surfaces, pray, prep.t_max)));
         }
         let wray = WatertightRay::new(pray);
-        // obvhs stops an any-hit traversal at the first `t` below the ray's `tmax`.
-        let closure = |_: &obvhs::ray::Ray, slot: usize| -> f32 {
-            if blocks(prims[slot].intersect_in_tree(surfaces, pray, &wray, prep.t_max)) {
-                0.0
-            } else {
-                f32::INFINITY
-            }
+        let q = OcclusionQuery {
+            prims,
+            tables: surfaces,
+            prep: &prep,
+            wray: &wray,
+            t_max,
+        };
+        let Some(traverse_ray) = self.frame.bvh_ray(&prep) else {
+            return false;
         };
         match &self.tree {
             Tree::Empty | Tree::Linear => false,
-            Tree::Wide(b) => {
-                // As in `closest_bounded`: `CwBvh::ray_traverse_miss`'s body, the test inline.
-                let Some(traverse_ray) = self.frame.bvh_ray(&prep) else {
-                    return false;
-                };
-                let mut state = b.new_traversal(traverse_ray.direction);
-                let mut node;
-                let mut hit = false;
-                'traversal: {
-                    obvhs::traverse!(
-                        b,
-                        node,
-                        state,
-                        node.intersect_ray(&traverse_ray, state.oct_inv4),
-                        {
-                            let p = &prims[state.primitive_id as usize];
-                            if blocks(p.intersect_in_tree(surfaces, pray, &wray, prep.t_max)) {
-                                hit = true;
-                                break 'traversal;
-                            }
-                        }
-                    );
+            Tree::Wide(b) => wide::occluded(b, traverse_ray, &q),
+            // obvhs stops an any-hit traversal at the first `t` below the ray's `tmax`.
+            Tree::Binary(b) => !b.ray_traverse_miss(traverse_ray, |_, slot| {
+                if wide::blocks(&q, slot) {
+                    0.0
+                } else {
+                    f32::INFINITY
                 }
-                hit
-            }
-            Tree::Binary(b) => self
-                .frame
-                .bvh_ray(&prep)
-                .is_some_and(|r| !b.ray_traverse_miss(r, closure)),
+            }),
         }
     }
 
