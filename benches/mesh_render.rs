@@ -23,6 +23,11 @@
 //! order (16 × 16 tiles, row-major inside a tile, a pixel's shadow ray right after its camera
 //! ray) and hand out one tile per rayon task, as the render loop does.
 //!
+//! The alternating rounds also time the query pass at each node-test level this CPU runs
+//! (`illum_geometry::accel::NodeTest`: obvhs's own, SSE2, AVX2; every level is first checked to
+//! find the same hits) and print each level's median and its per-round speed-up over the
+//! previous level on a `mesh_render node tests:` line.
+//!
 //! Criterion measures the three one after the other; with `cargo bench` the bench then also
 //! runs `ILLUM_BENCH_ROUNDS` (default 15) rounds that alternate the three, and prints their
 //! median times and the median over rounds of each round's ratio illum render rays/s ÷ raw
@@ -33,7 +38,7 @@
 mod common;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use illum_geometry::accel::RawTraversal;
+use illum_geometry::accel::{NodeTest, RawTraversal, node_test, use_node_test};
 use illum_geometry::{Primitive, Shape, SurfaceHit};
 use illum_math::spawn::{spawn_ray, spawn_ray_to};
 use illum_math::{Ray, Rgb, Vec3A};
@@ -276,6 +281,18 @@ fn bench(c: &mut Criterion) {
     let raw = world.accel.raw_traversal();
     let (qh, qo) = pool.install(|| query_pass(&world, &jobs));
     let (rh, ro) = pool.install(|| raw_pass(&raw, &jobs));
+    // The node-test levels this CPU runs, each checked to find the same hits.
+    let detected = node_test();
+    let levels: Vec<NodeTest> = [NodeTest::Obvhs, NodeTest::Sse2, NodeTest::Avx2]
+        .into_iter()
+        .filter(|l| l.available())
+        .collect();
+    for &l in &levels {
+        assert!(use_node_test(l));
+        let got = pool.install(|| query_pass(&world, &jobs));
+        assert_eq!(got, (qh, qo), "{} node test: the same hits", l.name());
+    }
+    use_node_test(detected);
     let a = world.accel.stats();
     eprintln!(
         "mesh: {} triangles, {} nodes, depth {}, {:?}, built in {:.3} s",
@@ -326,7 +343,16 @@ fn bench(c: &mut Criterion) {
         t.elapsed().as_secs_f64()
     };
     let (mut tr, mut tq, mut tw) = (Vec::new(), Vec::new(), Vec::new());
+    let mut tl: Vec<Vec<f64>> = vec![Vec::new(); levels.len()];
     for _ in 0..rounds {
+        // The query pass at each node-test level, back to back.
+        for (&l, t) in levels.iter().zip(&mut tl) {
+            use_node_test(l);
+            t.push(time(&|| {
+                black_box(pool.install(|| query_pass(&world, &jobs)));
+            }));
+        }
+        use_node_test(detected);
         tr.push(time(&|| {
             black_box(go());
         }));
@@ -342,6 +368,23 @@ fn bench(c: &mut Criterion) {
     let mut ratio: Vec<f64> = tw.iter().zip(&tr).map(|(w, r)| w / r).collect();
     let mut ratio_q: Vec<f64> = tw.iter().zip(&tq).map(|(w, q)| w / q).collect();
     let mut ratio_rq: Vec<f64> = tq.iter().zip(&tr).map(|(q, r)| q / r).collect();
+    // Each level's queries against the previous level's in the same round.
+    let mut line = format!(
+        "mesh_render node tests (queries pass, {rounds} rounds, detected {}):",
+        detected.name()
+    );
+    for k in 0..levels.len() {
+        line += &format!(
+            " {} {:.1} ms",
+            levels[k].name(),
+            median(&mut tl[k].clone()) * 1e3
+        );
+        if k > 0 {
+            let mut per: Vec<f64> = tl[k - 1].iter().zip(&tl[k]).map(|(a, b)| a / b).collect();
+            line += &format!(" ({:.3}x {})", median(&mut per), levels[k - 1].name());
+        }
+    }
+    eprintln!("{line}");
     let (r, q, w) = (median(&mut tr), median(&mut tq), median(&mut tw));
     let m = |t: f64| rays as f64 / t / 1e6;
     eprintln!(
