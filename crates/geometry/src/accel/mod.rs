@@ -11,7 +11,9 @@
 //!
 //! Files: `types.rs` (settings, statistics, [`Accel`]), `prim.rs` and `expand.rs` (the packed
 //! primitives), `frame.rs` (the ray as the BVH sees it), `build.rs` and `chunked.rs` (the
-//! build), `query.rs` (the queries), `brute.rs` (the reference), `raw.rs` (benchmarks only).
+//! build), `query.rs` (the queries), `wide.rs` (their CWBVH loops, compiled per x86-64 feature
+//! level and chosen at run time: [`NodeTest`]), `best.rs` (the running closest hit),
+//! `brute.rs` (the reference), `raw.rs` (benchmarks only).
 //!
 //! Queries:
 //! - [`Accel::closest_hit`]: the nearest surface with `0 < t < t_max`;

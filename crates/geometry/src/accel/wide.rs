@@ -12,7 +12,10 @@
 //!
 //! `unsafe` is allowed in this module only (the crate denies it elsewhere): the calls from
 //! portable code into the `#[target_feature]` instantiations — AVX2 after
-//! `is_x86_feature_detected!` said the CPU has it, SSE2 which every x86-64 CPU has. Its need is measured in docs/performance.md ("Triangle meshes: what each change bought").
+//! `is_x86_feature_detected!` said the CPU has it, SSE2 which every x86-64 CPU has. The need,
+//! measured (docs/performance.md, "Triangle meshes: what each change bought"): the AVX2 loops
+//! take the 256² knot render from 298.3 M to 227.7 M instructions (callgrind), and
+//! `benches/mesh_render.rs` times the query pass at each level.
 #![allow(unsafe_code)]
 
 use super::best::Best;
