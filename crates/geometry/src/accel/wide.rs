@@ -14,7 +14,7 @@
 //! portable code into the `#[target_feature]` instantiations — AVX2 after
 //! `is_x86_feature_detected!` said the CPU has it, SSE2 which every x86-64 CPU has. The need,
 //! measured (docs/performance.md, "Triangle meshes: what each change bought"): the AVX2 loops
-//! take the 256² knot render from 298.3 M to 227.7 M instructions (callgrind), and
+//! take the 256² knot render from 298.3 M to 215.8 M instructions (callgrind), and
 //! `benches/mesh_render.rs` times the query pass at each level.
 #![allow(unsafe_code)]
 
@@ -115,8 +115,8 @@ pub fn use_node_test(level: NodeTest) -> bool {
 const NEAR: f32 = 0.0001;
 
 /// The per-node scalars of obvhs's `intersect_ray_simd`: the node's scale and origin folded into
-/// the ray (`adj_dir`, `adj_orig`, computed as obvhs does), the quantized planes as `u64`s with
-/// near and far swapped per negative direction component, and the child bits and shifts.
+/// the ray (`adj_dir`, `adj_orig`, computed as obvhs does), the quantized planes as `u64`s
+/// (min x, max x, min y, max y, min z, max z), and the child bits and shifts.
 #[inline(always)]
 fn node_setup(
     node: &CwBvhNode,
@@ -125,21 +125,28 @@ fn node_setup(
 ) -> (glam::Vec3A, glam::Vec3A, [u64; 6], u64, u64) {
     let adj_dir = node.compute_extent() * ray.inv_direction;
     let adj_orig = (glam::Vec3A::from(node.p) - ray.origin) * ray.inv_direction;
-    let q = |lo: &[u8; 8], hi: &[u8; 8], neg: bool| {
-        let (lo, hi) = (u64::from_le_bytes(*lo), u64::from_le_bytes(*hi));
-        if neg { (hi, lo) } else { (lo, hi) }
-    };
-    let (x0, x1) = q(&node.child_min_x, &node.child_max_x, ray.direction.x < 0.0);
-    let (y0, y1) = q(&node.child_min_y, &node.child_max_y, ray.direction.y < 0.0);
-    let (z0, z1) = q(&node.child_min_z, &node.child_max_z, ray.direction.z < 0.0);
+    let q = u64::from_le_bytes;
+    let planes = [
+        q(node.child_min_x),
+        q(node.child_max_x),
+        q(node.child_min_y),
+        q(node.child_max_y),
+        q(node.child_min_z),
+        q(node.child_max_z),
+    ];
     let (child_bits8, bit_index8) = node.get_child_and_index_bits(oct_inv4);
-    (
-        adj_dir,
-        adj_orig,
-        [x0, x1, y0, y1, z0, z1],
-        child_bits8,
-        bit_index8,
-    )
+    (adj_dir, adj_orig, planes, child_bits8, bit_index8)
+}
+
+/// The planes near and far per axis, min and max swapped where the direction is negative
+/// (obvhs's `rdx`, `rdy`, `rdz`).
+#[inline(always)]
+fn near_far(ray: &obvhs::ray::Ray, p: [u64; 6]) -> [u64; 6] {
+    let q = |lo: u64, hi: u64, neg: bool| if neg { (hi, lo) } else { (lo, hi) };
+    let (x0, x1) = q(p[0], p[1], ray.direction.x < 0.0);
+    let (y0, y1) = q(p[2], p[3], ray.direction.y < 0.0);
+    let (z0, z1) = q(p[4], p[5], ray.direction.z < 0.0);
+    [x0, x1, y0, y1, z0, z1]
 }
 
 /// obvhs's hit mask from the eight children's slab results (bit `j` of `hits`): each hit
@@ -160,7 +167,7 @@ fn gather_mask(hits: u32, child_bits8: u64, bit_index8: u64) -> u32 {
 
 #[cfg(target_arch = "x86_64")]
 mod x86 {
-    use super::{NEAR, gather_mask, node_setup};
+    use super::{NEAR, gather_mask, near_far, node_setup};
     use obvhs::cwbvh::node::CwBvhNode;
     use std::arch::x86_64::*;
 
@@ -169,6 +176,7 @@ mod x86 {
     #[target_feature(enable = "sse2")]
     pub(super) fn node_hits_sse2(node: &CwBvhNode, ray: &obvhs::ray::Ray, oct_inv4: u32) -> u32 {
         let (d, o, q, child_bits8, bit_index8) = node_setup(node, ray, oct_inv4);
+        let q = near_far(ray, q);
         let zero = _mm_setzero_si128();
         // Eight u8 planes as two vectors of four f32s (exact: integers below 256).
         let widen = |v: u64| {
@@ -207,15 +215,23 @@ mod x86 {
         let (d, o, q, child_bits8, bit_index8) = node_setup(node, ray, oct_inv4);
         let widen_i = |v: u64| _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(v as i64));
         let widen = |v: u64| _mm256_cvtepi32_ps(widen_i(v));
-        let slab = |q: u64, d: f32, o: f32| {
-            _mm256_add_ps(
-                _mm256_mul_ps(widen(q), _mm256_set1_ps(d)),
-                _mm256_set1_ps(o),
+        // Both planes of an axis through obvhs's slab arithmetic, then near and far chosen per
+        // lane by the direction's sign: the values obvhs computes from the planes it chose
+        // first, without the scalar selects.
+        let axis = |lo: u64, hi: u64, d: f32, o: f32, dir: f32| {
+            let (d, o) = (_mm256_set1_ps(d), _mm256_set1_ps(o));
+            let t_lo = _mm256_add_ps(_mm256_mul_ps(widen(lo), d), o);
+            let t_hi = _mm256_add_ps(_mm256_mul_ps(widen(hi), d), o);
+            let neg = _mm256_cmp_ps::<_CMP_LT_OQ>(_mm256_set1_ps(dir), _mm256_setzero_ps());
+            (
+                _mm256_blendv_ps(t_lo, t_hi, neg),
+                _mm256_blendv_ps(t_hi, t_lo, neg),
             )
         };
-        let (tmin_x, tmax_x) = (slab(q[0], d.x, o.x), slab(q[1], d.x, o.x));
-        let (tmin_y, tmax_y) = (slab(q[2], d.y, o.y), slab(q[3], d.y, o.y));
-        let (tmin_z, tmax_z) = (slab(q[4], d.z, o.z), slab(q[5], d.z, o.z));
+        let dir = ray.direction;
+        let (tmin_x, tmax_x) = axis(q[0], q[1], d.x, o.x, dir.x);
+        let (tmin_y, tmax_y) = axis(q[2], q[3], d.y, o.y, dir.y);
+        let (tmin_z, tmax_z) = axis(q[4], q[5], d.z, o.z, dir.z);
         let tmin = _mm256_max_ps(tmin_x, _mm256_max_ps(tmin_y, tmin_z));
         let tmax = _mm256_min_ps(tmax_x, _mm256_min_ps(tmax_y, tmax_z));
         let tmin = _mm256_max_ps(tmin, _mm256_set1_ps(NEAR));
