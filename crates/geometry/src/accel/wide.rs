@@ -14,7 +14,7 @@
 //! portable code into the `#[target_feature]` instantiations — AVX2 after
 //! `is_x86_feature_detected!` said the CPU has it, SSE2 which every x86-64 CPU has. The need,
 //! measured (docs/performance.md, "Triangle meshes: what each change bought"): the AVX2 loops
-//! take the 256² knot render from 298.3 M to 215.8 M instructions (callgrind), and
+//! take the 256² knot render from 298.3 M to 208.6 M instructions (callgrind), and
 //! `benches/mesh_render.rs` times the query pass at each level.
 #![allow(unsafe_code)]
 
@@ -212,7 +212,7 @@ mod x86 {
     #[inline]
     #[target_feature(enable = "avx2,bmi1,bmi2,lzcnt,popcnt")]
     pub(super) fn node_hits_avx2(node: &CwBvhNode, ray: &obvhs::ray::Ray, oct_inv4: u32) -> u32 {
-        let (d, o, q, child_bits8, bit_index8) = node_setup(node, ray, oct_inv4);
+        let (d, o, q, _, _) = node_setup(node, ray, oct_inv4);
         let widen_i = |v: u64| _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(v as i64));
         let widen = |v: u64| _mm256_cvtepi32_ps(widen_i(v));
         // Both planes of an axis through obvhs's slab arithmetic, then near and far chosen per
@@ -238,8 +238,23 @@ mod x86 {
         let tmax = _mm256_min_ps(tmax, _mm256_set1_ps(ray.tmax));
         // `_mm_cmple_ps`'s predicate (LE, ordered), as obvhs compares.
         let hit = _mm256_castps_si256(_mm256_cmp_ps::<_CMP_LE_OS>(tmin, tmax));
-        let bits = _mm256_sllv_epi32(widen_i(child_bits8), widen_i(bit_index8));
-        let bits = _mm256_and_si256(bits, hit);
+        // obvhs's `get_child_and_index_bits`, one child per lane (its byte-wise SWAR never
+        // carries across bytes, so the lanes hold the same values): inner children (both bits
+        // 0x18 set) get the ray octant xor-ed into their slot, leaves keep their offset; the
+        // child bits are the meta byte's top three.
+        let meta = widen_i(u64::from_le_bytes(node.child_meta));
+        let oct = _mm256_cvtepu8_epi32(_mm_set1_epi32(oct_inv4 as i32));
+        let inner = _mm256_and_si256(
+            _mm256_and_si256(meta, _mm256_slli_epi32::<1>(meta)),
+            _mm256_set1_epi32(0x10),
+        );
+        let inner = _mm256_cmpeq_epi32(inner, _mm256_set1_epi32(0x10));
+        let bit_index = _mm256_and_si256(
+            _mm256_xor_si256(meta, _mm256_and_si256(oct, inner)),
+            _mm256_set1_epi32(0x1f),
+        );
+        let child_bits = _mm256_srli_epi32::<5>(meta);
+        let bits = _mm256_and_si256(_mm256_sllv_epi32(child_bits, bit_index), hit);
         let v = _mm_or_si128(
             _mm256_castsi256_si128(bits),
             _mm256_extracti128_si256::<1>(bits),
