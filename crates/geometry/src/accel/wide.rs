@@ -8,7 +8,8 @@
 //! min/max nesting and operand order — so every child decision is obvhs's, bit for bit
 //! (`tests::both_levels_equal_obvhs_on_random_nodes`). The whole closest-hit and occlusion loops,
 //! primitive test included, are instantiated inside a `#[target_feature]` function per level, so
-//! the triangle test gets AVX2 code too. AVX-512 adds nothing here: eight children fill 256 bits.
+//! the triangle test gets AVX2 code too. AVX-512 is not used: a node's eight children fill 256
+//! bits, and 512 would take two nodes or two rays per test (packets, not built).
 //!
 //! `unsafe` is allowed in this module only (the crate denies it elsewhere): the calls from
 //! portable code into the `#[target_feature]` instantiations — AVX2 after
