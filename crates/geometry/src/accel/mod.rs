@@ -11,7 +11,9 @@
 //!
 //! Files: `types.rs` (settings, statistics, [`Accel`]), `prim.rs` and `expand.rs` (the packed
 //! primitives), `frame.rs` (the ray as the BVH sees it), `build.rs` and `chunked.rs` (the
-//! build), `query.rs` (the queries), `brute.rs` (the reference), `raw.rs` (benchmarks only).
+//! build), `query.rs` (the queries), `wide.rs` (their CWBVH loops, compiled per x86-64 feature
+//! level and chosen at run time: [`NodeTest`]), `best.rs` (the running closest hit),
+//! `brute.rs` (the reference), `raw.rs` (benchmarks only).
 //!
 //! Queries:
 //! - [`Accel::closest_hit`]: the nearest surface with `0 < t < t_max`;
@@ -34,6 +36,7 @@
 //! Ties: hits at the same `t` are ordered by (input index, grid slot), so the BVH returns
 //! exactly what the brute-force reference [`BruteForce`] returns, in any traversal order.
 
+mod best;
 mod brute;
 mod build;
 mod chunked;
@@ -45,6 +48,7 @@ mod raw;
 #[cfg(test)]
 pub(crate) mod tests;
 mod types;
+mod wide;
 
 pub use brute::BruteForce;
 pub use frame::PAD_RELATIVE;
@@ -53,3 +57,4 @@ pub use raw::RawTraversal;
 pub use types::{
     Accel, BuildSettings, BuildStats, BvhQuality, LINEAR_MAX_PRIMS, MemoryStats, TreeLayout,
 };
+pub use wide::{NodeTest, node_hits, node_test, use_node_test};
