@@ -189,59 +189,25 @@ impl Accel {
 
 /// Reorders `v` so that `v[slot]` becomes the old `v[order[slot]]` (`order` a permutation),
 /// in place: one bit per element instead of a second copy of `v`.
-///
-/// First the cycles are found on `order` alone (4 bytes a step, mostly in cache), then their
-/// elements are moved [`LANES`] cycles at a time, one step of each in turn: a cycle's steps are
-/// dependent cache misses (each slot names the next), while steps of different cycles are
-/// independent, so the processor overlaps their loads. (One cycle at a time, moving the
-/// 64-byte primitives of a 1M-triangle mesh is bound by memory latency.)
 pub(crate) fn permute_in_place<T: Copy>(v: &mut [T], order: &[u32]) {
-    const LANES: usize = 8;
     assert_eq!(v.len(), order.len());
-    let mut seen = vec![0u64; v.len().div_ceil(64)];
-    let mut starts = Vec::new();
+    let mut done = vec![0u64; v.len().div_ceil(64)];
     for start in 0..v.len() {
-        if seen[start / 64] & (1 << (start % 64)) != 0 {
+        if done[start / 64] & (1 << (start % 64)) != 0 {
             continue;
         }
+        // Follow the cycle through `start`: each slot takes the element its order names.
+        let first = v[start];
         let mut slot = start;
         loop {
-            seen[slot / 64] |= 1 << (slot % 64);
-            slot = order[slot] as usize;
-            if slot == start {
-                break;
-            }
-        }
-        if order[start] as usize != start {
-            starts.push(start);
-        }
-    }
-    drop(seen);
-    // Per lane: the cycle's first slot, the slot to fill next, and the first slot's old value.
-    let mut lanes: [Option<(usize, usize, T)>; LANES] = [None; LANES];
-    let mut pending = starts.into_iter();
-    loop {
-        let mut active = 0;
-        for lane in lanes.iter_mut() {
-            if lane.is_none() {
-                *lane = pending.next().map(|s| (s, s, v[s]));
-            }
-            let Some((start, slot, first)) = *lane else {
-                continue;
-            };
-            active += 1;
-            // One step: the slot takes the element its order names.
+            done[slot / 64] |= 1 << (slot % 64);
             let from = order[slot] as usize;
             if from == start {
                 v[slot] = first;
-                *lane = None;
-            } else {
-                v[slot] = v[from];
-                *lane = Some((start, from, first));
+                break;
             }
-        }
-        if active == 0 {
-            break;
+            v[slot] = v[from];
+            slot = from;
         }
     }
 }
