@@ -243,7 +243,11 @@ mod tests {
         while order.len() < 5000 {
             let (first, len) = (order.len() as u32, 1 + block % 17);
             for k in 0..len {
-                let rotated = if block.is_multiple_of(5) { k } else { (k + 1) % len };
+                let rotated = if block.is_multiple_of(5) {
+                    k
+                } else {
+                    (k + 1) % len
+                };
                 order.push(first + rotated);
             }
             block += 1;
