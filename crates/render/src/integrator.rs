@@ -359,11 +359,17 @@ impl Tracer<'_> {
         let mut t = Rgb::ONE;
         accel.visit_crossings(&ray, t_max, |mat, crossings| {
             let kt = materials[mat as usize].transmit;
-            t *= Rgb::new(
-                kt.x.powi(crossings as i32),
-                kt.y.powi(crossings as i32),
-                kt.z.powi(crossings as i32),
-            );
+            // A sphere is crossed once or twice: `powi` (a libcall per channel) multiplies
+            // 1·kt and 1·(kt·kt) for those, the same bits as these products.
+            t *= match crossings {
+                1 => kt,
+                2 => kt * kt,
+                n => Rgb::new(
+                    kt.x.powi(n as i32),
+                    kt.y.powi(n as i32),
+                    kt.z.powi(n as i32),
+                ),
+            };
             if t.max_element() > 0.0 {
                 ControlFlow::Continue(())
             } else {

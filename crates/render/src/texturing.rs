@@ -17,13 +17,24 @@ pub(crate) fn material_at(
     m: &Material,
     diff: Option<&RayDifferential>,
 ) -> Option<Material> {
-    if m.textures.is_empty() {
+    let t = m.textures;
+    if t.is_empty() {
         return None;
+    }
+    // The scene's `checker` key (the checker on ka and kd, nothing on ks): one factor for
+    // both, where `procedural_at` computes it per coefficient (the same value).
+    if let (Some(Texture::Checker(c)), None) = (t.diffuse, t.specular)
+        && t.ambient == t.diffuse
+    {
+        let f = c.factor(hit.point);
+        let mut out = *m;
+        out.ambient *= f;
+        out.diffuse *= f;
+        return Some(out);
     }
     if let Some(procedural) = m.procedural_at(hit.point) {
         return Some(procedural);
     }
-    let t = m.textures;
     let mut out = *m;
     let map = world
         .textures

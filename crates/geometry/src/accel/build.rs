@@ -4,11 +4,12 @@
 use super::chunked;
 use super::expand;
 use super::frame::RayFrame;
-use super::prim::{Dups, PackedPrim, Primitive, Tables};
+use super::prim::{Dups, PackedPrim, PrimShape, Primitive, Tables};
 use super::types::{
     Accel, BuildSettings, BuildStats, CWBVH_STACK, MemoryStats, Tree, TreeLayout, bvh2_depth,
     cwbvh_depth,
 };
+use crate::shape::SphereRow;
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
 use obvhs::cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh;
@@ -80,7 +81,15 @@ impl Accel {
             chunks,
             memory: MemoryStats::default(),
         };
+        let row = match tree {
+            Tree::Linear => SphereRow::new(prims_sorted.iter().map(|p| match p.shape() {
+                PrimShape::Sphere(s) => Some(s),
+                _ => None,
+            })),
+            _ => None,
+        };
         let mut accel = Accel {
+            row,
             tree,
             prims: prims_sorted,
             dups,
@@ -112,7 +121,8 @@ impl Accel {
             return (Tree::Empty, Vec::new(), 0);
         }
         let n = prims.len();
-        if n <= settings.linear_max_prims {
+        // A row's candidates are one 64-bit mask.
+        if n <= settings.linear_max_prims.min(SphereRow::MAX) {
             // Input order, as the brute-force reference.
             return (Tree::Linear, (0..n as u32).collect(), 0);
         }

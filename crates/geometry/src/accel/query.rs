@@ -77,7 +77,13 @@ impl Accel {
         if let Tree::Linear = self.tree {
             // The traversal closure's body, written out so it inlines: a closure call per
             // primitive costs a 3-sphere render a tenth of its instructions (docs/performance.md).
-            for (slot, p) in prims.iter().enumerate() {
+            // Only the row's candidates: the slots it leaves out are spheres whose test returns
+            // `None` (the same clear miss, four at a time).
+            let mut candidates = self.linear_candidates(ray);
+            while candidates != 0 {
+                let slot = candidates.trailing_zeros() as usize;
+                candidates &= candidates - 1;
+                let p = &prims[slot];
                 if let Some(h) = p.intersect(surfaces, ray, best.limit()) {
                     best.offer(h, p.input, slot);
                 }
@@ -124,6 +130,13 @@ impl Accel {
         best.hit.map(|(h, _, slot)| (h, slot))
     }
 
+    /// The linear layout's slots that `ray` may hit, one bit each: all but the spheres of its
+    /// row with a clear miss (the build gives every linear layout a row).
+    #[inline(always)]
+    fn linear_candidates(&self, ray: &Ray) -> u64 {
+        self.row.as_ref().map_or(0, |row| row.candidates(ray))
+    }
+
     /// The nearest hit with `0 < t < t_max`.
     pub fn closest_hit(&self, ray: &Ray, t_max: f32) -> Option<SurfaceHit> {
         closest_hit_with(
@@ -148,9 +161,15 @@ impl Accel {
         let (prims, surfaces, pray) = (&self.prims, &self.tables, &prep.ray);
         let blocks = |h: Option<ShapeHit>| h.is_some_and(|h| prep.shift + h.t < t_max);
         if let Tree::Linear = self.tree {
-            return prims
-                .iter()
-                .any(|p| blocks(p.intersect(surfaces, pray, prep.t_max)));
+            let mut candidates = self.linear_candidates(pray);
+            while candidates != 0 {
+                let p = &prims[candidates.trailing_zeros() as usize];
+                candidates &= candidates - 1;
+                if blocks(p.intersect(surfaces, pray, prep.t_max)) {
+                    return true;
+                }
+            }
+            return false;
         }
         let wray = WatertightRay::new(pray);
         // obvhs stops an any-hit traversal at the first `t` below the ray's `tmax`.
@@ -233,7 +252,18 @@ impl Accel {
         };
         match &self.tree {
             Tree::Empty => true,
-            Tree::Linear => (0..prims.len()).all(visit_slot),
+            Tree::Linear => {
+                // A sphere the row leaves out has no roots: no crossings to visit.
+                let mut candidates = self.linear_candidates(pray);
+                while candidates != 0 {
+                    let slot = candidates.trailing_zeros() as usize;
+                    candidates &= candidates - 1;
+                    if !visit_slot(slot) {
+                        return false;
+                    }
+                }
+                true
+            }
             Tree::Wide(b) => self
                 .frame
                 .bvh_ray(&prep)

@@ -4,7 +4,7 @@
 use super::frame::RayFrame;
 use super::prim::{Dups, PackedPrim, Tables};
 use crate::MaterialId;
-use crate::shape::Plane;
+use crate::shape::{Plane, SphereRow};
 use obvhs::BvhBuildParams;
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
@@ -52,8 +52,9 @@ pub const LINEAR_MAX_PRIMS: usize = 8;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct BuildSettings {
     pub quality: BvhQuality,
-    /// Scenes with at most this many bounded primitives get [`TreeLayout::Linear`]; 0 always
-    /// builds a BVH (tests use it to exercise the tree on small inputs).
+    /// Scenes with at most this many bounded primitives (and at most
+    /// [`crate::shape::SphereRow::MAX`]) get [`TreeLayout::Linear`]; 0 always builds a BVH
+    /// (tests use it to exercise the tree on small inputs).
     pub linear_max_prims: usize,
 }
 
@@ -161,6 +162,9 @@ pub struct Accel {
     pub(crate) dups: Dups,
     pub(crate) tables: Tables,
     pub(crate) planes: Vec<(Plane, MaterialId, u32)>,
+    /// The linear layout's primitives as lanes of the spheres' clear-miss test (`None` for a
+    /// tree).
+    pub(crate) row: Option<SphereRow>,
     pub(crate) frame: RayFrame,
     pub(crate) input_len: usize,
     pub(crate) stats: BuildStats,

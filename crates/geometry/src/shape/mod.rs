@@ -5,6 +5,7 @@ mod mesh;
 pub mod parametric;
 mod plane;
 mod sphere;
+mod sphere_row;
 #[cfg(test)]
 pub(crate) mod tests;
 mod triangle;
@@ -16,6 +17,7 @@ pub use parametric::{
 };
 pub use plane::{Plane, PlaneError, orthonormal_basis};
 pub use sphere::Sphere;
+pub use sphere_row::SphereRow;
 pub use triangle::{Triangle, WatertightRay};
 
 pub use crate::hit::{HitGeometry, ShapeHit};

@@ -17,6 +17,19 @@ impl Sphere {
             .then_some(Sphere { center, radius })
     }
 
+    /// The factor of `r²` beyond which `|v|²` is a clear miss in [`Sphere::roots`] (its
+    /// comment says why; `SphereRow` tests four spheres' `|v|²` against it at once).
+    pub(crate) const CLEAR_MISS: f32 = 1.000_001;
+
+    /// Whether [`Sphere::roots`] returns `None` from its square-root-free pretest.
+    #[cfg(test)]
+    pub(crate) fn clear_miss(&self, ray: &Ray) -> bool {
+        let f = ray.origin - self.center;
+        let v = f - f.dot(ray.dir) * ray.dir;
+        let r2 = self.radius * self.radius;
+        v.length_squared() > r2 * Self::CLEAR_MISS && r2 >= 1e-20
+    }
+
     /// Both roots `t0 ≤ t1` of `|o + t·d − c|² = r²` for a unit `d`, or `None` for a miss.
     ///
     /// Stable forms (Haines, Günther, Akenine-Möller, Ray Tracing Gems ch. 7; pbrt-v4 `Sphere`):
@@ -36,7 +49,7 @@ impl Sphere {
         // local render's samples sat on it in `perf`, docs/performance.md). For r² ≥ 1e-20 the product cannot
         // underflow to −0, which the test below would take for a tangent hit.
         let (vv, r2) = (v.length_squared(), r * r);
-        if vv > r2 * 1.000_001 && r2 >= 1e-20 {
+        if vv > r2 * Self::CLEAR_MISS && r2 >= 1e-20 {
             return None;
         }
         let v_len = vv.sqrt();
