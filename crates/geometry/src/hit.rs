@@ -28,10 +28,10 @@ pub struct SurfaceHit {
     /// grazing angles.
     pub front_face: bool,
     /// Surface parameters where the hit yields them for free: barycentrics `(b1, b2)` for
-    /// triangles, the point along the two tangent axes for planes, the normalised `(u, v)` in
-    /// `[0, 1]²` for parametric surfaces. `(0, 0)` for
+    /// triangles, the normalised `(u, v)` in `[0, 1]²` for parametric surfaces. `(0, 0)` for
     /// implicit spheres, whose spherical coordinates (an atan2 and an acos per hit, read by no
-    /// material) are computed on demand by [`crate::Sphere::uv_at`] from `geom_normal`.
+    /// material) are computed on demand by [`crate::Sphere::uv_at`] from `geom_normal`, and for
+    /// planes, which textures map from the point ([`crate::PlanarMap`]).
     pub uv: Vec2,
     /// Index of the primitive in the accelerator's input order.
     pub prim: u32,

@@ -112,15 +112,14 @@ impl Plane {
         let point = raw - n * (n.dot(raw) - self.offset);
         // What remains is the rounding of n·p − offset, along n (tangential error is harmless).
         let point_error = n.abs() * (gamma(5) * (n.abs().dot(point.abs()) + self.offset.abs()));
-        // (u, v): coordinates in an orthonormal basis of the plane (Duff et al. 2017).
-        let (s, t) = orthonormal_basis(n);
-        let uv = Vec2::new(s.dot(point), t.dot(point));
         HitGeometry {
             point,
             point_error,
             geom_normal: n,
             shading_normal: n,
-            uv,
+            // No material reads a plane's coordinates from the hit: textures map planes from
+            // the hit point (`uv::PlanarMap`), and the basis would cost a division per hit.
+            uv: Vec2::ZERO,
             refine_fallback: false,
         }
     }

@@ -1,21 +1,29 @@
-//! The clear-miss test of [`Sphere::roots`] for a row of primitives at once, four spheres per
+//! Two clear-miss tests of [`Sphere::roots`] for a row of primitives at once, four spheres per
 //! SIMD vector (structure of arrays), for the accelerator's linear layout: a ray tested against
 //! a handful of spheres misses most of them, and one vector test replaces four scalar ones and
 //! their branches. Each lane performs the scalar test's f32 operations in the same order
-//! (glam's `Vec3A::dot` sums `(x·x' + y·y') + z·z'), so a lane reports a clear miss exactly
-//! when `roots` returns `None` from its pretest; every other primitive is a candidate and gets
-//! its full test, which then decides as it always did.
+//! (glam's `Vec3A::dot` sums `(x·x' + y·y') + z·z'), so its values are the bits `roots`
+//! computes, and a lane reports a miss only where `roots` gives no positive root:
+//! - `roots`' own pretest: the line passes farther than `r` from the centre;
+//! - the sphere lies behind an origin outside it: `b = f·d ≥ 0` makes `q = −b − √Δ ≤ 0`, and
+//!   `c = (|f| − r)(|f| + r) > 0` makes `c/q` negative too, so neither root is positive (no
+//!   hit for `intersect`, no crossing for `crossings`) — a ray leaving a sphere's outside, a
+//!   shadow ray from its lit side, a sphere behind the camera.
+//!
+//! Every other primitive is a candidate and gets its full test, which decides as it always did.
 
 use super::sphere::Sphere;
 use glam::Vec4;
 use illum_math::Ray;
 
-/// Four lanes: sphere centres by coordinate and the pretest's bound on `|v|²`.
+/// Four lanes: sphere centres by coordinate, radii and the pretest's bound on `|v|²`.
 #[derive(Clone, Copy, Debug)]
 struct Lanes {
     cx: Vec4,
     cy: Vec4,
     cz: Vec4,
+    /// The radius; NaN for a primitive that is not a sphere (no `c > 0` then).
+    r: Vec4,
     /// `r²·1.000001` where the pretest applies (`r² ≥ 1e-20`); NaN for a lane that is always a
     /// candidate (no `|v|²` exceeds NaN): a tiny sphere, a primitive that is not a sphere.
     bound: Vec4,
@@ -40,7 +48,7 @@ impl SphereRow {
         if n > Self::MAX {
             return None;
         }
-        let mut flat: Vec<[f32; 4]> = prims
+        let mut flat: Vec<[f32; 5]> = prims
             .map(|s| match s {
                 Some(s) => {
                     let r2 = s.radius * s.radius;
@@ -49,20 +57,22 @@ impl SphereRow {
                     } else {
                         f32::NAN
                     };
-                    [s.center.x, s.center.y, s.center.z, bound]
+                    [s.center.x, s.center.y, s.center.z, s.radius, bound]
                 }
-                None => [0.0, 0.0, 0.0, f32::NAN],
+                None => [0.0, 0.0, 0.0, f32::NAN, f32::NAN],
             })
             .collect();
         // Padding lanes lie outside `slots`: what they compute is never read.
-        flat.resize(n.div_ceil(4) * 4, [0.0; 4]);
+        flat.resize(n.div_ceil(4) * 4, [0.0; 5]);
+        let lane = |c: &[[f32; 5]], k: usize| Vec4::new(c[0][k], c[1][k], c[2][k], c[3][k]);
         let lanes = flat
             .chunks_exact(4)
             .map(|c| Lanes {
-                cx: Vec4::new(c[0][0], c[1][0], c[2][0], c[3][0]),
-                cy: Vec4::new(c[0][1], c[1][1], c[2][1], c[3][1]),
-                cz: Vec4::new(c[0][2], c[1][2], c[2][2], c[3][2]),
-                bound: Vec4::new(c[0][3], c[1][3], c[2][3], c[3][3]),
+                cx: lane(c, 0),
+                cy: lane(c, 1),
+                cz: lane(c, 2),
+                r: lane(c, 3),
+                bound: lane(c, 4),
             })
             .collect();
         let slots = if n == 64 { u64::MAX } else { (1u64 << n) - 1 };
@@ -70,7 +80,7 @@ impl SphereRow {
     }
 
     /// The slots `ray` may hit, one bit each (slot `i` is bit `i`): every slot but the spheres
-    /// [`Sphere::roots`] reports a clear miss for.
+    /// with one of the module's clear misses.
     #[inline]
     pub fn candidates(&self, ray: &Ray) -> u64 {
         let (o, d) = (ray.origin, ray.dir);
@@ -83,7 +93,12 @@ impl SphereRow {
             let b = fx * dx + fy * dy + fz * dz;
             let (vx, vy, vz) = (fx - b * dx, fy - b * dy, fz - b * dz);
             let vv = vx * vx + vy * vy + vz * vz;
-            misses |= u64::from(vv.cmpgt(l.bound).bitmask()) << (4 * k);
+            // `|f|` and `c` as `roots` computes them (glam's `length` is `√(f·f)`).
+            let f_len = (fx * fx + fy * fy + fz * fz).sqrt();
+            let c = (f_len - l.r) * (f_len + l.r);
+            let behind = b.cmpge(Vec4::ZERO) & c.cmpgt(Vec4::ZERO);
+            let miss = vv.cmpgt(l.bound) | behind;
+            misses |= u64::from(miss.bitmask()) << (4 * k);
         }
         self.slots & !misses
     }
@@ -94,10 +109,11 @@ mod tests {
     use super::*;
     use illum_math::Vec3A;
 
-    /// Against the scalar test on random rays near the silhouettes of spheres of every size:
-    /// a lane says "miss" exactly when `roots` does, and every non-sphere slot is a candidate.
+    /// Against the scalar tests on random rays near the silhouettes of spheres of every size,
+    /// from outside and inside: every sphere left out has no hit and no crossing, `roots`' own
+    /// pretest leaves out exactly the lanes' first test, and every non-sphere slot stays in.
     #[test]
-    fn lanes_decide_as_the_scalar_pretest() {
+    fn lanes_leave_out_only_spheres_without_a_positive_root() {
         let mut state = 0x9e37_79b9_7f4a_7c15u64;
         let mut next = move || {
             state ^= state << 13;
@@ -115,16 +131,35 @@ mod tests {
             })
             .collect();
         let row = SphereRow::new(spheres.iter().copied()).unwrap();
-        let (mut hits, mut misses) = (0, 0);
+        let (mut kept, mut clear, mut behind) = (0, 0, 0);
         for i in 0..100_000 {
             let s = spheres[i % 7].unwrap_or(spheres[0].unwrap());
-            // Aim near the silhouette, a few ulps of r in or out, from far or near.
+            // Aim near the silhouette, a few ulps of r in or out; start far, near, or on the
+            // surface (leaving it either way, as spawned rays do).
             let dir = Vec3A::new(next() - 0.5, next() - 0.5, next() - 0.5).normalize();
             let side = dir.any_orthonormal_vector();
             let nudge = 1.0 + (next() - 0.5) * 4e-6;
             let target = s.center + side * (s.radius * nudge);
-            let o = target - dir * (s.radius * 3.0 + next() * 30.0);
-            let Some(ray) = Ray::new(o, target - o) else {
+            let back = match i % 3 {
+                0 => s.radius * 3.0 + next() * 30.0,
+                1 => -(s.radius * 3.0 + next() * 30.0),
+                _ => 0.0,
+            };
+            let (o, d) = if i % 3 == 2 {
+                let n = side;
+                let p = s.center + n * s.radius;
+                (
+                    p,
+                    if next() < 0.5 {
+                        n + dir * 0.3
+                    } else {
+                        dir - n * 0.3
+                    },
+                )
+            } else {
+                (target - dir * back, dir)
+            };
+            let Some(ray) = Ray::new(o, d) else {
                 continue;
             };
             let got = row.candidates(&ray);
@@ -133,19 +168,26 @@ mod tests {
                 match sphere {
                     None => assert!(candidate, "slot {slot} is not a sphere"),
                     Some(sp) => {
-                        let clear = sp.clear_miss(&ray);
-                        assert_eq!(candidate, !clear, "slot {slot}, {sp:?}, {ray:?}");
-                        assert!(candidate || sp.roots(&ray).is_none());
-                        hits += u32::from(candidate);
-                        misses += u32::from(clear);
+                        if !candidate {
+                            assert!(
+                                sp.intersect(&ray, f32::INFINITY).is_none(),
+                                "{sp:?} {ray:?}"
+                            );
+                            assert_eq!(sp.crossings(&ray, f32::INFINITY), 0, "{sp:?} {ray:?}");
+                        }
+                        let pretest = sp.clear_miss(&ray);
+                        assert!(!(pretest && candidate), "slot {slot}, {sp:?}, {ray:?}");
+                        kept += u32::from(candidate);
+                        clear += u32::from(pretest);
+                        behind += u32::from(!candidate && !pretest);
                     }
                 }
             }
             assert_eq!(got >> 7, 0, "no bits beyond the row");
         }
         assert!(
-            hits > 20_000 && misses > 20_000,
-            "{hits} candidates, {misses} misses"
+            kept > 20_000 && clear > 20_000 && behind > 20_000,
+            "{kept} candidates, {clear} clear misses, {behind} behind the origin"
         );
     }
 
