@@ -9,7 +9,7 @@ use crate::plan::EffectPlan;
 use crate::settings::RenderSettings;
 use crate::stats::RenderStats;
 use crate::stream::SampleStream;
-use crate::texturing::material_at;
+use crate::texturing::{AtHit, material_at};
 use crate::world::World;
 use illum_geometry::SurfaceHit;
 use illum_math::spawn::{spawn_ray, spawn_ray_to};
@@ -102,11 +102,12 @@ impl Tracer<'_> {
         };
         stats.refine_fallbacks += u64::from(hit.refine_fallback);
         let m = &self.world.materials[hit.material as usize];
-        let textured = material_at(self.world, &hit, m, diff);
-        let m = textured.as_ref().unwrap_or(m);
+        let mut scratch = None;
+        let at = material_at(self.world, &hit, m, diff, &mut scratch);
+        let m = at.material;
         let o = orient(&hit, m);
         let v = -ray.dir;
-        let mut color = self.shade_local(&hit, &o, v, m, stream, stats);
+        let mut color = self.shade_local(&hit, &o, v, at, stream, stats);
         // The plan turns off whole branches: with neither, this is the local integrator.
         let reflects = self.plan.reflection && m.reflect != Rgb::ZERO;
         let transmits = self.plan.refraction && m.transmit != Rgb::ZERO;
@@ -238,13 +239,13 @@ impl Tracer<'_> {
         hit: &SurfaceHit,
         o: &Oriented,
         v: Vec3A,
-        m: &Material,
+        at: AtHit<'_>,
         stream: &mut SampleStream,
         stats: &mut RenderStats,
     ) -> Rgb {
         let model = self.settings.model;
         // Textures are already applied (`material_at`).
-        let (ka, kd) = (m.ambient, m.diffuse);
+        let (m, ka, kd) = (at.material, at.ambient, at.diffuse);
         let mut out = Rgb::ZERO;
         for (i, light) in self.world.lights.iter().enumerate() {
             // Ambient: neither attenuated nor shadowed.

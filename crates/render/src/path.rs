@@ -118,11 +118,12 @@ impl Tracer<'_> {
             };
             stats.refine_fallbacks += u64::from(hit.refine_fallback);
             let m = &world.materials[hit.material as usize];
-            let textured = material_at(world, &hit, m, diff.as_ref());
-            let m = textured.as_ref().unwrap_or(m);
+            let mut scratch = None;
+            let at = material_at(world, &hit, m, diff.as_ref(), &mut scratch);
+            let m = at.material;
             let o = orient(&hit, m);
             let v = -ray.dir;
-            let lobes = Lobes::new(m, m.diffuse, self.settings.model);
+            let lobes = Lobes::new(m, at.diffuse, self.settings.model);
             let at_cap = bounces >= max_depth;
             if !lobes.is_black() {
                 // The lobes' sample from here looks for emitters unless the cap ends the path.

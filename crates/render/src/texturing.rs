@@ -8,33 +8,62 @@ use illum_geometry::{SurfaceHit, texture_uv};
 use illum_math::Rgb;
 use illum_shading::{Filter, Material, Texture};
 
-/// `m` with `ka`, `kd`, `ks` multiplied by their textures at `hit`; `None` when `m` has no
-/// texture (use it as it is: no copy on the untextured path).
+/// A material at a hit: its `ka` and `kd` with their textures applied, and the material
+/// everything else is read from (`ks` included).
+#[derive(Clone, Copy)]
+pub(crate) struct AtHit<'m> {
+    pub(crate) material: &'m Material,
+    pub(crate) ambient: Rgb,
+    pub(crate) diffuse: Rgb,
+}
+
+/// `m` at `hit`: without textures, or with the checker on `ka` and `kd` alone (the scene's
+/// `checker` key), `m` itself with the two coefficients scaled, no copy of the material; else
+/// the copy with `ka`, `kd`, `ks` multiplied by their textures ([`textured`]), kept in
+/// `scratch`.
 #[inline]
-pub(crate) fn material_at(
+pub(crate) fn material_at<'m>(
+    world: &World,
+    hit: &SurfaceHit,
+    m: &'m Material,
+    diff: Option<&RayDifferential>,
+    scratch: &'m mut Option<Material>,
+) -> AtHit<'m> {
+    let t = &m.textures;
+    let (ambient, diffuse) = if t.is_empty() {
+        (m.ambient, m.diffuse)
+    } else if let (Some(Texture::Checker(c)), None) = (&t.diffuse, &t.specular)
+        && t.ambient == t.diffuse
+    {
+        // One factor for both (`procedural_at` computes the same value per coefficient).
+        let f = c.factor(hit.point);
+        (m.ambient * f, m.diffuse * f)
+    } else {
+        let out = scratch.insert(textured(world, hit, m, diff));
+        return AtHit {
+            material: out,
+            ambient: out.ambient,
+            diffuse: out.diffuse,
+        };
+    };
+    AtHit {
+        material: m,
+        ambient,
+        diffuse,
+    }
+}
+
+/// `m` with `ka`, `kd`, `ks` multiplied by their textures at `hit`.
+fn textured(
     world: &World,
     hit: &SurfaceHit,
     m: &Material,
     diff: Option<&RayDifferential>,
-) -> Option<Material> {
-    let t = m.textures;
-    if t.is_empty() {
-        return None;
-    }
-    // The scene's `checker` key (the checker on ka and kd, nothing on ks): one factor for
-    // both, where `procedural_at` computes it per coefficient (the same value).
-    if let (Some(Texture::Checker(c)), None) = (t.diffuse, t.specular)
-        && t.ambient == t.diffuse
-    {
-        let f = c.factor(hit.point);
-        let mut out = *m;
-        out.ambient *= f;
-        out.diffuse *= f;
-        return Some(out);
-    }
+) -> Material {
     if let Some(procedural) = m.procedural_at(hit.point) {
-        return Some(procedural);
+        return procedural;
     }
+    let t = m.textures;
     let mut out = *m;
     let map = world
         .textures
@@ -77,5 +106,5 @@ pub(crate) fn material_at(
     };
     out.diffuse *= kd;
     out.specular *= factor(t.specular);
-    Some(out)
+    out
 }
