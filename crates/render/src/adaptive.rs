@@ -78,12 +78,7 @@ impl Refiner<'_, '_> {
         // multiple of 1/256), so area-light samples differ between corners and depend on the
         // position alone. The path tracer and a lens never sample adaptively (frame.rs).
         let frac = |c: f32| ((c.fract() * 256.0) as u32) & 255;
-        let key = SampleKey {
-            x: x as u32,
-            y: y as u32,
-            index: frac(x) | (frac(y) << 8),
-            grid: (1, 1),
-        };
+        let key = SampleKey::new(x as u32, y as u32, frac(x) | (frac(y) << 8), (1, 1));
         Corner::new(sample(self.tracer, self.camera, x, y, key, stats))
     }
 

@@ -20,6 +20,28 @@ pub(crate) struct SampleKey {
     pub(crate) y: u32,
     pub(crate) index: u32,
     pub(crate) grid: (u32, u32),
+    /// [`SampleStream::pixel_hash`] of `(x, y)`.
+    pub(crate) pixel: u64,
+}
+
+impl SampleKey {
+    /// Sample `index` of pixel `(x, y)` on `grid`.
+    #[inline]
+    pub(crate) fn new(x: u32, y: u32, index: u32, grid: (u32, u32)) -> SampleKey {
+        SampleKey::of_pixel(x, y, SampleStream::pixel_hash(x, y), index, grid)
+    }
+
+    /// [`SampleKey::new`] with the pixel's hash already computed.
+    #[inline]
+    fn of_pixel(x: u32, y: u32, pixel: u64, index: u32, grid: (u32, u32)) -> SampleKey {
+        SampleKey {
+            x,
+            y,
+            index,
+            grid,
+            pixel,
+        }
+    }
 }
 
 /// The lens position of sample `key` in [0, 1)², stratified like the film positions: on the
@@ -80,7 +102,7 @@ pub(crate) fn sample(
     let s = tracer.settings;
     stats.samples += 1;
     // A pinhole draws nothing from the stream; a lens takes its first two numbers.
-    let mut stream = SampleStream::new(key.x, key.y, key.index, s.seed);
+    let mut stream = SampleStream::of_pixel(key.pixel, key.index, s.seed);
     let lens = camera
         .lens()
         .map(|_| lens_position(key, s.seed, &mut stream));
@@ -152,10 +174,11 @@ pub(crate) fn fixed_pixel(
     let inv_count = 1.0 / range.len().max(1) as f32;
     // The stratification grid once per pixel, not per sample.
     let grid = strata(spp);
+    let pixel = SampleStream::pixel_hash(x, y);
     let mut sum = Rgb::ZERO;
     for index in range {
         let (dx, dy) = grid_offset(index, grid, &mut rng);
-        let key = SampleKey { x, y, index, grid };
+        let key = SampleKey::of_pixel(x, y, pixel, index, grid);
         sum += sample(tracer, camera, x as f32 + dx, y as f32 + dy, key, stats);
     }
     sum * inv_count

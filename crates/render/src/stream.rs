@@ -29,10 +29,22 @@ impl SampleStream {
     /// The stream of sample `index` of pixel `(x, y)`.
     #[inline]
     pub fn new(x: u32, y: u32, index: u32, seed: u64) -> SampleStream {
+        SampleStream::of_pixel(SampleStream::pixel_hash(x, y), index, seed)
+    }
+
+    /// The part of a stream's key that depends on the pixel `(x, y)` alone, which a pixel's
+    /// loop hashes once for all its samples.
+    #[inline]
+    pub fn pixel_hash(x: u32, y: u32) -> u64 {
         // A constant apart from the pixel sampler's key, so the two never coincide.
-        let pixel = mix64(((u64::from(y) << 32) | u64::from(x)) ^ 0x5851_f42d_4c95_7f2d);
+        mix64(((u64::from(y) << 32) | u64::from(x)) ^ 0x5851_f42d_4c95_7f2d)
+    }
+
+    /// [`SampleStream::new`] from the pixel's [`SampleStream::pixel_hash`].
+    #[inline]
+    pub fn of_pixel(pixel: u64, index: u32, seed: u64) -> SampleStream {
         // The index spread by an odd constant (distinct indices, distinct words) and one more
-        // hash: two per sample.
+        // hash: two per sample (the first shared by the pixel's samples).
         let index = u64::from(index).wrapping_mul(0xd6e8_feb8_6659_fd93);
         SampleStream {
             key: mix64(seed ^ pixel ^ index),

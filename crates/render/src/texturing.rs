@@ -53,7 +53,9 @@ pub(crate) fn material_at<'m>(
     }
 }
 
-/// `m` with `ka`, `kd`, `ks` multiplied by their textures at `hit`.
+/// `m` with `ka`, `kd`, `ks` multiplied by their textures at `hit`: out of line, so that
+/// [`material_at`]'s checker and untextured paths inline into the integrators.
+#[inline(never)]
 fn textured(
     world: &World,
     hit: &SurfaceHit,
