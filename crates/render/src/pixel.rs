@@ -166,15 +166,25 @@ pub(crate) fn fixed_pixel(
     range: std::ops::Range<u32>,
     stats: &mut RenderStats,
 ) -> Rgb {
+    let pixel = SampleStream::pixel_hash(x, y);
+    let inv_count = 1.0 / range.len().max(1) as f32;
+    if spp == 1 {
+        // The pixel centre (`grid_offset` draws nothing for one sample): no generator and no
+        // grid to set up.
+        let mut sum = Rgb::ZERO;
+        for index in range {
+            let key = SampleKey::of_pixel(x, y, pixel, index, (1, 1));
+            sum += sample(tracer, camera, x as f32 + 0.5, y as f32 + 0.5, key, stats);
+        }
+        return sum * inv_count;
+    }
     let mut rng = PixelRng::new(x, y, tracer.settings.seed);
     // `grid_offset` draws two numbers per sample when there is more than one.
     if spp > 1 {
         rng.skip(2 * u64::from(range.start));
     }
-    let inv_count = 1.0 / range.len().max(1) as f32;
     // The stratification grid once per pixel, not per sample.
     let grid = strata(spp);
-    let pixel = SampleStream::pixel_hash(x, y);
     let mut sum = Rgb::ZERO;
     for index in range {
         let (dx, dy) = grid_offset(index, grid, &mut rng);

@@ -35,13 +35,13 @@ impl ReflectionModel {
         match self {
             ReflectionModel::Phong => {
                 let r = 2.0 * l_dot_n * n - l;
-                v.dot(r).max(0.0).powf(m.shininess)
+                phong_power(v.dot(r).max(0.0), m.shininess)
             }
             ReflectionModel::Blinn => {
                 // l + v → 0 (light exactly opposite the viewer) has no halfway vector: glam's
                 // normalize would give NaN there (docs/robustness.md case 14). The lobe is 0.
                 match (l + v).try_normalize() {
-                    Some(h) => n.dot(h).max(0.0).powf(m.blinn_exponent),
+                    Some(h) => phong_power(n.dot(h).max(0.0), m.blinn_exponent),
                     None => 0.0,
                 }
             }
@@ -61,6 +61,18 @@ impl ReflectionModel {
             out += m.specular * light.specular * self.specular_lobe(n, l, v, m);
         }
         out
+    }
+}
+
+/// `x^e` for `x ≥ 0`, without the `powf` call where its value is known: `pow(+0, e) = +0`
+/// for every `e > 0` (C99 F.9.4.4), and half the directions about a lobe give `x = +0`. Only
+/// `+0`: `pow(−0, e)` is `−0` for an odd integer `e`.
+#[inline]
+fn phong_power(x: f32, e: f32) -> f32 {
+    if x.to_bits() == 0 && e > 0.0 {
+        0.0
+    } else {
+        x.powf(e)
     }
 }
 
@@ -89,6 +101,29 @@ mod tests {
             attenuation: [1.0, 0.0, 0.0],
             cast_shadows: true,
         }
+    }
+
+    /// The shortcut returns `powf`'s bits, signed zeros included (`pow(−0, 3) = −0`).
+    #[test]
+    fn phong_power_is_powf_bit_for_bit() {
+        for x in [
+            0.0f32,
+            -0.0,
+            f32::MIN_POSITIVE / 4.0,
+            1e-30,
+            0.5,
+            0.999_999,
+            1.0,
+        ] {
+            for e in [0.0f32, 0.5, 1.0, 2.0, 3.0, 60.0, 200.0, 1e-3] {
+                assert_eq!(
+                    phong_power(x, e).to_bits(),
+                    x.powf(e).to_bits(),
+                    "{x:e}^{e}"
+                );
+            }
+        }
+        assert_eq!((-0.0f32).powf(3.0).to_bits(), (-0.0f32).to_bits());
     }
 
     #[test]
