@@ -90,9 +90,19 @@ pub fn write_atomic(
 /// (callgrind), eight comparisons are not. Exactness rests on `srgb_encode` being monotone
 /// on [0, 1], checked over every f32 there by `srgb_table_equals_the_function_everywhere`
 /// (ignored by default: 1e9 evaluations) and around every threshold in the default suite.
+/// The lookup starts from the code of the value's bucket of 2^16 bit patterns (`first`) and
+/// steps over the thresholds in the bucket (at most one in [0, 1], whose encode rises by under
+/// one code per bucket): one load and one or two comparisons, where the bisection's eight
+/// dependent ones cost a twentieth of a Whitted render's whole process in `perf`.
 pub struct SrgbTable {
     lower: [f32; 256],
+    /// `first[i]`: the code of the f32 with bits `i << BUCKET_SHIFT`, for every bucket that
+    /// starts in [0, 1].
+    first: Box<[u8]>,
 }
+
+/// Bit patterns per bucket of [`SrgbTable::first`]: 2^16.
+const BUCKET_SHIFT: u32 = 16;
 
 impl SrgbTable {
     pub fn new() -> SrgbTable {
@@ -110,7 +120,19 @@ impl SrgbTable {
             }
             *slot = f32::from_bits(hi);
         }
-        SrgbTable { lower }
+        // The thresholds are sorted: one walk over the buckets and the thresholds together.
+        let buckets = (1.0f32.to_bits() >> BUCKET_SHIFT) as usize + 1;
+        let mut k = 0;
+        let first = (0..buckets)
+            .map(|i| {
+                let start = f32::from_bits((i as u32) << BUCKET_SHIFT);
+                while k < 255 && start >= lower[k + 1] {
+                    k += 1;
+                }
+                k as u8
+            })
+            .collect();
+        SrgbTable { lower, first }
     }
 
     /// The shared table, built on first use (≈ 8,000 `powf`).
@@ -122,15 +144,18 @@ impl SrgbTable {
     /// Equal to `srgb_encode(linear)` for every f32, NaN and infinities included.
     #[inline]
     pub fn encode(&self, linear: f32) -> u8 {
-        // Bisection over the 255 thresholds (steps 128 + 64 + … + 1 reach 255). NaN fails
-        // every comparison and encodes to 0, as in `srgb_encode`.
-        let mut k = 0usize;
-        let mut step = 128;
-        while step > 0 {
-            if linear >= self.lower[k + step] {
-                k += step;
-            }
-            step /= 2;
+        // NaN fails both comparisons and encodes to 0, as in `srgb_encode`; so do negatives.
+        if !(linear >= self.lower[1]) {
+            return 0;
+        }
+        if linear >= self.lower[255] {
+            return 255;
+        }
+        // Here 0 < linear < 1: its bucket lies in the table, the bucket's code is at most
+        // its own (the encode is monotone), and `lower[255] > linear` ends the walk.
+        let mut k = usize::from(self.first[(linear.to_bits() >> BUCKET_SHIFT) as usize]);
+        while linear >= self.lower[k + 1] {
+            k += 1;
         }
         k as u8
     }
@@ -150,19 +175,21 @@ pub fn film_to_srgb8(film: &Film) -> Vec<u8> {
 /// 8-bit sRGB bytes of the film after `tone` (exposure and tone curve), row-major RGB.
 pub fn film_to_srgb8_toned(film: &Film, tone: &Tone) -> Vec<u8> {
     let table = SrgbTable::get();
+    // Three bytes per pixel written in place (a `flat_map` collect pushes byte by byte).
+    let mut out = vec![0u8; 3 * film.pixels.len()];
+    let rgb = out.chunks_exact_mut(3).zip(&film.pixels);
     if tone.is_identity() {
         // The encode clamps by itself: no transform, so the default PNG keeps its bytes.
-        return film
-            .pixels
-            .iter()
-            .flat_map(|p| [table.encode(p.x), table.encode(p.y), table.encode(p.z)])
-            .collect();
+        for (o, p) in rgb {
+            o.copy_from_slice(&[table.encode(p.x), table.encode(p.y), table.encode(p.z)]);
+        }
+    } else {
+        let e = |v: f32| table.encode(tone.map(v));
+        for (o, p) in rgb {
+            o.copy_from_slice(&[e(p.x), e(p.y), e(p.z)]);
+        }
     }
-    let e = |v: f32| table.encode(tone.map(v));
-    film.pixels
-        .iter()
-        .flat_map(|p| [e(p.x), e(p.y), e(p.z)])
-        .collect()
+    out
 }
 
 /// Writes the film as an 8-bit sRGB PNG, clamped (no exposure, no tone curve).
