@@ -12,11 +12,13 @@
 //! or `mtllib` without a name, and an unreadable MTL file when the scene gives the object its
 //! material.
 
+use super::chunks::Chunk;
+use super::faces::{FaceArrays, FileFaces, PieceMaterials, read_faces};
 use super::mesh::ObjMesh;
 use super::prescan::Prescan;
 use crate::error::SceneError;
 use crate::mtl::parse_mtl;
-use crate::wavefront_text::{Line, index, located, numbers, warning};
+use crate::wavefront_text::{Line, located, warning};
 use illum_math::{Vec2, Vec3A};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -53,9 +55,6 @@ pub struct Builder<'a> {
     /// Material index of each name (a later definition of a name wins, as in tobj).
     by_name: HashMap<String, u32>,
     current: Option<u32>,
-    counts: [i64; 3], // v, vt, vn defined so far
-    /// Per corner of the current face: position, texture coordinate, normal.
-    refs: Vec<(u32, Option<u32>, Option<u32>)>,
     /// Fan triangles without area, and the line of the first.
     degenerate: (usize, u32),
 }
@@ -69,7 +68,6 @@ impl<'a> Builder<'a> {
         mtl_use: MtlUse,
         read_mtl: &'a MtlReader<'a>,
     ) -> Builder<'a> {
-        let cap = |n: u64| usize::try_from(n).unwrap_or(0);
         Builder {
             file,
             text,
@@ -78,13 +76,13 @@ impl<'a> Builder<'a> {
             mesh: ObjMesh {
                 file: file.to_path_buf(),
                 positions,
-                triangles: Vec::with_capacity(cap(scan.triangles)),
-                triangle_lines: Vec::with_capacity(cap(scan.triangles)),
-                triangle_materials: Vec::with_capacity(cap(scan.triangles)),
+                triangles: Vec::new(),
+                triangle_lines: Vec::new(),
+                triangle_materials: Vec::new(),
                 materials: Vec::new(),
                 normals,
                 triangle_normals: Vec::new(),
-                uvs: Vec::with_capacity(cap(scan.texcoords)),
+                uvs: Vec::new(),
                 triangle_uvs: Vec::new(),
                 warnings: Vec::new(),
             },
@@ -95,29 +93,70 @@ impl<'a> Builder<'a> {
             any_uvs: false,
             by_name: HashMap::new(),
             current: None,
-            counts: [0; 3],
-            refs: Vec::new(),
             degenerate: (0, 0),
         }
     }
 
-    /// One line of the file.
-    pub fn line(&mut self, line: &Line<'_>) -> Result<(), SceneError> {
-        match line.head() {
-            b"mtllib" => self.mtllib(line)?,
-            // Positions and normals are already in place (`vertices.rs`): only counted here,
-            // to resolve negative indices.
-            b"v" => self.counts[0] += 1,
-            b"vt" => {
-                let (x, _) = numbers(line.bytes);
-                self.mesh.uvs.push(Vec2::new(x[0], x[1]));
-                self.counts[1] += 1;
+    /// The faces (and `vt` lines): first the `mtllib` and `usemtl` lines in file order, in the
+    /// pieces that have them, for the material each piece starts with and each `usemtl`
+    /// selects; then every piece in parallel (`faces.rs`).
+    pub fn faces(&mut self, chunks: &[Chunk], scan: &Prescan) -> Result<(), SceneError> {
+        let mut materials = Vec::with_capacity(chunks.len());
+        for (c, p) in chunks.iter().zip(&scan.pieces) {
+            let mut m = PieceMaterials {
+                start: self.current,
+                after_usemtl: Vec::new(),
+            };
+            if p.material_lines {
+                for line in c.lines(self.text) {
+                    match line.head() {
+                        b"mtllib" => self.mtllib(&line)?,
+                        b"usemtl" => {
+                            self.usemtl(&line);
+                            m.after_usemtl.push(self.current);
+                        }
+                        _ => {}
+                    }
+                }
             }
-            b"vn" => self.counts[2] += 1,
-            b"usemtl" => self.usemtl(line),
-            b"f" => self.face(line)?,
-            _ => {}
+            materials.push(m);
         }
+        self.any_normals = scan.pieces.iter().any(|p| p.with_normals);
+        self.any_uvs = scan.pieces.iter().any(|p| p.with_uvs);
+        let n = usize::try_from(scan.triangles).unwrap_or(0);
+        let rows = |on: bool| if on { vec![[0u32; 3]; n] } else { Vec::new() };
+        let flat_count: u64 = scan.pieces.iter().map(|p| p.without_normals).sum();
+        let mesh = &mut self.mesh;
+        mesh.triangles = vec![[0; 3]; n];
+        mesh.triangle_lines = vec![0; n];
+        mesh.triangle_materials = vec![None; n];
+        mesh.triangle_uvs = rows(self.any_uvs);
+        mesh.triangle_normals = rows(self.any_normals);
+        self.flat = if self.any_normals {
+            vec![Vec3A::ZERO; usize::try_from(flat_count).unwrap_or(0)]
+        } else {
+            Vec::new()
+        };
+        mesh.uvs = vec![Vec2::ZERO; usize::try_from(self.texcoords_in_file).unwrap_or(0)];
+        let file = FileFaces {
+            file: self.file,
+            text: self.text,
+            positions: &mesh.positions,
+            any_normals: self.any_normals,
+            any_uvs: self.any_uvs,
+            normals: self.file_normals,
+            texcoords: self.texcoords_in_file,
+        };
+        let out = FaceArrays {
+            triangles: &mut mesh.triangles,
+            lines: &mut mesh.triangle_lines,
+            materials: &mut mesh.triangle_materials,
+            uv_rows: &mut mesh.triangle_uvs,
+            normal_rows: &mut mesh.triangle_normals,
+            flat: &mut self.flat,
+            texcoords: &mut mesh.uvs,
+        };
+        self.degenerate = read_faces(&file, chunks, &scan.pieces, &materials, out)?;
         Ok(())
     }
 
@@ -172,112 +211,6 @@ impl<'a> Builder<'a> {
             return;
         }
         self.current = self.by_name.get(&*name).copied();
-    }
-
-    /// `f v v v …`: fanned from its first vertex into triangles.
-    fn face(&mut self, line: &Line<'_>) -> Result<(), SceneError> {
-        // The prescan checked every reference: each resolves inside `counts`.
-        self.refs.clear();
-        let counts = self.counts;
-        let words = line
-            .bytes
-            .split(u8::is_ascii_whitespace)
-            .filter(|w| !w.is_empty());
-        for w in words.skip(1) {
-            let mut parts = w.split(|&b| b == b'/');
-            let resolve = |part: Option<&[u8]>, slot: usize| -> Option<u32> {
-                let i = index(part.filter(|p| !p.is_empty())?)?;
-                let k = if i < 0 { counts[slot] + i } else { i - 1 };
-                u32::try_from(k).ok()
-            };
-            let v = resolve(parts.next(), 0).unwrap_or(u32::MAX);
-            let vt = resolve(parts.next(), 1);
-            self.refs.push((v, vt, resolve(parts.next(), 2)));
-        }
-        let normals_given = self.refs.iter().all(|r| r.2.is_some());
-        if normals_given && !self.any_normals {
-            self.first_face_with_normals();
-        }
-        let uvs_given = self.refs.iter().all(|r| r.1.is_some());
-        if uvs_given && !self.any_uvs {
-            self.first_face_with_uvs();
-        }
-        for k in 1..self.refs.len().saturating_sub(1) {
-            let corners = [self.refs[0], self.refs[k], self.refs[k + 1]];
-            let t = corners.map(|r| r.0);
-            let at = |i: u32| self.mesh.positions.get(i as usize).copied();
-            let (Some(a), Some(b), Some(c)) = (at(t[0]), at(t[1]), at(t[2])) else {
-                return Err(located(
-                    self.file,
-                    self.text,
-                    line.span(),
-                    "f",
-                    "a face refers to a vertex that does not exist",
-                ));
-            };
-            // Kept in the mesh: the accelerator skips it and counts it
-            // (`bvh.mesh_degenerate_skipped`), so that count and this warning agree.
-            if illum_geometry::Triangle::new(a, b, c).is_none() {
-                if self.degenerate.0 == 0 {
-                    self.degenerate.1 = line.number;
-                }
-                self.degenerate.0 += 1;
-            }
-            let mesh = &mut self.mesh;
-            mesh.triangles.push(t);
-            mesh.triangle_lines.push(line.number);
-            mesh.triangle_materials.push(self.current);
-            if self.any_uvs {
-                // A face without coordinates: the appended (0, 0) at every corner.
-                let none = self.texcoords_in_file as u32;
-                mesh.triangle_uvs.push(corners.map(|r| r.1.unwrap_or(none)));
-            }
-            if !self.any_normals {
-                continue;
-            }
-            if normals_given {
-                mesh.triangle_normals
-                    .push(corners.map(|r| r.2.unwrap_or(0)));
-            } else {
-                // Flat: the face's own normal at its three corners (some other face of the
-                // file has vertex normals).
-                let k = self.flat_normal((b - a).cross(c - a));
-                self.mesh.triangle_normals.push([k; 3]);
-            }
-        }
-        Ok(())
-    }
-
-    /// The first face with vertex normals: every face before it becomes flat.
-    fn first_face_with_normals(&mut self) {
-        self.any_normals = true;
-        self.mesh
-            .triangle_normals
-            .reserve_exact(self.mesh.triangles.capacity());
-        for i in 0..self.mesh.triangles.len() {
-            let p = self.mesh.triangle(i);
-            let k = self.flat_normal((p[1] - p[0]).cross(p[2] - p[0]));
-            self.mesh.triangle_normals.push([k; 3]);
-        }
-    }
-
-    /// The first face with texture coordinates: every face before it gets `(0, 0)`.
-    fn first_face_with_uvs(&mut self) {
-        self.any_uvs = true;
-        let none = self.file_uvs_end();
-        let mesh = &mut self.mesh;
-        mesh.triangle_uvs.reserve_exact(mesh.triangles.capacity());
-        mesh.triangle_uvs.resize(mesh.triangles.len(), [none; 3]);
-    }
-
-    /// The index of the `(0, 0)` coordinate appended after the file's own at the end.
-    fn file_uvs_end(&self) -> u32 {
-        self.texcoords_in_file as u32
-    }
-
-    fn flat_normal(&mut self, n: Vec3A) -> u32 {
-        self.flat.push(n);
-        (self.file_normals + self.flat.len() as u64 - 1) as u32
     }
 
     /// The mesh, with its warnings.

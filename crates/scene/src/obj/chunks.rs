@@ -36,10 +36,15 @@ pub fn vertex_slot(head: &[u8]) -> Option<usize> {
 
 /// The pieces of `text`, in order, covering it.
 pub fn chunks(text: &[u8]) -> Vec<Chunk> {
+    chunks_of(text, PIECE_BYTES)
+}
+
+/// [`chunks`] of about `piece_bytes` each (tests cut small files into many pieces with it).
+pub fn chunks_of(text: &[u8], piece_bytes: usize) -> Vec<Chunk> {
     let mut ranges = Vec::new();
     let mut start = 0;
     while start < text.len() {
-        let mut end = (start + PIECE_BYTES).min(text.len());
+        let mut end = (start + piece_bytes.max(1)).min(text.len());
         if let Some(nl) = text[end..].iter().position(|&b| b == b'\n') {
             end += nl + 1;
         } else {

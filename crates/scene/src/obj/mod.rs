@@ -11,6 +11,7 @@
 
 mod build;
 mod chunks;
+mod faces;
 mod mesh;
 mod prescan;
 mod vertices;
@@ -20,7 +21,6 @@ pub use mesh::ObjMesh;
 
 use crate::error::SceneError;
 use crate::limits::Limits;
-use crate::wavefront_text::lines;
 use build::{Builder, MtlReader};
 use std::path::Path;
 
@@ -84,7 +84,38 @@ fn parse(
     mtl_use: MtlUse,
     read_mtl: &MtlReader<'_>,
 ) -> Result<ObjMesh, SceneError> {
-    let pieces = chunks::chunks(text);
+    parse_pieces(text, file, limits, mtl_use, read_mtl, chunks::chunks(text))
+}
+
+/// [`parse_obj`] over pieces of about `piece_bytes` (tests: any cut builds the same mesh).
+#[cfg(test)]
+fn parse_obj_in_pieces(
+    obj: &[u8],
+    path: &Path,
+    mtl: &[u8],
+    piece_bytes: usize,
+) -> Result<ObjMesh, SceneError> {
+    let mtl_path = path.with_extension("mtl");
+    let read_mtl = |_: &Path| Ok((mtl_path.clone(), mtl.to_vec()));
+    let pieces = chunks::chunks_of(obj, piece_bytes);
+    parse_pieces(
+        obj,
+        path,
+        &Limits::default(),
+        MtlUse::Required,
+        &read_mtl,
+        pieces,
+    )
+}
+
+fn parse_pieces(
+    text: &[u8],
+    file: &Path,
+    limits: &Limits,
+    mtl_use: MtlUse,
+    read_mtl: &MtlReader<'_>,
+    pieces: Vec<chunks::Chunk>,
+) -> Result<ObjMesh, SceneError> {
     let scan = prescan::prescan_obj(file, text, &pieces)?;
     limits
         .check_mesh(file, scan.triangles)
@@ -92,9 +123,7 @@ fn parse(
     let cap = |n: u64| usize::try_from(n).unwrap_or(0);
     let vertices = vertices::read_vertices(text, &pieces, cap(scan.positions), cap(scan.normals));
     let mut builder = Builder::new(file, text, &scan, vertices, mtl_use, read_mtl);
-    for line in lines(text) {
-        builder.line(&line)?;
-    }
+    builder.faces(&pieces, &scan)?;
     builder.finish()
 }
 

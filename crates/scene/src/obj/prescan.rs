@@ -17,19 +17,34 @@ pub struct Prescan {
     pub texcoords: u64,
     pub normals: u64,
     pub triangles: u64,
+    /// Per piece (`chunks.rs`), what the face pass needs to place its output.
+    pub pieces: Vec<PieceFaces>,
+}
+
+/// The faces of one piece, counted.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PieceFaces {
+    /// Triangles its faces fan into.
+    pub triangles: u64,
+    /// Of those, the triangles of faces without a normal at every corner (flat-shaded when
+    /// some face of the file has normals).
+    pub without_normals: u64,
+    /// Some face has a normal at every corner / a texture coordinate at every corner.
+    pub with_normals: bool,
+    pub with_uvs: bool,
+    /// The piece has `mtllib` or `usemtl` lines (read in order before the faces).
+    pub material_lines: bool,
 }
 
 /// Checks the pieces in parallel; the error is the one of the first bad line in the file (each
 /// piece stops at its first, and the first piece with one wins).
 pub fn prescan_obj(file: &Path, text: &[u8], chunks: &[Chunk]) -> Result<Prescan, SceneError> {
-    let triangles: Vec<Result<u64, SceneError>> = chunks
+    let scanned: Vec<Result<PieceFaces, SceneError>> = chunks
         .par_iter()
         .map(|c| prescan_lines(file, text, c.lines(text), c.before))
         .collect();
-    let mut total = 0u64;
-    for t in triangles {
-        total += t?;
-    }
+    let pieces = scanned.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let total = pieces.iter().map(|p| p.triangles).sum();
     let counts = chunks
         .last()
         .map_or([0; 3], |c| [0, 1, 2].map(|k| c.before[k] + c.inside[k]));
@@ -38,17 +53,18 @@ pub fn prescan_obj(file: &Path, text: &[u8], chunks: &[Chunk]) -> Result<Prescan
         texcoords: counts[1] as u64,
         normals: counts[2] as u64,
         triangles: total,
+        pieces,
     })
 }
 
-/// One piece: `counts` are the `v`, `vt`, `vn` defined before it; returns its triangles.
+/// One piece: `counts` are the `v`, `vt`, `vn` defined before it; returns its faces, counted.
 fn prescan_lines<'t>(
     file: &Path,
     text: &'t [u8],
     lines: impl Iterator<Item = Line<'t>>,
     mut counts: [i64; 3],
-) -> Result<u64, SceneError> {
-    let mut triangles = 0u64;
+) -> Result<PieceFaces, SceneError> {
+    let mut faces = PieceFaces::default();
     for line in lines {
         let mut ws = line.word_iter();
         let Some(head) = ws.next() else {
@@ -101,17 +117,28 @@ fn prescan_lines<'t>(
                         format!("a `{head}` element needs at least {least} vertices, found {n}"),
                     ));
                 }
+                let (mut normals, mut uvs) = (true, true);
                 for w in args {
                     check_face_vertex(file, text, &w, head, &counts)?;
+                    let mut parts = w.bytes.split(|&b| b == b'/').skip(1);
+                    uvs &= parts.next().is_some_and(|p| !p.is_empty());
+                    normals &= parts.next().is_some_and(|p| !p.is_empty());
                 }
                 if head == "f" {
-                    triangles += n as u64 - 2;
+                    let fan = n as u64 - 2;
+                    faces.triangles += fan;
+                    faces.with_normals |= normals;
+                    faces.with_uvs |= uvs;
+                    if !normals {
+                        faces.without_normals += fan;
+                    }
                 }
             }
+            "mtllib" | "usemtl" => faces.material_lines = true,
             _ => {}
         }
     }
-    Ok(triangles)
+    Ok(faces)
 }
 
 /// One `v`, `v/vt`, `v//vn` or `v/vt/vn` reference of a face, every index in range.

@@ -359,3 +359,48 @@ fn a_bad_line_in_a_later_piece_is_named_and_the_first_bad_line_wins() {
     assert!(e.contains(&format!("m.obj:{}:", second + 1)), "{e}");
     assert!(e.contains("`zero` is not a number"), "{e}");
 }
+
+#[test]
+fn any_cut_builds_what_one_piece_builds() {
+    // Everything whose reading depends on what came before: negative indices, materials
+    // switched (by name, to an unknown name, by a nameless `usemtl`) and an `mtllib` read
+    // midway, faces with and without normals (flat normals numbered in file order) and
+    // coordinates, polygons, zero-area fans. Cut into pieces down to one line each, the mesh,
+    // its warnings included, is the one piece's.
+    let mtl = b"newmtl red\nKd 1 0 0\nnewmtl blue\nKd 0 0 1\n";
+    let mut obj = String::from("# cuts\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\n");
+    for r in 0..40 {
+        let y = r as f32;
+        obj += &format!(
+            "v 0 {y} 1\nv 1 {y} 1.5\nv 1 {} 2\nv 0 {} 1\n",
+            y + 1.0,
+            y + 1.0
+        );
+        obj += &format!("vt {} 0\nvt 1 {}\nvn 0 0 1\nvn 0.5 0.5 {r}\n", r % 3, r % 5);
+        match r % 7 {
+            0 => obj += "mtllib m.mtl\nusemtl red\n",
+            2 => obj += "usemtl blue\n",
+            4 => obj += "usemtl\n",
+            5 => obj += "usemtl green\n",
+            _ => {}
+        }
+        obj += "f -4/-2/-1 -3/-1/-2 -2/-2/-1 -1/-1/-2\n";
+        obj += "f -4 -3 -2\n";
+        obj += "f -4//-1 -4//-1 -3//-2\n";
+        if r % 3 == 0 {
+            obj += "f -1/-1 -2/-2 -3/-1 -4/-2 -1/-1\n";
+        }
+    }
+    let whole = super::parse_obj_in_pieces(obj.as_bytes(), Path::new("m.obj"), mtl, 1 << 20)
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(!whole.triangle_normals.is_empty() && !whole.triangle_uvs.is_empty());
+    assert!(whole.warnings.len() >= 2, "{:?}", whole.warnings);
+    for piece_bytes in [1000, 97, 1] {
+        let cut = super::parse_obj_in_pieces(obj.as_bytes(), Path::new("m.obj"), mtl, piece_bytes)
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert!(
+            cut == whole,
+            "pieces of {piece_bytes} bytes build another mesh"
+        );
+    }
+}
