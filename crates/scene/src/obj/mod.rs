@@ -1,10 +1,10 @@
-//! OBJ meshes into triangles, in two passes over the file's bytes: `prescan` checks every
-//! line the renderer relies on and counts what to allocate, the estimated memory of the mesh
-//! ([`crate::limits::mesh_bytes`]) is checked against the limits, then `vertices` parses the
-//! `v` and `vn` lines and `build` the faces straight into the mesh's arrays, reading the MTL
-//! files ([`crate::mtl`]) as `mtllib` names them. A separate pass keeps the building one free
-//! of checks and of parser-side buffers. The prescan and the vertex lines run over pieces of
-//! the file in parallel (`chunks`), with the results of one sequential pass.
+//! OBJ meshes into triangles, in two passes over the file's bytes, each over ~1 MB pieces of it
+//! in parallel (`chunks`) with the results of one sequential pass: `prescan` checks every line
+//! the renderer relies on, counts what to allocate and writes the `v` and `vn` values it parsed
+//! into place; the estimated memory of the mesh ([`crate::limits::mesh_bytes`]) is checked
+//! against the limits; then `build` reads the `mtllib` and `usemtl` lines in order (the MTL
+//! files through [`crate::mtl`]) and `faces` the faces and `vt` lines straight into the mesh's
+//! arrays. A separate pass keeps the building one free of checks and of parser-side buffers.
 //!
 //! API for the scene loader (`[[object]] kind = "mesh"`): [`load_obj_with`] (or [`load_obj`]
 //! with the default limits) returns an [`ObjMesh`].
@@ -14,7 +14,6 @@ mod chunks;
 mod faces;
 mod mesh;
 mod prescan;
-mod vertices;
 
 pub use build::MtlUse;
 pub use mesh::ObjMesh;
@@ -22,6 +21,7 @@ pub use mesh::ObjMesh;
 use crate::error::SceneError;
 use crate::limits::Limits;
 use build::{Builder, MtlReader};
+use illum_math::Vec3A;
 use std::path::Path;
 
 /// Loads an OBJ file (and the MTL files it needs, beside it) within the default limits.
@@ -116,12 +116,19 @@ fn parse_pieces(
     read_mtl: &MtlReader<'_>,
     pieces: Vec<chunks::Chunk>,
 ) -> Result<ObjMesh, SceneError> {
-    let scan = prescan::prescan_obj(file, text, &pieces)?;
+    // Sized by the pieces' line counts: at most 16 bytes per `v` or `vn` line of a file already
+    // within the memory limit.
+    let defined = pieces
+        .last()
+        .map_or([0; 3], |c| [0, 1, 2].map(|k| c.before[k] + c.inside[k]));
+    let cap = |n: i64| usize::try_from(n).unwrap_or(0);
+    let mut positions = vec![Vec3A::ZERO; cap(defined[0])];
+    let mut normals = vec![Vec3A::ZERO; cap(defined[2])];
+    let scan = prescan::prescan_obj(file, text, &pieces, &mut positions, &mut normals)?;
     limits
         .check_mesh(file, scan.triangles)
         .map_err(|e| SceneError::new(file, None, "", e.message))?;
-    let cap = |n: u64| usize::try_from(n).unwrap_or(0);
-    let vertices = vertices::read_vertices(text, &pieces, cap(scan.positions), cap(scan.normals));
+    let vertices = (positions, normals);
     let mut builder = Builder::new(file, text, &scan, vertices, mtl_use, read_mtl);
     builder.faces(&pieces, &scan)?;
     builder.finish()

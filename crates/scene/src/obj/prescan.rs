@@ -7,13 +7,13 @@
 use super::chunks::Chunk;
 use crate::error::SceneError;
 use crate::wavefront_text::{Line, Word, finite_number, index, located};
+use illum_math::Vec3A;
 use rayon::prelude::*;
 use std::path::Path;
 
-/// How many positions, texture coordinates and normals the file defines and how many triangles its faces fan into
+/// How many texture coordinates and normals the file defines and how many triangles its faces fan into
 /// (so the building pass allocates each array once, exactly).
 pub struct Prescan {
-    pub positions: u64,
     pub texcoords: u64,
     pub normals: u64,
     pub triangles: u64,
@@ -36,12 +36,29 @@ pub struct PieceFaces {
     pub material_lines: bool,
 }
 
-/// Checks the pieces in parallel; the error is the one of the first bad line in the file (each
-/// piece stops at its first, and the first piece with one wins).
-pub fn prescan_obj(file: &Path, text: &[u8], chunks: &[Chunk]) -> Result<Prescan, SceneError> {
-    let scanned: Vec<Result<PieceFaces, SceneError>> = chunks
-        .par_iter()
-        .map(|c| prescan_lines(file, text, c.lines(text), c.before))
+/// Checks the pieces in parallel, and writes the `v` and `vn` values it has parsed to check them
+/// into `positions` and `normals` (`v x y z w` divided by `w`; each piece its own run, placed by
+/// the counts before it): one parse of half the numbers of a typical mesh file instead of two.
+/// The error is the one of the first bad line in the file (each piece stops at its first, and
+/// the first piece with one wins).
+pub fn prescan_obj(
+    file: &Path,
+    text: &[u8],
+    chunks: &[Chunk],
+    positions: &mut [Vec3A],
+    normals: &mut [Vec3A],
+) -> Result<Prescan, SceneError> {
+    let mut runs = Vec::with_capacity(chunks.len());
+    let (mut p_rest, mut n_rest) = (positions, normals);
+    for c in chunks {
+        let (ps, pr) = std::mem::take(&mut p_rest).split_at_mut(c.inside[0] as usize);
+        let (ns, nr) = std::mem::take(&mut n_rest).split_at_mut(c.inside[2] as usize);
+        runs.push((c, ps, ns));
+        (p_rest, n_rest) = (pr, nr);
+    }
+    let scanned: Vec<Result<PieceFaces, SceneError>> = runs
+        .into_par_iter()
+        .map(|(c, ps, ns)| prescan_lines(file, text, c.lines(text), c.before, (ps, ns)))
         .collect();
     let pieces = scanned.into_iter().collect::<Result<Vec<_>, _>>()?;
     let total = pieces.iter().map(|p| p.triangles).sum();
@@ -49,7 +66,6 @@ pub fn prescan_obj(file: &Path, text: &[u8], chunks: &[Chunk]) -> Result<Prescan
         .last()
         .map_or([0; 3], |c| [0, 1, 2].map(|k| c.before[k] + c.inside[k]));
     Ok(Prescan {
-        positions: counts[0] as u64,
         texcoords: counts[1] as u64,
         normals: counts[2] as u64,
         triangles: total,
@@ -57,14 +73,17 @@ pub fn prescan_obj(file: &Path, text: &[u8], chunks: &[Chunk]) -> Result<Prescan
     })
 }
 
-/// One piece: `counts` are the `v`, `vt`, `vn` defined before it; returns its faces, counted.
+/// One piece: `counts` are the `v`, `vt`, `vn` defined before it; its positions and normals go
+/// to `ps` and `ns`; returns its faces, counted.
 fn prescan_lines<'t>(
     file: &Path,
     text: &'t [u8],
     lines: impl Iterator<Item = Line<'t>>,
     mut counts: [i64; 3],
+    (ps, ns): (&mut [Vec3A], &mut [Vec3A]),
 ) -> Result<PieceFaces, SceneError> {
     let mut faces = PieceFaces::default();
+    let (mut pi, mut ni) = (0, 0);
     for line in lines {
         let mut ws = line.word_iter();
         let Some(head) = ws.next() else {
@@ -90,8 +109,12 @@ fn prescan_lines<'t>(
                     ));
                 }
                 let mut last = (0.0, 0..0);
-                for w in args {
+                let mut x = [0.0f32; 4];
+                for (k, w) in args.enumerate() {
                     last = (finite_number(file, text, &w, head)?, w.span);
+                    if let Some(slot) = x.get_mut(k) {
+                        *slot = last.0;
+                    }
                 }
                 if head == "v" && n == 4 && last.0 == 0.0 {
                     return Err(located(
@@ -101,6 +124,18 @@ fn prescan_lines<'t>(
                         "v",
                         "the weight w of a vertex must not be 0",
                     ));
+                }
+                let v = Vec3A::new(x[0], x[1], x[2]);
+                match slot {
+                    0 => {
+                        ps[pi] = if n == 4 { v / x[3] } else { v };
+                        pi += 1;
+                    }
+                    2 => {
+                        ns[ni] = v;
+                        ni += 1;
+                    }
+                    _ => {}
                 }
                 counts[slot] += 1;
             }
