@@ -73,7 +73,29 @@ fn read_file(path: &Path, limits: &Limits) -> Result<Vec<u8>, String> {
             limits.max_memory
         ));
     }
-    std::fs::read(path).map_err(|e| format!("cannot read the file: {e}"))
+    read_in_parallel(path, meta.len()).map_err(|e| format!("cannot read the file: {e}"))
+}
+
+/// The file's `len` bytes, large files in pieces read by the pool at once: copying a 77 MB file
+/// out of the page cache on one thread was a twentieth of a 1M-triangle load.
+#[cfg_attr(not(unix), allow(unused_variables))]
+fn read_in_parallel(path: &Path, len: u64) -> std::io::Result<Vec<u8>> {
+    const PIECE: usize = 8 << 20;
+    #[cfg(unix)]
+    if let Ok(len) = usize::try_from(len)
+        && len > PIECE
+    {
+        use rayon::prelude::*;
+        use std::os::unix::fs::FileExt;
+        let file = std::fs::File::open(path)?;
+        let mut bytes = vec![0u8; len];
+        bytes
+            .par_chunks_mut(PIECE)
+            .enumerate()
+            .try_for_each(|(k, piece)| file.read_exact_at(piece, (k * PIECE) as u64))?;
+        return Ok(bytes);
+    }
+    std::fs::read(path)
 }
 
 /// The two passes: check and count, check the memory limit, build.

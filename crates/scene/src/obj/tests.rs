@@ -404,3 +404,19 @@ fn any_cut_builds_what_one_piece_builds() {
         );
     }
 }
+
+#[test]
+fn a_large_file_read_in_pieces_is_the_file() {
+    // 20 MB and a few bytes: three pieces, the last one short; a pattern that no piece shares.
+    let path = std::env::temp_dir().join(format!("illum-read-{}.bin", std::process::id()));
+    let bytes: Vec<u8> = (0..20_000_003u32)
+        .map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8)
+        .collect();
+    std::fs::write(&path, &bytes).unwrap();
+    let got = super::read_in_parallel(&path, bytes.len() as u64).unwrap();
+    // A file shorter than it was measured is an error, not a zero-padded read.
+    let short = super::read_in_parallel(&path, bytes.len() as u64 + 1);
+    std::fs::remove_file(&path).unwrap();
+    assert!(got == bytes, "the bytes read differ");
+    assert!(short.is_err());
+}
