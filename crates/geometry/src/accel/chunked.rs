@@ -70,6 +70,17 @@ pub(crate) fn build_chunked(
     let mut order: Vec<u32> = (0..n as u32).collect();
     let ranges = median_split(&mut order, &centroids, &padded, CHUNKS);
     drop(centroids);
+    // Each chunk's primitives in ascending order: the chunk's boxes are then read nearly in
+    // memory order, not at the random places a median selection leaves them (every box a cache
+    // miss on a 64 MB primitive array). PLOC orders them by Morton code itself.
+    let mut rest = &mut order[..];
+    let mut parts = Vec::with_capacity(ranges.len());
+    for r in &ranges {
+        let (part, tail) = std::mem::take(&mut rest).split_at_mut(r.len());
+        parts.push(part);
+        rest = tail;
+    }
+    parts.into_par_iter().for_each(|part| part.sort_unstable());
     // The root first: it needs each chunk's box, and the chunk roots follow it in slot order.
     // (Box unions are exact min/max, so the parallel folds give the serial result.)
     let boxes: Vec<Aabb> = ranges

@@ -133,8 +133,8 @@ impl RayFrame {
         let lo = lo - w;
         let hi = hi + w;
         Aabb::new(
-            Vec3A::new(lo.x.next_down(), lo.y.next_down(), lo.z.next_down()),
-            Vec3A::new(hi.x.next_up(), hi.y.next_up(), hi.z.next_up()),
+            Vec3A::new(next_down(lo.x), next_down(lo.y), next_down(lo.z)),
+            Vec3A::new(next_up(hi.x), next_up(hi.y), next_up(hi.z)),
         )
     }
 
@@ -232,5 +232,65 @@ impl RayFrame {
         let t_in = ta.min(tb).max_element();
         let t_out = ta.max(tb).min_element();
         (t_in <= t_out && t_out >= 0.0 && t_in <= ray.tmax).then_some(ray)
+    }
+}
+
+/// `f32::next_up`, bit for bit (NaN and +∞ unchanged, ±0 to the smallest subnormal), as selects
+/// rather than branches: a million boxes of mixed-sign coordinates mispredict the sign branch
+/// about half the time, which made the padded box the build's most expensive small function.
+#[inline]
+fn next_up(x: f32) -> f32 {
+    let bits = x.to_bits();
+    // One step away from zero for a positive pattern, toward it for a negative one.
+    let stepped = bits.wrapping_add(1u32.wrapping_sub((bits >> 31) << 1));
+    let next = if bits & 0x7fff_ffff == 0 { 1 } else { stepped };
+    let keep = x.is_nan() || bits == f32::INFINITY.to_bits();
+    f32::from_bits(if keep { bits } else { next })
+}
+
+/// `f32::next_down`, bit for bit: `next_down(x) = −next_up(−x)`.
+#[inline]
+fn next_down(x: f32) -> f32 {
+    -next_up(-x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn next_up_and_down_are_std_s_bit_for_bit() {
+        let specials = [
+            0.0f32,
+            -0.0,
+            f32::MIN_POSITIVE,
+            -f32::MIN_POSITIVE,
+            f32::from_bits(1),
+            f32::from_bits(0x8000_0001),
+            f32::MAX,
+            f32::MIN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            -f32::NAN,
+            f32::from_bits(0x7fc0_1234),
+            1.0,
+            -1.0,
+        ];
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let random = (0..2_000_000).map(|_| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            f32::from_bits((x >> 32) as u32)
+        });
+        for v in specials.into_iter().chain(random) {
+            assert_eq!(next_up(v).to_bits(), v.next_up().to_bits(), "up {v:e}");
+            assert_eq!(
+                next_down(v).to_bits(),
+                v.next_down().to_bits(),
+                "down {v:e}"
+            );
+        }
     }
 }

@@ -296,6 +296,14 @@ impl PackedPrim {
 
     /// Conservative world bounds, before the BVH's padding.
     pub fn bounds(&self, tables: &Tables) -> (Vec3A, Vec3A) {
+        // Plain and mesh triangles straight from the stored vertices (the build asks for every
+        // primitive's box several times; decoding the whole shape first is most of the cost).
+        if matches!(
+            self.kind_table >> KIND_SHIFT,
+            TRIANGLE | MESH_TRI | MASKED_MESH_TRI
+        ) {
+            return self.geom.bounds();
+        }
         match self.shape() {
             PrimShape::Sphere(s) => {
                 // c ± r rounded outward: the f32 sum may round inward by half an ulp.
