@@ -16,7 +16,8 @@
 //! `is_x86_feature_detected!` said the CPU has it, SSE2 which every x86-64 CPU has. The need,
 //! measured (docs/performance.md, "Triangle meshes: what each change bought"): the AVX2 loops
 //! take the 256² knot render from 298.3 M to 208.6 M instructions (callgrind), and
-//! `benches/mesh_render.rs` times the query pass at each level.
+//! `benches/mesh_render.rs` times the query pass at each level (1M-triangle knot, 2 threads:
+//! AVX2 178.6 ms against SSE2's 212.8 ms, 1.20×).
 #![allow(unsafe_code)]
 
 use super::best::Best;
