@@ -5,6 +5,9 @@ use obvhs::aabb::Aabb;
 use rayon::prelude::*;
 use std::ops::Range;
 
+/// Centroid bins per axis for the split's area estimate.
+const BINS: usize = 32;
+
 /// Splits `ids` (a permutation of `0..ids.len()`) into `parts` (a power of two) equal halves,
 /// recursively, at a centroid median — on the axis whose two halves' boxes (`bounds`) have the
 /// least summed surface area, the split that overlaps least (on the 1M-triangle knot it keeps
@@ -23,7 +26,6 @@ pub(super) fn median_split(
     bounds: &(impl Fn(u32) -> Aabb + Sync),
     parts: usize,
 ) -> Vec<Range<usize>> {
-    const BINS: usize = 32;
     type Bins = ([[usize; BINS]; 3], [[Aabb; BINS]; 3]);
     let n = ids.len();
     // (range in `ids`, parts it is still to be cut into)
@@ -108,39 +110,10 @@ pub(super) fn median_split(
                     return vec![(r, k)];
                 }
                 let mid = ids.len() / 2;
-                let mut best = (f32::INFINITY, 0);
-                for axis in 0..3 {
-                    // The bin holding the median goes to both sides of the estimate.
-                    let mut seen = 0;
-                    let m = (0..BINS)
-                        .find(|&j| {
-                            seen += count[axis][j];
-                            seen > mid
-                        })
-                        .unwrap_or(BINS - 1);
-                    let union = |r: Range<usize>| {
-                        boxes[axis][r]
-                            .iter()
-                            .fold(Aabb::empty(), |acc, b| acc.union(b))
-                            .half_area()
-                    };
-                    let cost = union(0..m + 1) + union(m..BINS);
-                    if cost < best.0 {
-                        best = (cost, axis);
-                    }
-                }
-                let axis = best.1;
-                // Order-preserving integer keys (f32 total order, then index) make the selection
-                // a plain integer one.
-                let ordered = |x: f32| {
-                    let b = x.to_bits();
-                    if b >> 31 == 1 { !b } else { b | 0x8000_0000 }
-                };
+                let axis = best_axis(&count, &boxes, mid);
                 let mut keys: Vec<u64> = ids
                     .iter()
-                    .map(|&i| {
-                        (u64::from(ordered(centroids[i as usize][axis])) << 32) | u64::from(i)
-                    })
+                    .map(|&i| centroid_key(centroids, i, axis))
                     .collect();
                 keys.select_nth_unstable(mid);
                 for (id, key) in ids.iter_mut().zip(&keys) {
@@ -152,6 +125,40 @@ pub(super) fn median_split(
             .collect();
     }
     level.into_iter().map(|(r, _)| r).collect()
+}
+
+/// The axis whose two halves at the median have the least summed half-box area, estimated from
+/// the bins (the bin holding the median goes to both sides).
+fn best_axis(count: &[[usize; BINS]; 3], boxes: &[[Aabb; BINS]; 3], mid: usize) -> usize {
+    let mut best = (f32::INFINITY, 0);
+    for axis in 0..3 {
+        let mut seen = 0;
+        let m = (0..BINS)
+            .find(|&j| {
+                seen += count[axis][j];
+                seen > mid
+            })
+            .unwrap_or(BINS - 1);
+        let union = |r: Range<usize>| {
+            boxes[axis][r]
+                .iter()
+                .fold(Aabb::empty(), |acc, b| acc.union(b))
+                .half_area()
+        };
+        let cost = union(0..m + 1) + union(m..BINS);
+        if cost < best.0 {
+            best = (cost, axis);
+        }
+    }
+    best.1
+}
+
+/// Primitive `i`'s selection key on `axis`: its centroid as an order-preserving integer (f32
+/// total order), then its index, so the median selection is a plain integer one with no ties.
+fn centroid_key(centroids: &[[f32; 3]], i: u32, axis: usize) -> u64 {
+    let b = centroids[i as usize][axis].to_bits();
+    let ordered = if b >> 31 == 1 { !b } else { b | 0x8000_0000 };
+    (u64::from(ordered) << 32) | u64::from(i)
 }
 
 #[cfg(test)]
@@ -170,7 +177,6 @@ mod tests {
         if parts <= 1 || ids.len() < 2 {
             return std::iter::once(offset..offset + ids.len()).collect();
         }
-        const BINS: usize = 32;
         // Every reduction below is a count, a min/max or a box union: exact and order-free, so the
         // parallel passes give the serial result whatever the thread count.
         let (lo, hi) = ids
@@ -228,37 +234,10 @@ mod tests {
                 (count, boxes)
             });
         let mid = ids.len() / 2;
-        let mut best = (f32::INFINITY, 0);
-        for k in 0..3 {
-            // The bin holding the median goes to both sides of the estimate.
-            let mut seen = 0;
-            let m = (0..BINS)
-                .find(|&j| {
-                    seen += count[k][j];
-                    seen > mid
-                })
-                .unwrap_or(BINS - 1);
-            let union = |r: Range<usize>| {
-                boxes[k][r]
-                    .iter()
-                    .fold(Aabb::empty(), |acc, b| acc.union(b))
-                    .half_area()
-            };
-            let cost = union(0..m + 1) + union(m..BINS);
-            if cost < best.0 {
-                best = (cost, k);
-            }
-        }
-        let axis = best.1;
-        // Order-preserving integer keys (f32 total order, then index) make the selection a plain
-        // integer one.
-        let ordered = |x: f32| {
-            let b = x.to_bits();
-            if b >> 31 == 1 { !b } else { b | 0x8000_0000 }
-        };
+        let axis = best_axis(&count, &boxes, mid);
         let mut keys: Vec<u64> = ids
             .par_iter()
-            .map(|&i| (u64::from(ordered(centroids[i as usize][axis])) << 32) | u64::from(i))
+            .map(|&i| centroid_key(centroids, i, axis))
             .collect();
         keys.select_nth_unstable(mid);
         ids.par_iter_mut()
