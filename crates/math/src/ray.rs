@@ -25,7 +25,10 @@ impl Ray {
         // 1e±19: rescale by the largest component first so the result is unit to an ulp.
         let len2 = dir.length_squared();
         let dir = if (1e-30..=1e30).contains(&len2) {
-            dir.try_normalize()?
+            // `try_normalize` without its test: for |d|² in this range (glam's `length_recip`
+            // squares `d` as `length_squared` does) 1/|d| lies in [1e-15, 1e15], finite and
+            // positive, so the test always passes and the product is its result, bit for bit.
+            dir * dir.length_recip()
         } else {
             let m = dir.abs().max_element();
             if !(m > 0.0 && m.is_finite()) {

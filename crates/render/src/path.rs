@@ -85,6 +85,25 @@ impl Tracer<'_> {
     pub fn path_radiance_with_differential(
         &self,
         ray: &Ray,
+        diff: Option<RayDifferential>,
+        stream: &mut SampleStream,
+        stats: &mut RenderStats,
+    ) -> Rgb {
+        // The common scene (no area light, no differential: no image texture) gets a loop of
+        // its own, without the emitter tests and the differential carried per bounce.
+        if diff.is_none() && self.plan.emitters.is_empty() {
+            self.trace_path::<true>(ray, None, stream, stats)
+        } else {
+            self.trace_path::<false>(ray, diff, stream, stats)
+        }
+    }
+
+    /// The path loop; `PLAIN`: the plan has no emitters and `diff` is `None` (so it stays
+    /// `None`), which the loop then need not test.
+    #[inline(always)]
+    fn trace_path<const PLAIN: bool>(
+        &self,
+        ray: &Ray,
         mut diff: Option<RayDifferential>,
         stream: &mut SampleStream,
         stats: &mut RenderStats,
@@ -100,7 +119,7 @@ impl Tracer<'_> {
         let mut from: Option<BsdfVertex> = None;
         loop {
             let hit = world.accel.closest_hit(&ray, f32::INFINITY);
-            if !self.plan.emitters.is_empty() {
+            if !PLAIN && !self.plan.emitters.is_empty() {
                 let t_max = hit.as_ref().map_or(f32::INFINITY, |h| h.t);
                 if let Some((i, e)) = nearest_emitter(world, &self.plan.emitters, &ray, t_max) {
                     if e.front {
@@ -110,7 +129,8 @@ impl Tracer<'_> {
                     break;
                 }
             }
-            let Some(hit) = hit else {
+            // By reference: the record stays where the query wrote it.
+            let Some(hit) = hit.as_ref() else {
                 if self.plan.environment {
                     out += throughput * world.background;
                 }
@@ -119,7 +139,13 @@ impl Tracer<'_> {
             stats.refine_fallbacks += u64::from(hit.refine_fallback);
             let m = &world.materials[hit.material as usize];
             let mut scratch = None;
-            let at = material_at(world, &hit, m, diff.as_ref(), &mut scratch);
+            let at = material_at(
+                world,
+                &hit,
+                m,
+                if PLAIN { None } else { diff.as_ref() },
+                &mut scratch,
+            );
             let m = at.material;
             let o = orient(&hit, m);
             let v = -ray.dir;
@@ -144,12 +170,14 @@ impl Tracer<'_> {
             else {
                 break;
             };
-            from = (by_lobes && !self.plan.emitters.is_empty()).then(|| BsdfVertex {
-                origin: hit.point,
-                pdf: lobes.pdf(o.shading, dir, v),
-                first: bounces == 0,
-            });
-            diff = diff.and_then(|d| Self::carry(&hit, &o, m, d, &ray, dir));
+            if !PLAIN {
+                from = (by_lobes && !self.plan.emitters.is_empty()).then(|| BsdfVertex {
+                    origin: hit.point,
+                    pdf: lobes.pdf(o.shading, dir, v),
+                    first: bounces == 0,
+                });
+                diff = diff.and_then(|d| Self::carry(&hit, &o, m, d, &ray, dir));
+            }
             throughput *= weight;
             if throughput == Rgb::ZERO {
                 break;
@@ -166,7 +194,7 @@ impl Tracer<'_> {
                     // Emitters are opaque; the ones it meets were counted by light sampling.
                     let emitters = &self.plan.emitters;
                     if !world.accel.occluded(&last, f32::INFINITY)
-                        && !emitter_blocks(world, emitters, &last, f32::INFINITY, None)
+                        && (PLAIN || !emitter_blocks(world, emitters, &last, f32::INFINITY, None))
                     {
                         out += throughput * world.background;
                     }

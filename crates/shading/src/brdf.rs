@@ -251,11 +251,14 @@ impl<'a> Lobes<'a> {
             if !(dir.dot(n) > 0.0) {
                 return None;
             }
-            // kd/π·cos over cos/π.
-            return Some(Scatter {
-                dir,
-                weight: self.kd / self.p_diffuse,
-            });
+            // kd/π·cos over cos/π; the division by a probability of exactly 1 (no specular
+            // lobe) is skipped, `kd / 1` being `kd`.
+            let weight = if self.p_diffuse == 1.0 {
+                self.kd
+            } else {
+                self.kd / self.p_diffuse
+            };
+            return Some(Scatter { dir, weight });
         }
         let p_s = 1.0 - self.p_diffuse;
         let ks = self.m.specular;
