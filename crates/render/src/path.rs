@@ -141,13 +141,13 @@ impl Tracer<'_> {
             let mut scratch = None;
             let at = material_at(
                 world,
-                &hit,
+                hit,
                 m,
                 if PLAIN { None } else { diff.as_ref() },
                 &mut scratch,
             );
             let m = at.material;
-            let o = orient(&hit, m);
+            let o = orient(hit, m);
             let v = -ray.dir;
             let lobes = Lobes::new(m, at.diffuse, self.settings.model);
             let at_cap = bounces >= max_depth;
@@ -157,7 +157,7 @@ impl Tracer<'_> {
                     first: bounces == 0,
                     bsdf_follows: self.plan.scatter && !at_cap,
                 };
-                out += throughput * self.next_event(&hit, &o, v, &lobes, vertex, stream, stats);
+                out += throughput * self.next_event(hit, &o, v, &lobes, vertex, stream, stats);
             }
             if at_cap && !self.plan.environment {
                 break;
@@ -165,8 +165,7 @@ impl Tracer<'_> {
             // A bounce's four numbers at once, two per hash: the branch choice (reused for
             // the lobe), the direction, and Russian roulette.
             let u: [f32; 4] = stream.next_array();
-            let Some((dir, weight, kind, by_lobes)) =
-                self.scatter(&hit, &o, &ray, &lobes, u, stats)
+            let Some((dir, weight, kind, by_lobes)) = self.scatter(hit, &o, &ray, &lobes, u, stats)
             else {
                 break;
             };
@@ -176,7 +175,7 @@ impl Tracer<'_> {
                     pdf: lobes.pdf(o.shading, dir, v),
                     first: bounces == 0,
                 });
-                diff = diff.and_then(|d| Self::carry(&hit, &o, m, d, &ray, dir));
+                diff = diff.and_then(|d| Self::carry(hit, &o, m, d, &ray, dir));
             }
             throughput *= weight;
             if throughput == Rgb::ZERO {
