@@ -7,7 +7,7 @@
 //! re-hits the surface in 33–50 % of rays at |p| = 1e4 (docs/robustness.md, calibration B); this
 //! does not.
 
-use crate::float::{next_float_down, next_float_up};
+use crate::float::{next_float_down, next_float_up, positive_finite};
 use crate::ray::Ray;
 use glam::Vec3A;
 
@@ -61,7 +61,7 @@ pub fn spawn_ray(p: Vec3A, p_error: Vec3A, n_geom: Vec3A, dir: Vec3A) -> Option<
 pub fn spawn_ray_to(p: Vec3A, p_error: Vec3A, n_geom: Vec3A, target: Vec3A) -> Option<(Ray, f32)> {
     let origin = offset_ray_origin(p, p_error, n_geom, target - p);
     let (ray, dist) = Ray::toward(origin, target - origin)?;
-    if !(dist > 0.0 && dist.is_finite()) {
+    if !positive_finite(dist) {
         return None;
     }
     Some((ray, dist * (1.0 - SHADOW_EPSILON)))

@@ -2,6 +2,7 @@
 //! and area lights (`crate::area`) whose radiance is their `Ld` = `Ls`.
 
 use crate::area::AreaLight;
+use illum_math::float::{non_negative_finite, positive_finite};
 use illum_math::{Rgb, Vec3A};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -95,49 +96,9 @@ impl Light {
     }
 }
 
-/// `x > 0 && x.is_finite()` on the bits (the positive subnormals and normals): LLVM compiles
-/// the float form to a classification of a dozen instructions, once per light per vertex.
-#[inline(always)]
-fn positive_finite(x: f32) -> bool {
-    x.to_bits().wrapping_sub(1) < f32::MAX.to_bits()
-}
-
-/// `x >= 0 && x.is_finite()` on the bits: `+0` up to `f32::MAX`, and `−0`.
-#[inline(always)]
-fn non_negative_finite(x: f32) -> bool {
-    let bits = x.to_bits();
-    bits <= f32::MAX.to_bits() || bits == (-0.0f32).to_bits()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// The bit tests decide as the float tests do, at every class boundary.
-    #[test]
-    fn bit_tests_are_the_float_tests() {
-        let tiny = f32::from_bits(1);
-        for x in [
-            0.0f32,
-            -0.0,
-            tiny,
-            -tiny,
-            f32::MIN_POSITIVE,
-            1.0,
-            -1.0,
-            f32::MAX,
-            f32::MIN,
-            f32::INFINITY,
-            f32::NEG_INFINITY,
-            f32::NAN,
-            -f32::NAN,
-            f32::from_bits(0x7fc0_0001),
-            f32::from_bits(0xffff_ffff),
-        ] {
-            assert_eq!(positive_finite(x), x > 0.0 && x.is_finite(), "{x:e}");
-            assert_eq!(non_negative_finite(x), x >= 0.0 && x.is_finite(), "{x:e}");
-        }
-    }
 
     fn point(att: [f32; 3]) -> Light {
         Light {
