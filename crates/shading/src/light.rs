@@ -2,6 +2,7 @@
 //! and area lights (`crate::area`) whose radiance is their `Ld` = `Ls`.
 
 use crate::area::AreaLight;
+use illum_math::float::{non_negative_finite, positive_finite};
 use illum_math::{Rgb, Vec3A};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -74,7 +75,7 @@ impl Light {
             LightKind::Point { position } => {
                 let to = position - p;
                 let distance = to.length();
-                if !(distance > 0.0 && distance.is_finite()) {
+                if !positive_finite(distance) {
                     return None;
                 }
                 // Unit to within 2 ulps; normalising again would cost a second square root
@@ -85,7 +86,7 @@ impl Light {
                 } else {
                     self.attenuation_at(distance)
                 };
-                (attenuation.is_finite() && attenuation >= 0.0).then_some(Incidence {
+                non_negative_finite(attenuation).then_some(Incidence {
                     l,
                     distance,
                     attenuation,
