@@ -151,13 +151,12 @@ impl SrgbTable {
         if linear >= self.lower[255] {
             return 255;
         }
-        // Here 0 < linear < 1: its bucket lies in the table, the bucket's code is at most
-        // its own (the encode is monotone), and `lower[255] > linear` ends the walk.
-        let mut k = usize::from(self.first[(linear.to_bits() >> BUCKET_SHIFT) as usize]);
-        while linear >= self.lower[k + 1] {
-            k += 1;
-        }
-        k as u8
+        // Here 0 < linear < 1: its bucket lies in the table, and the bucket's code is its own
+        // or one less, since no bucket holds two thresholds
+        // (`no_bucket_holds_two_thresholds`): one comparison, no loop. `k < 255`, because
+        // `linear < lower[255]`.
+        let k = self.first[(linear.to_bits() >> BUCKET_SHIFT) as usize];
+        k + u8::from(linear >= self.lower[usize::from(k) + 1])
     }
 }
 
@@ -173,24 +172,37 @@ pub fn film_to_srgb8(film: &Film) -> Vec<u8> {
 }
 
 /// 8-bit sRGB bytes of the film after `tone` (exposure and tone curve), row-major RGB.
+///
+/// Runs on the current rayon pool in runs of [`SRGB_RUN`] pixels: the conversion happens after
+/// the render, on one thread it was a twentieth of a whole 800×600 Whitted process's
+/// instructions (callgrind), and every byte depends on its own pixel only.
 pub fn film_to_srgb8_toned(film: &Film, tone: &Tone) -> Vec<u8> {
+    use rayon::prelude::*;
     let table = SrgbTable::get();
     // Three bytes per pixel written in place (a `flat_map` collect pushes byte by byte).
     let mut out = vec![0u8; 3 * film.pixels.len()];
-    let rgb = out.chunks_exact_mut(3).zip(&film.pixels);
-    if tone.is_identity() {
-        // The encode clamps by itself: no transform, so the default PNG keeps its bytes.
-        for (o, p) in rgb {
-            o.copy_from_slice(&[table.encode(p.x), table.encode(p.y), table.encode(p.z)]);
-        }
-    } else {
-        let e = |v: f32| table.encode(tone.map(v));
-        for (o, p) in rgb {
-            o.copy_from_slice(&[e(p.x), e(p.y), e(p.z)]);
-        }
-    }
+    out.par_chunks_mut(3 * SRGB_RUN)
+        .zip(film.pixels.par_chunks(SRGB_RUN))
+        .for_each(|(bytes, pixels)| {
+            let rgb = bytes.chunks_exact_mut(3).zip(pixels);
+            if tone.is_identity() {
+                // The encode clamps by itself: no transform, so the default PNG keeps its bytes.
+                for (o, p) in rgb {
+                    o.copy_from_slice(&[table.encode(p.x), table.encode(p.y), table.encode(p.z)]);
+                }
+            } else {
+                let e = |v: f32| table.encode(tone.map(v));
+                for (o, p) in rgb {
+                    o.copy_from_slice(&[e(p.x), e(p.y), e(p.z)]);
+                }
+            }
+        });
     out
 }
+
+/// Pixels per task of [`film_to_srgb8_toned`]: 48 KiB of output, thousands of times a task's
+/// cost in the pool.
+const SRGB_RUN: usize = 1 << 14;
 
 /// Writes the film as an 8-bit sRGB PNG, clamped (no exposure, no tone curve).
 pub fn write_png(target: &Path, film: &Film) -> io::Result<()> {
@@ -441,6 +453,39 @@ mod tests {
         }
         assert_eq!(table.encode(0.5), 188);
         assert_eq!(table.encode(1.0), 255);
+    }
+
+    /// The premise of `SrgbTable::encode`'s single step: consecutive thresholds in [0, 1] lie
+    /// in different buckets, so a value is at most one threshold above its bucket's code.
+    #[test]
+    fn no_bucket_holds_two_thresholds() {
+        let table = SrgbTable::new();
+        for k in 2..256 {
+            let (a, b) = (table.lower[k - 1].to_bits(), table.lower[k].to_bits());
+            assert!(
+                a >> BUCKET_SHIFT < b >> BUCKET_SHIFT,
+                "thresholds {} and {k} share bucket {}",
+                k - 1,
+                b >> BUCKET_SHIFT
+            );
+        }
+    }
+
+    /// A film converted in several runs gives the bytes of the per-pixel encode, toned or not.
+    #[test]
+    fn conversion_over_runs_is_per_pixel() {
+        let (w, h) = (300u32, 120u32);
+        let mut film = Film::new(w, h, crate::film::PixelWindow::full(w, h));
+        for (i, p) in film.pixels.iter_mut().enumerate() {
+            let x = i as f32 / (w * h) as f32;
+            *p = illum_math::Rgb::new(x, 1.3 * x - 0.1, (7.0 * x).fract());
+        }
+        assert!(film.pixels.len() > 2 * SRGB_RUN);
+        let bytes = film_to_srgb8(&film);
+        for (i, p) in film.pixels.iter().enumerate() {
+            let want = [srgb_encode(p.x), srgb_encode(p.y), srgb_encode(p.z)];
+            assert_eq!(bytes[3 * i..3 * i + 3], want, "pixel {i}");
+        }
     }
 
     /// Exhaustive over [0, 1] (about 1.07e9 values, a minute in release): run with

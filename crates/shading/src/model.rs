@@ -67,13 +67,29 @@ impl ReflectionModel {
 /// `x^e` for `x ≥ 0`, without the `powf` call where its value is known: `pow(+0, e) = +0`
 /// for every `e > 0` (C99 F.9.4.4), and half the directions about a lobe give `x = +0`. Only
 /// `+0`: `pow(−0, e)` is `−0` for an odd integer `e`.
+///
+/// The other known value is an underflow to `+0`: away from the highlight of a sharp lobe
+/// (`(v·r)^200` is below f32's smallest subnormal, 2^-149, for `v·r < 0.595`) glibc's `powf`
+/// leaves its fast path to raise the underflow (`__math_uflowf`), which in a Whitted render
+/// cost two thirds as much again as the `powf` calls themselves (`perf`). For a normal
+/// `x = 2^k·(1 + f)` in (0, 1), `log2 x ≤ k + f/ln 2` (from `ln(1 + f) ≤ f`), so when
+/// `e·(k + 1.4428·f) < −160` the exact power is below 2^-160, ten binades under the
+/// smallest subnormal, and `powf`'s correctly rounded-from-double result is `+0`
+/// (`phong_power_is_powf_bit_for_bit` checks both shortcuts against `powf`).
 #[inline]
 fn phong_power(x: f32, e: f32) -> f32 {
-    if x.to_bits() == 0 && e > 0.0 {
-        0.0
-    } else {
-        x.powf(e)
+    let bits = x.to_bits();
+    if bits == 0 && e > 0.0 {
+        return 0.0;
     }
+    if (0x0080_0000..0x3f80_0000).contains(&bits) {
+        let k = ((bits >> 23) as i32 - 127) as f32;
+        let f = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000) - 1.0;
+        if e * (k + 1.4428 * f) < -160.0 {
+            return 0.0;
+        }
+    }
+    x.powf(e)
 }
 
 #[cfg(test)]
@@ -124,6 +140,38 @@ mod tests {
             }
         }
         assert_eq!((-0.0f32).powf(3.0).to_bits(), (-0.0f32).to_bits());
+        // The underflow shortcut: every 997th f32 in [0, 1] against exponents about its
+        // threshold (where x^e crosses 2^-160 and the subnormals) and the special ones.
+        let exponents = [
+            1e-3f32,
+            1.0,
+            2.0,
+            10.0,
+            60.0,
+            149.0,
+            150.0,
+            160.0,
+            199.0,
+            200.0,
+            201.0,
+            1000.0,
+            1e6,
+            f32::INFINITY,
+            f32::NAN,
+        ];
+        let mut shortcuts = 0;
+        for bits in (0..=1.0f32.to_bits()).step_by(997) {
+            let x = f32::from_bits(bits);
+            for e in exponents {
+                let p = x.powf(e);
+                assert_eq!(phong_power(x, e).to_bits(), p.to_bits(), "{x:e}^{e}");
+                shortcuts += usize::from(p == 0.0);
+            }
+        }
+        assert!(
+            shortcuts > 100_000,
+            "the underflow cases were reached: {shortcuts}"
+        );
     }
 
     #[test]
