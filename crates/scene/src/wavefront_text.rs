@@ -40,24 +40,37 @@ pub fn lines(text: &[u8]) -> impl Iterator<Item = Line<'_>> {
 
 /// The lines of `text[range]` (the range starting at a line's first byte), numbered from
 /// `first_number`, their offsets in the whole `text`: a piece of a file read in parallel.
+/// The same lines as `split(|&b| b == b'\n')` (an empty last line after a final break), found
+/// by `memchr`'s vector search rather than a byte-by-byte predicate, which was a fifth of a
+/// 1M-triangle OBJ's reading time (`perf`).
 pub fn lines_at(
     text: &[u8],
     range: std::ops::Range<usize>,
     first_number: u32,
 ) -> impl Iterator<Item = Line<'_>> {
-    let mut offset = range.start;
-    text[range]
-        .split(|&b| b == b'\n')
-        .enumerate()
-        .map(move |(i, l)| {
-            let start = offset;
-            offset += l.len() + 1;
-            Line {
-                number: first_number + i as u32,
-                start,
-                bytes: l.strip_suffix(b"\r").unwrap_or(l),
+    let (mut offset, end, mut number) = (range.start, range.end, first_number);
+    let mut done = false;
+    std::iter::from_fn(move || {
+        if done {
+            return None;
+        }
+        let rest = &text[offset..end];
+        let l = match memchr::memchr(b'\n', rest) {
+            Some(len) => &rest[..len],
+            None => {
+                done = true;
+                rest
             }
-        })
+        };
+        let line = Line {
+            number,
+            start: offset,
+            bytes: l.strip_suffix(b"\r").unwrap_or(l),
+        };
+        offset += l.len() + 1;
+        number += 1;
+        Some(line)
+    })
 }
 
 impl<'t> Line<'t> {
@@ -118,9 +131,8 @@ pub fn numbers(line: &[u8]) -> ([f32; 4], usize) {
         .filter(|w| !w.is_empty());
     for w in words.skip(1) {
         if let Some(slot) = x.get_mut(n) {
-            *slot = std::str::from_utf8(w)
-                .ok()
-                .and_then(|s| s.parse().ok())
+            *slot = short_decimal(w)
+                .or_else(|| std::str::from_utf8(w).ok().and_then(|s| s.parse().ok()))
                 .unwrap_or(f32::NAN);
         }
         n += 1;
@@ -140,6 +152,9 @@ pub fn located(
 
 /// A number that parses and is finite, or an error at the word.
 pub fn finite_number(file: &Path, text: &[u8], w: &Word<'_>, key: &str) -> Result<f32, SceneError> {
+    if let Some(x) = short_decimal(w.bytes) {
+        return Ok(x);
+    }
     let err = |m: String| located(file, text, w.span.clone(), key, m);
     let x: f32 = w
         .str()
@@ -149,6 +164,46 @@ pub fn finite_number(file: &Path, text: &[u8], w: &Word<'_>, key: &str) -> Resul
         return Err(err(format!("`{}` is not a finite number", w.shown())));
     }
     Ok(x)
+}
+
+/// `text` as `f32::from_str` reads it, for the numbers exporters write (`-0.998027`: a sign,
+/// digits, a point, at most ten decimals, a significand below 2^24); `None` for any other
+/// form, which the caller hands to the standard parser. Both the significand `m` and `10^k`
+/// (`k ≤ 10`: 5^10 < 2^24) are exact f32s, so the one IEEE division `m / 10^k` is the
+/// correctly rounded value of the decimal, as `from_str` gives it (Clinger 1990's fast path,
+/// which the standard parser also takes, after a UTF-8 check and a general scan that cost a
+/// 1M-triangle OBJ's vertex lines two thirds of their reading time, callgrind).
+pub fn short_decimal(text: &[u8]) -> Option<f32> {
+    const POW10: [f32; 11] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10];
+    let (negative, body) = match text {
+        [b'-', rest @ ..] => (true, rest),
+        [b'+', rest @ ..] => (false, rest),
+        _ => (false, text),
+    };
+    // Digits before and after the point in two plain loops; up to 19 digits cannot overflow
+    // a u64 (10^19 < 2^64), and more are refused below before `m` is used.
+    let digit = |i: usize| body.get(i).filter(|b| b.is_ascii_digit());
+    let (mut m, mut i) = (0u64, 0);
+    while let Some(&d) = digit(i) {
+        m = m.wrapping_mul(10).wrapping_add(u64::from(d - b'0'));
+        i += 1;
+    }
+    let whole = i;
+    let mut k = 0;
+    if body.get(i) == Some(&b'.') {
+        i += 1;
+        while let Some(&d) = digit(i) {
+            m = m.wrapping_mul(10).wrapping_add(u64::from(d - b'0'));
+            i += 1;
+        }
+        k = i - whole - 1;
+    }
+    let digits = whole + k;
+    if i != body.len() || digits == 0 || digits > 19 || m >= 1 << 24 || k >= POW10.len() {
+        return None;
+    }
+    let x = m as f32 / POW10[k];
+    Some(if negative { -x } else { x })
 }
 
 /// A warning as one located line, `FILE:LINE: `key`: message`.
@@ -181,6 +236,116 @@ pub fn index(part: &[u8]) -> Option<i64> {
 
 #[cfg(test)]
 mod tests {
+    /// The lines are `split`'s, with their numbers and offsets, whatever the range.
+    #[test]
+    fn lines_are_the_pieces_between_line_breaks() {
+        let text = b"v 1 2 3\r\n\nf 1 2 3\n\n# end\r\nlast";
+        for (start, first) in [(0, 1), (9, 3), (10, 3), (text.len(), 7)] {
+            for end in [text.len(), text.len() - 4, 18] {
+                if end < start {
+                    continue;
+                }
+                let got: Vec<_> = super::lines_at(text, start..end, first)
+                    .map(|l| (l.number, l.start, l.bytes.to_vec()))
+                    .collect();
+                let mut offset = start;
+                let want: Vec<_> = text[start..end]
+                    .split(|&b| b == b'\n')
+                    .enumerate()
+                    .map(|(i, l)| {
+                        let s = offset;
+                        offset += l.len() + 1;
+                        (
+                            first + i as u32,
+                            s,
+                            l.strip_suffix(b"\r").unwrap_or(l).to_vec(),
+                        )
+                    })
+                    .collect();
+                assert_eq!(got, want, "{start}..{end}");
+            }
+        }
+    }
+
+    /// Wherever the fast path answers, it is `f32::from_str`'s value bit for bit; it answers
+    /// for the exporters' forms, and leaves the rest (exponents, long significands, more than
+    /// ten decimals, words that are not numbers) to the standard parser.
+    #[test]
+    fn short_decimals_read_as_the_standard_parser_reads_them() {
+        let same = |s: &str| {
+            let fast = super::short_decimal(s.as_bytes());
+            if let Some(x) = fast {
+                let std: f32 = s
+                    .parse()
+                    .unwrap_or_else(|_| panic!("{s:?} is not a number"));
+                assert_eq!(x.to_bits(), std.to_bits(), "{s:?}");
+            }
+            fast.is_some()
+        };
+        for s in [
+            "0",
+            "-0",
+            "+0",
+            "0.0",
+            "-0.000000",
+            "1.",
+            ".5",
+            "-.5",
+            "+.5",
+            "1.220000",
+            "-0.998027",
+            "16777215",
+            "0.16777215",
+            "1677721.5",
+            "123.4567",
+            "0.1234567",
+            "0.0000000001",
+            "9.999999",
+        ] {
+            assert!(same(s), "{s:?} takes the fast path");
+        }
+        for s in [
+            "",
+            "-",
+            "+",
+            ".",
+            "-.",
+            "1.2.3",
+            "1e5",
+            "1E-3",
+            "inf",
+            "NaN",
+            "16777216",
+            "0.00000000001",
+            "12345678901",
+            "99999999999999999999",
+            " 1",
+            "1 ",
+            "--1",
+            "1-",
+            "0x10",
+            "١",
+        ] {
+            assert!(!same(s), "{s:?} goes to the standard parser");
+        }
+        // Random significands and decimal counts, printed as exporters print them.
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut taken = 0;
+        for _ in 0..400_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let m = (state >> 40) as u32 % (1 << 25);
+            let k = (state >> 20) as usize % 12;
+            let digits = format!("{m:0>width$}", width = k + 1);
+            let (int, frac) = digits.split_at(digits.len() - k);
+            let sign = ["", "-", "+"][(state % 3) as usize];
+            taken += usize::from(same(&format!("{sign}{int}.{frac}")));
+            taken += usize::from(same(&format!("{sign}{m}")));
+        }
+        assert!(taken > 400_000, "the fast path answered {taken} times");
+    }
+
     #[test]
     fn indices_read_as_the_standard_parser_reads_them() {
         for s in [

@@ -154,10 +154,9 @@ fn prescan_lines<'t>(
                 }
                 let (mut normals, mut uvs) = (true, true);
                 for w in args {
-                    check_face_vertex(file, text, &w, head, &counts)?;
-                    let mut parts = w.bytes.split(|&b| b == b'/').skip(1);
-                    uvs &= parts.next().is_some_and(|p| !p.is_empty());
-                    normals &= parts.next().is_some_and(|p| !p.is_empty());
+                    let [uv, normal] = check_face_vertex(file, text, &w, head, &counts)?;
+                    uvs &= uv;
+                    normals &= normal;
                 }
                 if head == "f" {
                     let fan = n as u64 - 2;
@@ -176,28 +175,38 @@ fn prescan_lines<'t>(
     Ok(faces)
 }
 
-/// One `v`, `v/vt`, `v//vn` or `v/vt/vn` reference of a face, every index in range.
+/// One `v`, `v/vt`, `v//vn` or `v/vt/vn` reference of a face, every index in range; whether
+/// it names a texture coordinate and a normal.
 fn check_face_vertex(
     file: &Path,
     text: &[u8],
     w: &Word<'_>,
     key: &str,
     counts: &[i64; 3],
-) -> Result<(), SceneError> {
+) -> Result<[bool; 2], SceneError> {
     let err = |m: String| located(file, text, w.span.clone(), key, m);
     // Quoted only in an error: escaping every reference of a 1M-face file cost a tenth of
     // its load.
     let shown = || w.shown();
-    let parts = w.bytes.split(|&b| b == b'/');
-    if w.bytes.split(|&b| b == b'/').count() > 3 || w.bytes.first().is_none_or(|&b| b == b'/') {
-        return Err(err(format!(
+    let not_a_reference = || {
+        err(format!(
             "`{}` is not a vertex reference (v, v/vt, v//vn or v/vt/vn)",
             shown()
-        )));
+        ))
+    };
+    // The parts between slashes, split once (a fourth part is no reference).
+    let mut parts: [&[u8]; 3] = [&[]; 3];
+    let mut n = 0;
+    for part in w.bytes.split(|&b| b == b'/') {
+        *parts.get_mut(n).ok_or_else(not_a_reference)? = part;
+        n += 1;
+    }
+    if w.bytes.first().is_none_or(|&b| b == b'/') {
+        return Err(not_a_reference());
     }
     const WHAT: [&str; 3] = ["vertex", "texture coordinate", "normal"];
     const WHATS: [&str; 3] = ["vertices", "texture coordinates", "normals"];
-    for (slot, part) in parts.enumerate() {
+    for (slot, &part) in parts[..n].iter().enumerate() {
         if part.is_empty() {
             continue; // `v//vn`: no texture coordinate
         }
@@ -230,5 +239,5 @@ fn check_face_vertex(
             )));
         }
     }
-    Ok(())
+    Ok([!parts[1].is_empty(), !parts[2].is_empty()])
 }
