@@ -194,6 +194,24 @@ fn triangle_bits(p: &PackedPrim) -> Option<[u32; 9]> {
     }
 }
 
+/// A triangle's bits' hash and its index, ordered as the pair `(hash, index)`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+struct HashIndex(u64, u32);
+
+impl rdst::RadixKey for HashIndex {
+    const LEVELS: usize = 12;
+
+    /// Byte `level` of `hash · 2^32 + index`, least significant first (rdst's order).
+    #[inline]
+    fn get_level(&self, level: usize) -> u8 {
+        if level < 4 {
+            (self.1 >> (8 * level)) as u8
+        } else {
+            (self.0 >> (8 * (level - 4))) as u8
+        }
+    }
+}
+
 /// FNV-1a over the nine words: only a sort key (equal bits ⇒ equal hash; collisions are
 /// resolved by comparing the bits).
 fn hash9(k: &[u32; 9]) -> u64 {
@@ -209,17 +227,23 @@ fn hash9(k: &[u32; 9]) -> u64 {
 /// by the bits: for a 1M-triangle mesh a fraction of the map's transient memory (figures in
 /// docs/performance.md, "Memory").
 fn dedupe_triangles(ex: &mut Expanded) {
-    let mut order: Vec<(u64, u32)> = ex
+    let mut order: Vec<HashIndex> = ex
         .prims
         .par_iter()
         .enumerate()
-        .filter_map(|(i, p)| triangle_bits(p).map(|k| (hash9(&k), i as u32)))
+        .filter_map(|(i, p)| triangle_bits(p).map(|k| HashIndex(hash9(&k), i as u32)))
         .collect();
     if order.len() < 2 {
         return;
     }
-    // The pairs are distinct (the index is in each), so every sort gives the same order.
-    order.par_sort_unstable();
+    // The pairs are distinct (the index is in each), so every sort gives the same order. A
+    // radix sort of the 12 key bytes (the comparison sort was 7 % of a 1M-triangle build's
+    // samples, `perf`), by rdst's in-place sorts: its default out-of-place passes added their
+    // 16-byte-per-triangle buffer to the process's peak.
+    {
+        use rdst::RadixSort;
+        order.radix_sort_builder().with_low_mem_tuner().sort();
+    }
     // dup_of[i] = the kept primitive that primitive i duplicates (u32::MAX: kept).
     let mut dup_of: Vec<u32> = Vec::new();
     let mut run = 0;
@@ -289,6 +313,32 @@ fn dedupe_triangles(ex: &mut Expanded) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The radix sort orders the pairs as the comparison sort does: by hash, then index, with
+    /// hashes that differ in any one byte and runs of equal hashes.
+    #[test]
+    fn radix_order_is_the_pairs_order() {
+        use rdst::RadixSort;
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let pairs: Vec<HashIndex> = (0..60_000u32)
+            .map(|i| {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                let hash = match i % 3 {
+                    0 => state,
+                    1 => 0xff << (8 * (state % 8)),
+                    _ => state % 7,
+                };
+                HashIndex(hash, (state >> 32) as u32 ^ i.wrapping_mul(0x9e37_79b9))
+            })
+            .collect();
+        let mut want = pairs.clone();
+        want.sort_unstable();
+        let mut got = pairs;
+        got.radix_sort_builder().with_low_mem_tuner().sort();
+        assert_eq!(got, want);
+    }
     use crate::shape::TriangleMesh;
     use std::sync::Arc;
 
