@@ -119,13 +119,18 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
     }
     let t_write = Instant::now();
     interrupt.writing();
-    write_image(
-        &a.output,
-        format,
-        &out.film,
-        &scene.settings.tone(),
-        &attributes,
-    )?;
+    // On the render's pool, whose threads are awake: the PNG's sRGB conversion runs on the
+    // current pool, and the global one may not exist yet (a small scene's load does not start
+    // it) or may sleep on a halted vCPU.
+    pool.install(|| {
+        write_image(
+            &a.output,
+            format,
+            &out.film,
+            &scene.settings.tone(),
+            &attributes,
+        )
+    })?;
     let write_seconds = t_write.elapsed().as_secs_f64();
     if a.verbose {
         eprintln!("write: {write_seconds:.3} s -> {}", a.output.display());
