@@ -174,7 +174,7 @@ pub fn film_to_srgb8(film: &Film) -> Vec<u8> {
 /// 8-bit sRGB bytes of the film after `tone` (exposure and tone curve), row-major RGB.
 ///
 /// Runs on the current rayon pool in runs of [`SRGB_RUN`] pixels: the conversion happens after
-/// the render, on one thread it was a twentieth of a whole 800×600 Whitted process's
+/// the render, on one thread it was 3.8 % of a whole 800×600 Whitted process's
 /// instructions (callgrind), and every byte depends on its own pixel only.
 pub fn film_to_srgb8_toned(film: &Film, tone: &Tone) -> Vec<u8> {
     use rayon::prelude::*;
