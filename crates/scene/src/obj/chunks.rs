@@ -24,6 +24,13 @@ impl Chunk {
     }
 }
 
+/// The `v`, `vt`, `vn` lines of the whole file, from its pieces.
+pub fn defined(chunks: &[Chunk]) -> [i64; 3] {
+    chunks
+        .last()
+        .map_or([0; 3], |c| [0, 1, 2].map(|k| c.before[k] + c.inside[k]))
+}
+
 /// The slot of a vertex-data line (`v` 0, `vt` 1, `vn` 2).
 pub fn vertex_slot(head: &[u8]) -> Option<usize> {
     match head {

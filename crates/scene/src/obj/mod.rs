@@ -140,9 +140,7 @@ fn parse_pieces(
 ) -> Result<ObjMesh, SceneError> {
     // Sized by the pieces' line counts: at most 16 bytes per `v` or `vn` line of a file already
     // within the memory limit.
-    let defined = pieces
-        .last()
-        .map_or([0; 3], |c| [0, 1, 2].map(|k| c.before[k] + c.inside[k]));
+    let defined = chunks::defined(&pieces);
     let cap = |n: i64| usize::try_from(n).unwrap_or(0);
     let mut positions = vec![Vec3A::ZERO; cap(defined[0])];
     let mut normals = vec![Vec3A::ZERO; cap(defined[2])];

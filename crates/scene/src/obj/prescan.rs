@@ -62,9 +62,7 @@ pub fn prescan_obj(
         .collect();
     let pieces = scanned.into_iter().collect::<Result<Vec<_>, _>>()?;
     let total = pieces.iter().map(|p| p.triangles).sum();
-    let counts = chunks
-        .last()
-        .map_or([0; 3], |c| [0, 1, 2].map(|k| c.before[k] + c.inside[k]));
+    let counts = super::chunks::defined(chunks);
     Ok(Prescan {
         texcoords: counts[1] as u64,
         normals: counts[2] as u64,
