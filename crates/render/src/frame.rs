@@ -7,7 +7,7 @@ use crate::adaptive::render_tile_adaptive;
 use crate::camera::Camera;
 use crate::film::{Film, PixelWindow};
 use crate::integrator::Tracer;
-use crate::pixel::fixed_pixel;
+use crate::pixel::{fixed_pixel, pinhole_centres};
 use crate::plan::EffectPlan;
 use crate::settings::{AaMode, IntegratorKind, RenderSettings};
 use crate::stats::RenderStats;
@@ -432,6 +432,13 @@ fn render_tile(
     } else {
         (1, 0..1)
     };
+    if spp == 1
+        && range == (0..1)
+        && camera.lens().is_none()
+        && s.integrator != IntegratorKind::Path
+    {
+        return packet_tile(tracer, camera, target, cancel, stats);
+    }
     for (j, y) in (tile.y0..tile.y1).enumerate() {
         for (i, x) in (tile.x0..tile.x1).enumerate() {
             // One relaxed load per pixel, nothing next to the samples.
@@ -443,6 +450,49 @@ fn render_tile(
                 return None;
             }
             target.rows[j][i] = fixed_pixel(tracer, camera, (x, y), spp, range.clone(), &mut stats);
+        }
+    }
+    Some(stats)
+}
+
+/// [`render_tile`] for one sample at each pixel centre through a pinhole, local or Whitted:
+/// the tile in blocks of 4 × 2 pixels, each block's camera rays traced as one packet
+/// ([`pinhole_centres`]; the same pixels as [`fixed_pixel`]'s).
+fn packet_tile(
+    tracer: &Tracer<'_>,
+    camera: &Camera,
+    target: &mut TileTarget<'_, '_>,
+    cancel: Option<&AtomicBool>,
+    mut stats: RenderStats,
+) -> Option<RenderStats> {
+    const W: u32 = 4;
+    let tile = target.tile;
+    for y0 in (tile.y0..tile.y1).step_by(2) {
+        let y1 = (y0 + 2).min(tile.y1);
+        let j0 = (y0 - tile.y0) as usize;
+        for x0 in (tile.x0..tile.x1).step_by(W as usize) {
+            // One relaxed load per block, nothing next to the samples.
+            if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+                // A cancelled tile stays black, as if never started.
+                for row in &mut target.rows[..(y1 - tile.y0) as usize] {
+                    row.fill(Rgb::ZERO);
+                }
+                return None;
+            }
+            let x1 = (x0 + W).min(tile.x1);
+            let mut pixels = [(0, 0); 2 * W as usize];
+            let mut n = 0;
+            for y in y0..y1 {
+                for x in x0..x1 {
+                    pixels[n] = (x, y);
+                    n += 1;
+                }
+            }
+            let mut out = [Rgb::ZERO; 2 * W as usize];
+            pinhole_centres(tracer, camera, &pixels[..n], &mut out[..n], &mut stats);
+            for (&(x, y), v) in pixels[..n].iter().zip(out) {
+                target.rows[j0 + (y - y0) as usize][(x - tile.x0) as usize] = v;
+            }
         }
     }
     Some(stats)

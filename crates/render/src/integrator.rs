@@ -92,8 +92,24 @@ impl Tracer<'_> {
         stats: &mut RenderStats,
         deepest: &mut u32,
     ) -> Rgb {
-        *deepest = (*deepest).max(depth);
         let hit = self.world.accel.closest_hit(ray, f32::INFINITY);
+        self.radiance_at_hit((ray, diff), hit, depth, weight, stream, stats, deepest)
+    }
+
+    /// [`Tracer::radiance_with_differential`] given the ray's closest hit `hit` (as
+    /// `Accel::closest_hit(ray, ∞)` returns it): camera rays traced as a packet come in here.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn radiance_at_hit(
+        &self,
+        (ray, diff): (&Ray, Option<&RayDifferential>),
+        hit: Option<SurfaceHit>,
+        depth: u32,
+        weight: Rgb,
+        stream: &mut SampleStream,
+        stats: &mut RenderStats,
+        deepest: &mut u32,
+    ) -> Rgb {
+        *deepest = (*deepest).max(depth);
         if let Some(e) = self.emitter_seen(ray, hit.as_ref()) {
             return e;
         }

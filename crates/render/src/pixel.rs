@@ -154,6 +154,79 @@ pub(crate) fn sample(
     }
 }
 
+/// The pixel centres `pixels` (at most `Accel::PACKET`), one sample each through a pinhole
+/// under the local or Whitted integrator: what [`fixed_pixel`] gives them with one sample, bit
+/// for bit, with their camera rays traced as one packet (`Accel::closest_hits`).
+pub(crate) fn pinhole_centres(
+    tracer: &Tracer<'_>,
+    camera: &Camera,
+    pixels: &[(u32, u32)],
+    out: &mut [Rgb],
+    stats: &mut RenderStats,
+) {
+    const N: usize = illum_geometry::Accel::PACKET;
+    debug_assert!(camera.lens().is_none() && pixels.len() <= N && out.len() == pixels.len());
+    let s = tracer.settings;
+    let mut rays = [None; N];
+    for (r, &(x, y)) in rays.iter_mut().zip(pixels) {
+        stats.samples += 1;
+        *r = camera.ray(x as f32 + 0.5, y as f32 + 0.5, s.width, s.height);
+        match r {
+            Some(_) => stats.rays.camera += 1,
+            None => stats.nonfinite_samples += 1,
+        }
+    }
+    out.fill(Rgb::ZERO);
+    let Some(first) = rays.iter().flatten().next().copied() else {
+        return;
+    };
+    // The traced rays packed to the front, each with its pixel's place.
+    let mut traced = [first; N];
+    let mut place = [0; N];
+    let mut n = 0;
+    for (k, r) in rays.iter().enumerate() {
+        if let Some(r) = r {
+            (traced[n], place[n]) = (*r, k);
+            n += 1;
+        }
+    }
+    let mut hits = [None; N];
+    tracer
+        .world
+        .accel
+        .closest_hits(&traced[..n], f32::INFINITY, &mut hits[..n]);
+    // `sample`'s differential spacing, whatever the plan did to the sample count.
+    let spacing = 1.0 / (s.spp.max(1) as f32).sqrt();
+    for ((ray, hit), &k) in traced[..n].iter().zip(hits).zip(&place) {
+        let (x, y) = pixels[k];
+        // What `sample` does after its ray, for the pinhole's sample 0.
+        let mut stream = SampleStream::of_pixel(SampleStream::pixel_hash(x, y), 0, s.seed);
+        let diff = if tracer.world.textures.images.is_empty() {
+            None
+        } else {
+            let centre = (x as f32 + 0.5, y as f32 + 0.5);
+            sample_differential(camera, centre, (s.width, s.height), spacing, None)
+        };
+        let mut deepest = 0;
+        let value = tracer.radiance_at_hit(
+            (ray, diff.as_ref()),
+            hit,
+            0,
+            Rgb::ONE,
+            &mut stream,
+            stats,
+            &mut deepest,
+        );
+        stats.record_tree_depth(deepest);
+        out[k] = if value.is_finite() {
+            value
+        } else {
+            stats.nonfinite_samples += 1;
+            Rgb::ZERO
+        };
+    }
+}
+
 /// Pixel `(x, y)` as the box-filtered mean of its samples `range` of `spp` stratified jittered
 /// ones (1 = the pixel centre); the jitter depends only on the pixel, the sample index and the
 /// seed, so a slice `A..B` traces the samples a render of all `spp` traces.

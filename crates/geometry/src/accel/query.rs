@@ -6,6 +6,7 @@ use super::best::Best;
 use super::frame::{Prepared, RayFrame};
 use super::prim::{PackedPrim, Tables};
 use super::types::{Accel, Tree};
+use super::wide::packet::{PACKET, octant_inv4};
 use super::wide::{self, ClosestQuery, OcclusionQuery};
 use crate::shape::{Plane, ShapeHit, WatertightRay};
 use crate::{MaterialId, SurfaceHit};
@@ -125,6 +126,127 @@ impl Accel {
         }
     }
 
+    /// The most rays [`Accel::closest_hits`] and [`Accel::occluded_rays`] take at once.
+    pub const PACKET: usize = PACKET;
+
+    /// [`Accel::closest_hit`] of each of up to [`Accel::PACKET`] rays: `out[i]` for `rays[i]`,
+    /// the same hits bit for bit. Where the tree is the CWBVH, the rays of one octant are traced
+    /// as one packet (`wide/packet.rs`), which reads each node once for all of them.
+    pub fn closest_hits(&self, rays: &[Ray], t_max: f32, out: &mut [Option<SurfaceHit>]) {
+        assert!(rays.len() <= PACKET && out.len() == rays.len());
+        let Tree::Wide(bvh) = &self.tree else {
+            for (o, r) in out.iter_mut().zip(rays) {
+                *o = self.closest_hit(r, t_max);
+            }
+            return;
+        };
+        let preps: [Option<Prepared>; PACKET] =
+            std::array::from_fn(|i| rays.get(i).and_then(|r| self.frame.prepare(r, t_max)));
+        let (mut bvh_rays, mut active) = self.packet_rays(&preps);
+        if active == 0 {
+            for (o, r) in out.iter_mut().zip(rays) {
+                *o = finish_closest(r, t_max, None, &self.planes, &self.prims, &self.tables);
+            }
+            return;
+        }
+        let lead = preps[active.trailing_zeros() as usize].expect("an active ray");
+        let filler = Some(lead.ray);
+        let pray: [Ray; PACKET] =
+            std::array::from_fn(|i| preps[i].map(|p| p.ray).or(filler).expect("an active ray"));
+        let wrays: [WatertightRay; PACKET] = std::array::from_fn(|i| WatertightRay::new(&pray[i]));
+        let mut qs: [ClosestQuery; PACKET] = std::array::from_fn(|i| ClosestQuery {
+            prims: &self.prims,
+            tables: &self.tables,
+            ray: &pray[i],
+            wray: &wrays[i],
+            kappa: lead.kappa,
+            best: Best::new(preps[i].map_or(0.0, |p| p.t_max)),
+        });
+        while active != 0 {
+            let (group, oct) = octant_group(&bvh_rays, active);
+            active &= !group;
+            if group.count_ones() == 1 {
+                let i = group.trailing_zeros() as usize;
+                wide::closest(bvh, bvh_rays[i], &mut qs[i]);
+            } else {
+                wide::closest_packet(bvh, &mut bvh_rays, group, oct, &mut qs);
+            }
+        }
+        for (i, (o, r)) in out.iter_mut().zip(rays).enumerate() {
+            let bounded = preps[i].and_then(|prep| {
+                let (h, _, slot) = qs[i].best.hit?;
+                let t = prep.shift + h.t;
+                (t < t_max).then_some((prep, h, slot, t))
+            });
+            *o = finish_closest(r, t_max, bounded, &self.planes, &self.prims, &self.tables);
+        }
+    }
+
+    /// [`Accel::occluded`] of each of up to [`Accel::PACKET`] segments `(ray, t_max)`: bit `i`
+    /// of the result is set when segment `i` is blocked. Traced in packets as
+    /// [`Accel::closest_hits`] is.
+    pub fn occluded_rays(&self, rays: &[(Ray, f32)]) -> u32 {
+        assert!(rays.len() <= PACKET);
+        let Tree::Wide(bvh) = &self.tree else {
+            return rays
+                .iter()
+                .enumerate()
+                .fold(0, |m, (i, (r, t))| m | u32::from(self.occluded(r, *t)) << i);
+        };
+        let mut blocked = 0u32;
+        let preps: [Option<Prepared>; PACKET] = std::array::from_fn(|i| {
+            let (r, t_max) = rays.get(i)?;
+            if planes_block(&self.planes, r, *t_max) {
+                blocked |= 1 << i;
+                return None;
+            }
+            self.frame.prepare(r, *t_max)
+        });
+        let (mut bvh_rays, mut active) = self.packet_rays(&preps);
+        if active == 0 {
+            return blocked;
+        }
+        let filler = preps[active.trailing_zeros() as usize].expect("an active ray");
+        let preps: [Prepared; PACKET] = std::array::from_fn(|i| preps[i].unwrap_or(filler));
+        let wrays: [WatertightRay; PACKET] =
+            std::array::from_fn(|i| WatertightRay::new(&preps[i].ray));
+        let qs: [OcclusionQuery; PACKET] = std::array::from_fn(|i| OcclusionQuery {
+            prims: &self.prims,
+            tables: &self.tables,
+            prep: &preps[i],
+            wray: &wrays[i],
+            t_max: rays.get(i).map_or(0.0, |r| r.1),
+        });
+        while active != 0 {
+            let (group, oct) = octant_group(&bvh_rays, active);
+            active &= !group;
+            if group.count_ones() == 1 {
+                let i = group.trailing_zeros() as usize;
+                blocked |= u32::from(wide::occluded(bvh, bvh_rays[i], &qs[i])) << i;
+            } else {
+                blocked |= wide::occluded_packet(bvh, &mut bvh_rays, group, oct, &qs);
+            }
+        }
+        blocked
+    }
+
+    /// The obvhs rays of the prepared rays that enter the padded scene box, and their mask.
+    #[inline]
+    fn packet_rays(&self, preps: &[Option<Prepared>; PACKET]) -> ([obvhs::ray::Ray; PACKET], u32) {
+        let mut active = 0;
+        let rays =
+            std::array::from_fn(
+                |i| match preps[i].as_ref().and_then(|p| self.frame.bvh_ray(p)) {
+                    Some(r) => {
+                        active |= 1 << i;
+                        r
+                    }
+                    None => obvhs::ray::Ray::new_inf(glam::Vec3A::ZERO, glam::Vec3A::X),
+                },
+            );
+        (rays, active)
+    }
+
     /// Calls `visit(material, crossings)` for every primitive the segment `0 < t < t_max`
     /// crosses (in no particular order; each primitive once, a dropped duplicate with its own
     /// material); stops as soon as `visit` breaks. Returns `true` when the walk completed.
@@ -185,6 +307,20 @@ impl Accel {
                 .is_none_or(|r| b.ray_traverse_miss(r, closure)),
         }
     }
+}
+
+/// The rays of `active` in the octant of its first ray, and that octant (obvhs's `oct_inv4`).
+#[inline]
+fn octant_group(rays: &[obvhs::ray::Ray; PACKET], active: u32) -> (u32, u32) {
+    let oct = octant_inv4(rays[active.trailing_zeros() as usize].direction);
+    let mut group = 0;
+    let mut m = active;
+    while m != 0 {
+        let i = m.trailing_zeros();
+        m &= m - 1;
+        group |= u32::from(octant_inv4(rays[i as usize].direction) == oct) << i;
+    }
+    (group, oct)
 }
 
 /// True when a plane lies on the segment `0 < t < t_max` (planes are tested beside the tree).

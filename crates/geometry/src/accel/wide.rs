@@ -28,6 +28,7 @@ use illum_math::Ray;
 // `obvhs::traverse!` names `UVec2` unqualified.
 use glam::UVec2;
 use obvhs::cwbvh::{CwBvh, node::CwBvhNode};
+use packet::PACKET;
 use std::sync::atomic::{AtomicU8, Ordering};
 
 /// The node-test level the traversal loops run at.
@@ -114,7 +115,7 @@ pub fn use_node_test(level: NodeTest) -> bool {
 }
 
 /// obvhs's near clamp of every node test (`cwbvh::node::EPSILON`, obvhs 0.4.0).
-const NEAR: f32 = 0.0001;
+pub(crate) const NEAR: f32 = 0.0001;
 
 /// The per-node scalars of obvhs's `intersect_ray_simd`: the node's scale and origin folded into
 /// the ray (`adj_dir`, `adj_orig`, computed as obvhs does), the quantized planes as `u64`s
@@ -392,6 +393,110 @@ pub(crate) fn occluded(bvh: &CwBvh, ray: obvhs::ray::Ray, q: &OcclusionQuery) ->
     }
 }
 
+/// The packet traversal with obvhs's node test (the reference; any CPU).
+#[inline(always)]
+fn walk_obvhs(
+    bvh: &CwBvh,
+    rays: &mut [obvhs::ray::Ray; PACKET],
+    active: u32,
+    oct_inv4: u32,
+    visit: impl FnMut(&mut [obvhs::ray::Ray; PACKET], usize, usize) -> bool,
+) {
+    packet::traverse(bvh, rays, active, oct_inv4, node_hits_obvhs, visit);
+}
+
+/// The packet traversal with the SSE2 node test.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+#[target_feature(enable = "sse2")]
+fn walk_sse2(
+    bvh: &CwBvh,
+    rays: &mut [obvhs::ray::Ray; PACKET],
+    active: u32,
+    oct_inv4: u32,
+    visit: impl FnMut(&mut [obvhs::ray::Ray; PACKET], usize, usize) -> bool,
+) {
+    packet::traverse(
+        bvh,
+        rays,
+        active,
+        oct_inv4,
+        |n, r, o| x86::node_hits_sse2(n, r, o),
+        visit,
+    );
+}
+
+packet::packet_loops!(
+    #[inline(never)]
+    closest_packet_obvhs,
+    occluded_packet_obvhs,
+    walk_obvhs
+);
+#[cfg(target_arch = "x86_64")]
+packet::packet_loops!(
+    #[inline(never)]
+    #[target_feature(enable = "sse2")]
+    closest_packet_sse2,
+    occluded_packet_sse2,
+    walk_sse2
+);
+#[cfg(target_arch = "x86_64")]
+packet::packet_loops!(
+    #[inline(never)]
+    #[target_feature(enable = "avx2,bmi1,bmi2,lzcnt,popcnt")]
+    closest_packet_avx2,
+    occluded_packet_avx2,
+    packet::avx2::traverse
+);
+
+/// The closest-hit traversal of the packet `rays` (the rays of bit mask `active`, all of octant
+/// `oct_inv4`) at the chosen level; ray `i`'s best hit is left in `qs[i].best`.
+#[inline]
+pub(crate) fn closest_packet(
+    bvh: &CwBvh,
+    rays: &mut [obvhs::ray::Ray; PACKET],
+    active: u32,
+    oct_inv4: u32,
+    qs: &mut [ClosestQuery; PACKET],
+) {
+    match node_test() {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as in `closest`.
+        NodeTest::Avx2 => unsafe { closest_packet_avx2(bvh, rays, active, oct_inv4, qs) },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: SSE2 is part of x86-64 itself.
+        NodeTest::Sse2 => unsafe { closest_packet_sse2(bvh, rays, active, oct_inv4, qs) },
+        _ => closest_packet_obvhs(bvh, rays, active, oct_inv4, qs),
+    }
+}
+
+/// The occlusion traversal of the packet `rays` (as in [`closest_packet`]): the bit of each ray
+/// a primitive blocks is set in the returned mask.
+#[inline]
+pub(crate) fn occluded_packet(
+    bvh: &CwBvh,
+    rays: &mut [obvhs::ray::Ray; PACKET],
+    active: u32,
+    oct_inv4: u32,
+    qs: &[OcclusionQuery; PACKET],
+) -> u32 {
+    let mut blocked = 0;
+    match node_test() {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as in `closest`.
+        NodeTest::Avx2 => unsafe {
+            occluded_packet_avx2(bvh, rays, active, oct_inv4, qs, &mut blocked)
+        },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: SSE2 is part of x86-64 itself.
+        NodeTest::Sse2 => unsafe {
+            occluded_packet_sse2(bvh, rays, active, oct_inv4, qs, &mut blocked)
+        },
+        _ => occluded_packet_obvhs(bvh, rays, active, oct_inv4, qs, &mut blocked),
+    }
+    blocked
+}
+
 /// The node test at `level` on its own, for the tests and `benches/bvh.rs`'s node-test pass;
 /// `None` when this CPU cannot run it.
 pub fn node_hits(
@@ -414,5 +519,6 @@ pub fn node_hits(
     })
 }
 
+pub(crate) mod packet;
 #[cfg(test)]
 mod tests;

@@ -73,7 +73,11 @@ fn mesh(verts: &[Vec3A], faces: &[[u32; 3]], material: MaterialId) -> Vec<Primit
 
 /// One `Shape::Mesh` primitive (the path OBJ meshes take), with optional vertex normals indexed
 /// like the positions.
-fn mesh_prim(verts: &[Vec3A], faces: &[[u32; 3]], normals: Option<&[Vec3A]>) -> Primitive {
+pub(crate) fn mesh_prim(
+    verts: &[Vec3A],
+    faces: &[[u32; 3]],
+    normals: Option<&[Vec3A]>,
+) -> Primitive {
     let (n, ni) = match normals {
         Some(n) => (n.to_vec(), faces.to_vec()),
         None => (vec![], vec![]),

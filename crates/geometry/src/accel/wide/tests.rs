@@ -1,6 +1,7 @@
 use super::super::best::Best;
 use super::super::tests::mixed_scene;
 use super::super::types::{Accel, Tree};
+use super::packet::PACKET;
 use super::*;
 use crate::test_support::{Rng, Stream};
 use illum_math::Vec3A;
@@ -208,4 +209,90 @@ fn both_levels_traverse_as_obvhs_does() {
         hits > 4000 && blocked > 4000,
         "{hits} hits, {blocked} blocked"
     );
+}
+
+/// Bundles of eight rays: from one origin through a small cone (a camera's neighbouring
+/// pixels, mostly one octant), from a small patch toward one point (shadow rays toward a point
+/// light), and fully random ones (mixed octants, the fallback to single rays).
+fn bundles(rng: &mut Rng, count: usize) -> Vec<Vec<(Ray, f32)>> {
+    (0..count)
+        .map(|k| {
+            let spread = [0.002, 0.02, 0.3][k % 3];
+            let origin = Vec3A::new(
+                rng.range(-9.0, 9.0),
+                rng.range(-1.0, 7.0),
+                rng.range(-9.0, 9.0),
+            );
+            let aim = rng.unit();
+            let target = Vec3A::new(rng.range(-6.0, 6.0), rng.range(3.0, 9.0), 0.0);
+            (0..PACKET)
+                .filter_map(|i| {
+                    let t_max = if i % 3 == 2 {
+                        rng.range(0.5, 12.0)
+                    } else {
+                        f32::INFINITY
+                    };
+                    match k % 4 {
+                        0 | 1 => Ray::new(origin, aim + rng.unit() * spread).map(|r| (r, t_max)),
+                        2 => {
+                            let o = origin + rng.unit() * spread * 4.0;
+                            let d = target - o;
+                            Ray::new(o, d).map(|r| (r, d.length() * 0.999))
+                        }
+                        _ => Ray::new(origin + rng.unit() * 3.0, rng.unit()).map(|r| (r, t_max)),
+                    }
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// `Accel::closest_hits` and `Accel::occluded_rays` return, ray for ray, what `closest_hit` and
+/// `occluded` return, on the mixed scene and on a dense mesh, at every node test level.
+#[test]
+fn packets_equal_single_rays() {
+    let mut dense = mixed_scene(Vec3A::ZERO);
+    let (v, f, n) = crate::test_support::icosphere(5, Vec3A::new(-2.0, 2.0, 1.0), 2.0);
+    dense.push(super::super::tests::mesh_prim(&v, &f, Some(&n)));
+    let mut rng = Rng::new(73);
+    let (mut hits, mut blocked, mut rays) = (0, 0, 0);
+    for prims in [mixed_scene(Vec3A::ZERO), dense] {
+        let accel = Accel::build(&prims);
+        assert!(
+            matches!(accel.tree, Tree::Wide(_)),
+            "a normal scene gets the CWBVH"
+        );
+        for level in [NodeTest::Obvhs].into_iter().chain(levels()) {
+            for bundle in bundles(&mut rng, 3000) {
+                let (segments, t_max): (Vec<Ray>, f32) =
+                    (bundle.iter().map(|(r, _)| *r).collect(), bundle[0].1);
+                let mut got = vec![None; segments.len()];
+                with_level(level, || accel.closest_hits(&segments, t_max, &mut got));
+                let mask = with_level(level, || accel.occluded_rays(&bundle));
+                for (i, (r, s_max)) in bundle.iter().enumerate() {
+                    let want = with_level(level, || accel.closest_hit(r, t_max));
+                    assert_eq!(got[i], want, "{level:?} closest, ray {i} of {bundle:?}");
+                    let want_blocked = with_level(level, || accel.occluded(r, *s_max));
+                    assert_eq!(mask >> i & 1 == 1, want_blocked, "{level:?} occluded {r:?}");
+                    hits += u32::from(want.is_some());
+                    blocked += u32::from(want_blocked);
+                    rays += 1;
+                }
+                assert_eq!(mask >> bundle.len(), 0, "no bits past the bundle");
+            }
+        }
+    }
+    assert!(
+        hits > rays / 3 && blocked > rays / 4,
+        "{hits} hits and {blocked} blocked of {rays}"
+    );
+}
+
+/// `f` with every query at `level`. The level is process-wide and every level returns the same
+/// bits, so tests running beside this one are unaffected.
+fn with_level<T>(level: NodeTest, f: impl FnOnce() -> T) -> T {
+    assert!(use_node_test(level));
+    let out = f();
+    use_node_test(NodeTest::detect());
+    out
 }
