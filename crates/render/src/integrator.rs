@@ -11,7 +11,7 @@ use crate::stats::RenderStats;
 use crate::stream::SampleStream;
 use crate::texturing::{AtHit, material_at};
 use crate::world::World;
-use illum_geometry::SurfaceHit;
+use illum_geometry::{Accel, SurfaceHit};
 use illum_math::spawn::{spawn_ray, spawn_ray_to};
 use illum_math::{Ray, Rgb, Vec3A};
 use illum_shading::delta::delta_lobes;
@@ -93,16 +93,28 @@ impl Tracer<'_> {
         deepest: &mut u32,
     ) -> Rgb {
         let hit = self.world.accel.closest_hit(ray, f32::INFINITY);
-        self.radiance_at_hit((ray, diff), hit, depth, weight, stream, stats, deepest)
+        let mut shadows = Shadows::Trace;
+        self.radiance_at_hit(
+            (ray, diff),
+            hit,
+            &mut shadows,
+            depth,
+            weight,
+            stream,
+            stats,
+            deepest,
+        )
     }
 
     /// [`Tracer::radiance_with_differential`] given the ray's closest hit `hit` (as
-    /// `Accel::closest_hit(ray, ∞)` returns it): camera rays traced as a packet come in here.
+    /// `Accel::closest_hit(ray, ∞)` returns it), the local model at `hit` taking its shadow
+    /// rays' answers from `shadows`: camera rays traced as a packet come in here.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn radiance_at_hit(
         &self,
         (ray, diff): (&Ray, Option<&RayDifferential>),
         hit: Option<SurfaceHit>,
+        shadows: &mut Shadows<'_>,
         depth: u32,
         weight: Rgb,
         stream: &mut SampleStream,
@@ -123,7 +135,7 @@ impl Tracer<'_> {
         let m = at.material;
         let o = orient(&hit, m);
         let v = -ray.dir;
-        let mut color = self.shade_local(&hit, &o, v, at, stream, stats);
+        let mut color = self.shade_local(&hit, &o, v, at, shadows, stream, stats);
         // The plan turns off whole branches: with neither, this is the local integrator.
         let reflects = self.plan.reflection && m.reflect != Rgb::ZERO;
         let transmits = self.plan.refraction && m.transmit != Rgb::ZERO;
@@ -247,15 +259,50 @@ impl Tracer<'_> {
         ))
     }
 
+    /// The shadow rays a camera ray's hit would trace, noted into `rays[light][k]` (`Shadows::
+    /// Record`), for a block of pixels whose shadow rays are then traced as packets. Only for
+    /// worlds where [`Tracer::packet_shadows`] holds.
+    pub(crate) fn record_shadows(
+        &self,
+        (ray, diff): (&Ray, Option<&RayDifferential>),
+        hit: &SurfaceHit,
+        rays: &mut ShadowRays,
+        k: usize,
+        stats: &mut RenderStats,
+    ) {
+        // `radiance_at_hit`'s shading point, its local model with every shadow ray noted.
+        let m = &self.world.materials[hit.material as usize];
+        let mut scratch = None;
+        let at = material_at(self.world, hit, m, diff, &mut scratch);
+        let o = orient(hit, at.material);
+        let mut shadows = Shadows::Record { rays, k };
+        // Point and directional lights only: the stream is not read.
+        let mut stream = SampleStream::of_pixel(0, 0, 0);
+        self.shade_local(hit, &o, -ray.dir, at, &mut shadows, &mut stream, stats);
+    }
+
+    /// True when a hit's shadow rays may be answered by packets (`Shadows::Known`): every light
+    /// a point or directional one (no stream numbers, at most [`MAX_PACKET_LIGHTS`]), and a
+    /// shadow ray's transmittance its occlusion (no emitters to meet, no transmissive shadows).
+    pub(crate) fn packet_shadows(&self) -> bool {
+        let lights = &self.world.lights;
+        lights.len() <= MAX_PACKET_LIGHTS
+            && lights.iter().all(|l| !matches!(l.kind, LightKind::Area(_)))
+            && self.plan.emitters.is_empty()
+            && !self.plan.transmitted_shadows
+    }
+
     /// The local model at a hit, summed over lights:
     /// `Σ ka·La + att·T·(kd·Ld·max(l·n,0) + ks·Ls·S)`, with `T` the shadow transmittance; an
     /// area light's direct term is that integrated over its solid angle (`area_local`).
+    #[allow(clippy::too_many_arguments)]
     fn shade_local(
         &self,
         hit: &SurfaceHit,
         o: &Oriented,
         v: Vec3A,
         at: AtHit<'_>,
+        shadows: &mut Shadows<'_>,
         stream: &mut SampleStream,
         stats: &mut RenderStats,
     ) -> Rgb {
@@ -284,7 +331,24 @@ impl Tracer<'_> {
                 continue;
             }
             let visibility = if self.plan.shadow_rays[i] {
-                self.shadow_transmittance(hit, o, light.kind, inc.l, stats)
+                match shadows {
+                    Shadows::Trace => self.shadow_transmittance(hit, o, light.kind, inc.l, stats),
+                    Shadows::Record { rays, k } => {
+                        rays[i][*k] = shadow_ray(hit, o, light.kind, inc.l);
+                        Rgb::ONE
+                    }
+                    Shadows::Known { rays, blocked, k } => match rays[i][*k] {
+                        None => Rgb::ONE,
+                        Some(_) => {
+                            stats.rays.shadow += 1;
+                            if blocked[i] >> *k & 1 == 1 {
+                                Rgb::ZERO
+                            } else {
+                                Rgb::ONE
+                            }
+                        }
+                    },
+                }
             } else {
                 Rgb::ONE
             };
@@ -395,6 +459,28 @@ impl Tracer<'_> {
         });
         if t.max_element() > 0.0 { t } else { Rgb::ZERO }
     }
+}
+
+/// The most lights a block's shadow packets serve ([`Tracer::packet_shadows`]).
+pub(crate) const MAX_PACKET_LIGHTS: usize = 4;
+
+/// A block's shadow rays: `[light][pixel]`, with the segment's `t_max`.
+pub(crate) type ShadowRays = [[Option<(Ray, f32)>; Accel::PACKET]; MAX_PACKET_LIGHTS];
+
+/// Where the local model's shadow rays get their answer.
+pub(crate) enum Shadows<'a> {
+    /// Each is traced when it comes (`shadow_transmittance`).
+    Trace,
+    /// Each is noted in `rays[light][k]` for pixel `k` of a block and counted as unblocked:
+    /// the pass before the block's shadow packets.
+    Record { rays: &'a mut ShadowRays, k: usize },
+    /// The packets' answers for pixel `k`: bit `k` of `blocked[light]` for the ray noted in
+    /// `rays[light][k]` (the same ray, since the same hit asks again).
+    Known {
+        rays: &'a ShadowRays,
+        blocked: &'a [u32; MAX_PACKET_LIGHTS],
+        k: usize,
+    },
 }
 
 /// A shading point as the local model reads it.
