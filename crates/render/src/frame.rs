@@ -432,10 +432,12 @@ fn render_tile(
     } else {
         (1, 0..1)
     };
+    // Packets only pay where the accelerator traces them (a few spheres are tested in a row).
     if spp == 1
         && range == (0..1)
         && camera.lens().is_none()
         && s.integrator != IntegratorKind::Path
+        && tracer.world.accel.traces_packets()
     {
         return packet_tile(tracer, camera, target, cancel, stats);
     }
@@ -466,9 +468,10 @@ fn packet_tile(
     mut stats: RenderStats,
 ) -> Option<RenderStats> {
     const W: u32 = 4;
+    const H: u32 = 2;
     let tile = target.tile;
-    for y0 in (tile.y0..tile.y1).step_by(2) {
-        let y1 = (y0 + 2).min(tile.y1);
+    for y0 in (tile.y0..tile.y1).step_by(H as usize) {
+        let y1 = (y0 + H).min(tile.y1);
         let j0 = (y0 - tile.y0) as usize;
         for x0 in (tile.x0..tile.x1).step_by(W as usize) {
             // One relaxed load per block, nothing next to the samples.
@@ -480,7 +483,7 @@ fn packet_tile(
                 return None;
             }
             let x1 = (x0 + W).min(tile.x1);
-            let mut pixels = [(0, 0); 2 * W as usize];
+            let mut pixels = [(0, 0); (H * W) as usize];
             let mut n = 0;
             for y in y0..y1 {
                 for x in x0..x1 {
@@ -488,7 +491,7 @@ fn packet_tile(
                     n += 1;
                 }
             }
-            let mut out = [Rgb::ZERO; 2 * W as usize];
+            let mut out = [Rgb::ZERO; (H * W) as usize];
             pinhole_centres(tracer, camera, &pixels[..n], &mut out[..n], &mut stats);
             for (&(x, y), v) in pixels[..n].iter().zip(out) {
                 target.rows[j0 + (y - y0) as usize][(x - tile.x0) as usize] = v;

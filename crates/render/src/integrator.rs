@@ -110,6 +110,7 @@ impl Tracer<'_> {
     /// `Accel::closest_hit(ray, ∞)` returns it), the local model at `hit` taking its shadow
     /// rays' answers from `shadows`: camera rays traced as a packet come in here.
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     pub(crate) fn radiance_at_hit(
         &self,
         (ray, diff): (&Ray, Option<&RayDifferential>),
@@ -135,7 +136,14 @@ impl Tracer<'_> {
         let m = at.material;
         let o = orient(&hit, m);
         let v = -ray.dir;
-        let mut color = self.shade_local(&hit, &o, v, at, shadows, stream, stats);
+        let mut color = match *shadows {
+            // The recording pass's value, exact when none of its shadow rays was blocked.
+            Shadows::Shaded { color, rays } => {
+                stats.rays.shadow += u64::from(rays);
+                color
+            }
+            _ => self.shade_local(&hit, &o, v, at, shadows, stream, stats),
+        };
         // The plan turns off whole branches: with neither, this is the local integrator.
         let reflects = self.plan.reflection && m.reflect != Rgb::ZERO;
         let transmits = self.plan.refraction && m.transmit != Rgb::ZERO;
@@ -260,8 +268,9 @@ impl Tracer<'_> {
     }
 
     /// The shadow rays a camera ray's hit would trace, noted into `rays[light][k]` (`Shadows::
-    /// Record`), for a block of pixels whose shadow rays are then traced as packets. Only for
-    /// worlds where [`Tracer::packet_shadows`] holds.
+    /// Record`), for a block of pixels whose shadow rays are then traced as packets; returns
+    /// the local model's value with every one of them unblocked. Only for worlds where
+    /// [`Tracer::packet_shadows`] holds.
     pub(crate) fn record_shadows(
         &self,
         (ray, diff): (&Ray, Option<&RayDifferential>),
@@ -269,7 +278,7 @@ impl Tracer<'_> {
         rays: &mut ShadowRays,
         k: usize,
         stats: &mut RenderStats,
-    ) {
+    ) -> Rgb {
         // `radiance_at_hit`'s shading point, its local model with every shadow ray noted.
         let m = &self.world.materials[hit.material as usize];
         let mut scratch = None;
@@ -278,7 +287,7 @@ impl Tracer<'_> {
         let mut shadows = Shadows::Record { rays, k };
         // Point and directional lights only: the stream is not read.
         let mut stream = SampleStream::of_pixel(0, 0, 0);
-        self.shade_local(hit, &o, -ray.dir, at, &mut shadows, &mut stream, stats);
+        self.shade_local(hit, &o, -ray.dir, at, &mut shadows, &mut stream, stats)
     }
 
     /// True when a hit's shadow rays may be answered by packets (`Shadows::Known`): every light
@@ -296,6 +305,7 @@ impl Tracer<'_> {
     /// `Σ ka·La + att·T·(kd·Ld·max(l·n,0) + ks·Ls·S)`, with `T` the shadow transmittance; an
     /// area light's direct term is that integrated over its solid angle (`area_local`).
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     fn shade_local(
         &self,
         hit: &SurfaceHit,
@@ -332,7 +342,10 @@ impl Tracer<'_> {
             }
             let visibility = if self.plan.shadow_rays[i] {
                 match shadows {
-                    Shadows::Trace => self.shadow_transmittance(hit, o, light.kind, inc.l, stats),
+                    // `Shaded` never gets here (`radiance_at_hit` takes its value instead).
+                    Shadows::Trace | Shadows::Shaded { .. } => {
+                        self.shadow_transmittance(hit, o, light.kind, inc.l, stats)
+                    }
                     Shadows::Record { rays, k } => {
                         rays[i][*k] = shadow_ray(hit, o, light.kind, inc.l);
                         Rgb::ONE
@@ -481,6 +494,9 @@ pub(crate) enum Shadows<'a> {
         blocked: &'a [u32; MAX_PACKET_LIGHTS],
         k: usize,
     },
+    /// The local model's value from the recording pass, `rays` shadow rays noted and none
+    /// blocked: what `Known` would compute again (each unblocked ray's visibility is 1 in both).
+    Shaded { color: Rgb, rays: u32 },
 }
 
 /// A shading point as the local model reads it.

@@ -209,12 +209,13 @@ pub(crate) fn pinhole_centres(
     // packets (neighbouring points toward one light: one octant, mostly one path).
     let mut shadow_rays: ShadowRays = [[None; N]; MAX_PACKET_LIGHTS];
     let mut blocked = [0u32; MAX_PACKET_LIGHTS];
+    let mut shaded = [Rgb::ZERO; N];
     let packets = tracer.packet_shadows();
     if packets {
         for (j, (ray, hit)) in traced[..n].iter().zip(&hits).enumerate() {
             if let Some(hit) = hit {
                 let at = (ray, diffs[j].as_ref());
-                tracer.record_shadows(at, hit, &mut shadow_rays, j, stats);
+                shaded[j] = tracer.record_shadows(at, hit, &mut shadow_rays, j, stats);
             }
         }
         let lights = tracer.world.lights.len();
@@ -241,14 +242,21 @@ pub(crate) fn pinhole_centres(
         let (x, y) = pixels[k];
         // What `sample` does after its ray, for the pinhole's sample 0.
         let mut stream = SampleStream::of_pixel(SampleStream::pixel_hash(x, y), 0, s.seed);
-        let mut shadows = if packets {
+        let lights = &shadow_rays[..tracer.world.lights.len().min(MAX_PACKET_LIGHTS)];
+        let noted = lights.iter().filter(|l| l[j].is_some()).count() as u32;
+        let mut shadows = if !packets {
+            Shadows::Trace
+        } else if blocked.iter().all(|b| b >> j & 1 == 0) {
+            Shadows::Shaded {
+                color: shaded[j],
+                rays: noted,
+            }
+        } else {
             Shadows::Known {
                 rays: &shadow_rays,
                 blocked: &blocked,
                 k: j,
             }
-        } else {
-            Shadows::Trace
         };
         let mut deepest = 0;
         let value = tracer.radiance_at_hit(

@@ -129,6 +129,13 @@ impl Accel {
     /// The most rays [`Accel::closest_hits`] and [`Accel::occluded_rays`] take at once.
     pub const PACKET: usize = PACKET;
 
+    /// True when [`Accel::closest_hits`] and [`Accel::occluded_rays`] trace packets (the tree
+    /// is the CWBVH); otherwise they take the rays one at a time, and callers gain nothing by
+    /// batching them.
+    pub fn traces_packets(&self) -> bool {
+        matches!(self.tree, Tree::Wide(_))
+    }
+
     /// [`Accel::closest_hit`] of each of up to [`Accel::PACKET`] rays: `out[i]` for `rays[i]`,
     /// the same hits bit for bit. Where the tree is the CWBVH, the rays of one octant are traced
     /// as one packet (`wide/packet.rs`), which reads each node once for all of them.
@@ -365,8 +372,9 @@ pub(crate) fn closest_hit_with(
     finish_closest(ray, t_max, bounded, planes, prims, tables)
 }
 
-/// Planes against the best bounded hit, then the full record for the winner.
-#[inline]
+/// Planes against the best bounded hit, then the full record for the winner. Inlined into both
+/// callers: as a call it costs a small scene's render 7 % more instructions.
+#[inline(always)]
 fn finish_closest(
     ray: &Ray,
     t_max: f32,
