@@ -9,7 +9,9 @@
 //! (`tests::both_levels_equal_obvhs_on_random_nodes`). The whole closest-hit and occlusion loops,
 //! primitive test included, are instantiated inside a `#[target_feature]` function per level, so
 //! the triangle test gets AVX2 code too. AVX-512 is not used: a node's eight children fill 256
-//! bits, and 512 would take two nodes or two rays per test (packets, not built).
+//! bits, and 512 would take two nodes or two rays of a packet per test (not built). Packets of
+//! up to eight rays of one octant (`packet.rs`) run the same node test per ray and share the
+//! node's fetch and decoding.
 //!
 //! `unsafe` is allowed in this module only (the crate denies it elsewhere): the calls from
 //! portable code into the `#[target_feature]` instantiations — AVX2 after

@@ -2,15 +2,15 @@
 //! all of them (Wald, Slusallek, Benthin & Wagner, "Interactive Rendering with Coherent Ray
 //! Tracing", 2001; the masked packet traversal of Embree's hybrid mode, Wald et al. 2014).
 //!
-//! Each ray keeps its own node test (the level's, the same arithmetic and so the same child
-//! decisions as its single-ray traversal), its own `tmax` and its own running best hit. Rays of
-//! one octant share obvhs's hit-mask layout (the inner children's bits sit at their slot xor the
-//! octant; the leaves' bits do not depend on it), so the packet's union of those masks names
-//! every child some ray enters, and a child's ray mask is the rays whose own mask has its bit.
-//! A ray enters a child only when its own test said so, with a `tmax` never below its final
-//! best `t`, so it tests every primitive whose box holds its closest hit; [`Best`]'s tie order
-//! makes the visiting order irrelevant. Each ray therefore returns what its single-ray
-//! traversal returns, bit for bit (`tests::packets_equal_single_rays`).
+//! Each ray keeps its own node test (the level's arithmetic, so the same child decisions as its
+//! single-ray traversal), its own `tmax` and its own running best hit. Rays of one octant share
+//! obvhs's child order (an inner child's priority is its slot xor the octant), so the packet
+//! visits a node's primitives highest bit first and its children nearest first, as obvhs's
+//! `traverse!` does for one ray: restricted to one ray, the packet's visits are that ray's
+//! single-ray visits in the same order with the same `tmax` at each, and each ray returns what
+//! its single-ray traversal returns, bit for bit — even where a primitive's answer depends on
+//! the limit it is tested with (a refined parametric cell at the same `t` as its neighbour):
+//! `tests::packets_equal_single_rays`.
 //!
 //! The stack holds a child and its ray mask per entry. A CWBVH traversed here is less than
 //! [`CWBVH_STACK`] levels deep (deeper trees are traversed as the BVH2), and each level pops one
