@@ -4,10 +4,11 @@
 //! whatever the thread count. Pixels come from `pixel` (fixed AA) or `adaptive`.
 
 use crate::adaptive::render_tile_adaptive;
+use crate::block::packet_tile;
 use crate::camera::Camera;
 use crate::film::{Film, PixelWindow};
 use crate::integrator::Tracer;
-use crate::pixel::{fixed_pixel, pinhole_centres};
+use crate::pixel::fixed_pixel;
 use crate::plan::EffectPlan;
 use crate::settings::{AaMode, IntegratorKind, RenderSettings};
 use crate::stats::RenderStats;
@@ -439,7 +440,7 @@ fn render_tile(
         && s.integrator != IntegratorKind::Path
         && tracer.world.accel.traces_packets()
     {
-        return packet_tile(tracer, camera, target, cancel, stats);
+        return packet_tile(tracer, camera, (tile, target.rows), cancel, stats);
     }
     for (j, y) in (tile.y0..tile.y1).enumerate() {
         for (i, x) in (tile.x0..tile.x1).enumerate() {
@@ -452,50 +453,6 @@ fn render_tile(
                 return None;
             }
             target.rows[j][i] = fixed_pixel(tracer, camera, (x, y), spp, range.clone(), &mut stats);
-        }
-    }
-    Some(stats)
-}
-
-/// [`render_tile`] for one sample at each pixel centre through a pinhole, local or Whitted:
-/// the tile in blocks of 4 × 2 pixels, each block's camera rays traced as one packet
-/// ([`pinhole_centres`]; the same pixels as [`fixed_pixel`]'s).
-fn packet_tile(
-    tracer: &Tracer<'_>,
-    camera: &Camera,
-    target: &mut TileTarget<'_, '_>,
-    cancel: Option<&AtomicBool>,
-    mut stats: RenderStats,
-) -> Option<RenderStats> {
-    const W: u32 = 4;
-    const H: u32 = 2;
-    let tile = target.tile;
-    for y0 in (tile.y0..tile.y1).step_by(H as usize) {
-        let y1 = (y0 + H).min(tile.y1);
-        let j0 = (y0 - tile.y0) as usize;
-        for x0 in (tile.x0..tile.x1).step_by(W as usize) {
-            // One relaxed load per block, nothing next to the samples.
-            if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
-                // A cancelled tile stays black, as if never started.
-                for row in &mut target.rows[..(y1 - tile.y0) as usize] {
-                    row.fill(Rgb::ZERO);
-                }
-                return None;
-            }
-            let x1 = (x0 + W).min(tile.x1);
-            let mut pixels = [(0, 0); (H * W) as usize];
-            let mut n = 0;
-            for y in y0..y1 {
-                for x in x0..x1 {
-                    pixels[n] = (x, y);
-                    n += 1;
-                }
-            }
-            let mut out = [Rgb::ZERO; (H * W) as usize];
-            pinhole_centres(tracer, camera, &pixels[..n], &mut out[..n], &mut stats);
-            for (&(x, y), v) in pixels[..n].iter().zip(out) {
-                target.rows[j0 + (y - y0) as usize][(x - tile.x0) as usize] = v;
-            }
         }
     }
     Some(stats)

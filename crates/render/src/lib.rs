@@ -14,6 +14,7 @@
 
 pub mod adaptive;
 pub(crate) mod area;
+mod block;
 pub mod camera;
 pub mod differential;
 pub mod exr_header;

@@ -176,6 +176,10 @@ impl Default for Accel {
     }
 }
 
+/// obvhs's near clamp of every CWBVH node test (`cwbvh::node::EPSILON`, obvhs 0.4.0), which the
+/// node tests of `wide.rs` and `wide/packet.rs` reproduce.
+pub(crate) const OBVHS_NEAR: f32 = 0.0001;
+
 /// obvhs's CWBVH traversal stack size (`cwbvh::TRAVERSAL_STACK_SIZE`, obvhs 0.4.0).
 pub(crate) const CWBVH_STACK: u32 = 32;
 

@@ -25,6 +25,7 @@
 use super::best::Best;
 use super::frame::Prepared;
 use super::prim::{PackedPrim, Tables};
+use super::types::OBVHS_NEAR as NEAR;
 use crate::shape::{ShapeHit, WatertightRay};
 use illum_math::Ray;
 // `obvhs::traverse!` names `UVec2` unqualified.
@@ -115,9 +116,6 @@ pub fn use_node_test(level: NodeTest) -> bool {
     LEVEL.store(level.code(), Ordering::Relaxed);
     true
 }
-
-/// obvhs's near clamp of every node test (`cwbvh::node::EPSILON`, obvhs 0.4.0).
-pub(crate) const NEAR: f32 = 0.0001;
 
 /// The per-node scalars of obvhs's `intersect_ray_simd`: the node's scale and origin folded into
 /// the ray (`adj_dir`, `adj_orig`, computed as obvhs does), the quantized planes as `u64`s

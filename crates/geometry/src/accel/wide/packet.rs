@@ -142,7 +142,7 @@ pub(crate) fn transpose8(mut x: u64) -> u64 {
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod avx2 {
     use super::{PACKET, STACK, transpose8};
-    use crate::accel::wide::NEAR;
+    use crate::accel::types::OBVHS_NEAR as NEAR;
     use obvhs::cwbvh::{CwBvh, node::CwBvhNode};
     use std::arch::x86_64::*;
 
