@@ -100,7 +100,8 @@ pub(crate) fn pinhole_centres(
     // `sample`'s differential spacing, whatever the plan did to the sample count.
     let spacing = 1.0 / (s.spp.max(1) as f32).sqrt();
     let diffs: [Option<RayDifferential>; N] = std::array::from_fn(|j| {
-        if j >= n || tracer.world.textures.images.is_empty() {
+        // Only a hit reads its differential (a miss returns the background or an emitter).
+        if j >= n || tracer.world.textures.images.is_empty() || hits[j].is_none() {
             return None;
         }
         let (x, y) = pixels[place[j]];

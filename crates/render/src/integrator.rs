@@ -130,6 +130,14 @@ impl Tracer<'_> {
             return self.world.background;
         };
         stats.refine_fallbacks += u64::from(hit.refine_fallback);
+        if let Shadows::Shaded { color, rays } = *shadows
+            && !(self.plan.reflection || self.plan.refraction)
+        {
+            // The recording pass's value is the whole answer: no branch follows, so the
+            // material (with its texture lookups) is not read a second time.
+            stats.rays.shadow += u64::from(rays);
+            return color;
+        }
         let m = &self.world.materials[hit.material as usize];
         let mut scratch = None;
         let at = material_at(self.world, &hit, m, diff, &mut scratch);

@@ -127,11 +127,22 @@ struct Level {
 }
 
 impl Level {
-    /// Texel index of column (or row) `c` of `n`, wrapped.
+    /// Texel index of column (or row) `c` of `n`, wrapped. `bilinear`'s columns come from
+    /// `reduce`, within `[-n, 2n]`: there the remainder is at most one period added or taken
+    /// away, without the 64-bit division of `rem_euclid` (two per texel fetched).
     #[inline]
     fn wrap_index(c: i64, n: u32, wrap: Wrap) -> usize {
         let n = i64::from(n);
         (match wrap {
+            Wrap::Repeat if c >= -n && c < 2 * n => {
+                if c < 0 {
+                    c + n
+                } else if c >= n {
+                    c - n
+                } else {
+                    c
+                }
+            }
             Wrap::Repeat => c.rem_euclid(n),
             Wrap::Clamp => c.clamp(0, n - 1),
         }) as usize
@@ -150,7 +161,7 @@ impl Level {
         } else {
             (0.0, 0.0)
         };
-        let (x0, y0) = (x.floor(), y.floor());
+        let (x0, y0) = (floor_reduced(x), floor_reduced(y));
         let (fx, fy) = (x - x0, y - y0);
         let (ix, iy) = (x0 as i64, y0 as i64);
         let (c0, c1) = (
@@ -191,6 +202,19 @@ impl Level {
             texels,
         }
     }
+}
+
+/// `x.floor()` for the finite coordinates `reduce` returns (`|x| < 2^33`), without the libm
+/// call that `floor` is on the x86-64 baseline (no SSE4.1 `roundss`): truncation, one down
+/// where it rounded up. Exact: a float of magnitude below 2^63 converts to `i64` and back by
+/// dropping its fraction; zeros keep their sign, as `floor` does.
+#[inline]
+fn floor_reduced(x: f32) -> f32 {
+    if x == 0.0 || !(x.abs() < 8.0e9) {
+        return x.floor();
+    }
+    let t = x as i64 as f32;
+    if t > x { t - 1.0 } else { t }
 }
 
 /// `c` moved by whole periods of `n` into `[-n, 2n)` (repeat), or clamped to `[-1, n]`.
@@ -328,6 +352,41 @@ pub fn srgb_to_linear(c: u8) -> f32 {
 
 #[cfg(test)]
 mod tests {
+    /// `floor_reduced` is `floor` bit for bit and the fast `wrap_index` is `rem_euclid`, over
+    /// the ranges `bilinear` gives them and beyond.
+    #[test]
+    fn floor_and_wrap_shortcuts_equal_std() {
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let specials = [
+            0.0f32, -0.0, 0.5, -0.5, 1.0, -1.0, 1e-30, -1e-30, 8388607.5, -8388608.5,
+        ];
+        let random = (0..2_000_000).map(|k| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let u = (x >> 40) as f32 / (1u64 << 24) as f32;
+            let scale = [3.0, 4096.0, 1.0e7, 3.0e9, 1.0e12][k % 5];
+            (u - 0.3) * scale
+        });
+        for v in specials.into_iter().chain(random) {
+            assert_eq!(
+                super::floor_reduced(v).to_bits(),
+                v.floor().to_bits(),
+                "{v:e}"
+            );
+        }
+        for n in [1u32, 2, 3, 7, 64, 1000, 4096] {
+            let n64 = i64::from(n);
+            for c in -3 * n64..4 * n64 {
+                assert_eq!(
+                    super::Level::wrap_index(c, n, super::Wrap::Repeat),
+                    c.rem_euclid(n64) as usize,
+                    "{c} of {n}"
+                );
+            }
+        }
+    }
+
     use super::*;
 
     #[test]
