@@ -47,6 +47,26 @@ fn rays_with(hits: &[u32; PACKET], mask: u32, bit: u32) -> u32 {
     out
 }
 
+/// Primitive `slot` tested for each ray of `rays_in` still in `alive`, in ray order; a ray that
+/// `visit` says is done (an occluded shadow ray) leaves `alive`.
+#[inline(always)]
+fn visit_rays(
+    rays: &mut [obvhs::ray::Ray; PACKET],
+    slot: usize,
+    rays_in: u32,
+    alive: &mut u32,
+    visit: &mut impl FnMut(&mut [obvhs::ray::Ray; PACKET], usize, usize) -> bool,
+) {
+    let mut m = rays_in & *alive;
+    while m != 0 {
+        let i = m.trailing_zeros();
+        m &= m - 1;
+        if !visit(rays, i as usize, slot) {
+            *alive &= !(1 << i);
+        }
+    }
+}
+
 /// The node `bit` of a node's hit mask names (an inner child's bit, 24–31).
 #[inline(always)]
 fn inner_child(node: &CwBvhNode, bit: u32, oct_inv4: u32) -> u32 {
@@ -93,14 +113,8 @@ pub(crate) fn traverse(
                 let bit = 31 - prims.leading_zeros();
                 prims &= !(1 << bit);
                 let slot = (node.primitive_base_idx + bit) as usize;
-                let mut m = rays_with(&hits, mask & alive, bit);
-                while m != 0 {
-                    let i = m.trailing_zeros();
-                    m &= m - 1;
-                    if !visit(rays, i as usize, slot) {
-                        alive &= !(1 << i);
-                    }
-                }
+                let rays_in = rays_with(&hits, mask & alive, bit);
+                visit_rays(rays, slot, rays_in, &mut alive, &mut visit);
             }
             // Inner children pushed lowest bit first, so the nearest (obvhs's first) pops first.
             let mut inner = any & 0xff00_0000;
@@ -258,14 +272,8 @@ pub(crate) mod avx2 {
                     let bit = 31 - prim_bits.leading_zeros();
                     prim_bits &= !(1 << bit);
                     let slot = (node.primitive_base_idx + bit) as usize;
-                    let mut m = u32::from(prim_rays[bit as usize]) & alive;
-                    while m != 0 {
-                        let i = m.trailing_zeros();
-                        m &= m - 1;
-                        if !visit(rays, i as usize, slot) {
-                            alive &= !(1 << i);
-                        }
-                    }
+                    let rays_in = u32::from(prim_rays[bit as usize]);
+                    super::visit_rays(rays, slot, rays_in, &mut alive, &mut visit);
                 }
                 while priorities != 0 {
                     let k = priorities.trailing_zeros();
