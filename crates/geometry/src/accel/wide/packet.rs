@@ -67,11 +67,63 @@ fn visit_rays(
     }
 }
 
+/// The inner child in slot `slot` (0–7) of `node`: its inner children are stored in slot
+/// order from `child_base_idx` (obvhs's `traverse!`).
+#[inline(always)]
+fn child_at_slot(node: &CwBvhNode, slot: u32) -> u32 {
+    node.child_base_idx + (u32::from(node.imask) & !(u32::MAX << slot)).count_ones()
+}
+
 /// The node `bit` of a node's hit mask names (an inner child's bit, 24–31).
 #[inline(always)]
 fn inner_child(node: &CwBvhNode, bit: u32, oct_inv4: u32) -> u32 {
-    let slot = (bit - 24) ^ (oct_inv4 & 0xff);
-    node.child_base_idx + (u32::from(node.imask) & !(u32::MAX << slot)).count_ones()
+    child_at_slot(node, (bit - 24) ^ (oct_inv4 & 0xff))
+}
+
+/// The packet's stack: a node and the rays that enter it, per entry.
+pub(crate) struct Stack {
+    entries: [(u32, u32); STACK],
+    len: usize,
+}
+
+impl Stack {
+    #[inline(always)]
+    pub(crate) fn push(&mut self, node: u32, rays: u32) {
+        self.entries[self.len] = (node, rays);
+        self.len += 1;
+    }
+}
+
+/// The loop both packet traversals share: from the root with the rays of `active`, each popped
+/// node given to `step(node, mask, alive, stack)` with the rays of `mask` still alive; `step`
+/// visits the node's primitives (clearing a finished ray from `alive`) and pushes the children
+/// to enter, the one to visit first last.
+#[inline(always)]
+pub(crate) fn walk(
+    bvh: &CwBvh,
+    active: u32,
+    mut step: impl FnMut(&CwBvhNode, u32, &mut u32, &mut Stack),
+) {
+    if bvh.nodes.is_empty() {
+        return;
+    }
+    let mut stack = Stack {
+        entries: [(0, 0); STACK],
+        len: 0,
+    };
+    let mut alive = active;
+    let (mut index, mut mask) = (0u32, active);
+    loop {
+        mask &= alive;
+        if mask != 0 {
+            step(&bvh.nodes[index as usize], mask, &mut alive, &mut stack);
+        }
+        if stack.len == 0 {
+            return;
+        }
+        stack.len -= 1;
+        (index, mask) = stack.entries[stack.len];
+    }
 }
 
 /// The packet traversal, the node test and the primitive visit given: `visit(i, slot)` tests
@@ -86,54 +138,37 @@ pub(crate) fn traverse(
     test: impl Fn(&CwBvhNode, &obvhs::ray::Ray, u32) -> u32,
     mut visit: impl FnMut(&mut [obvhs::ray::Ray; PACKET], usize, usize) -> bool,
 ) {
-    if bvh.nodes.is_empty() {
-        return;
-    }
-    let mut stack = [(0u32, 0u32); STACK];
-    let mut sp = 0;
-    let mut alive = active;
-    let (mut index, mut mask) = (0u32, active);
-    loop {
-        mask &= alive;
-        if mask != 0 {
-            let node = &bvh.nodes[index as usize];
-            let mut hits = [0u32; PACKET];
-            let mut any = 0;
-            let mut m = mask;
-            while m != 0 {
-                let i = m.trailing_zeros() as usize;
-                m &= m - 1;
-                let h = test(node, &rays[i], oct_inv4);
-                hits[i] = h;
-                any |= h;
-            }
-            // The node's primitives first, highest bit first as obvhs visits them.
-            let mut prims = any & 0x00ff_ffff;
-            while prims != 0 {
-                let bit = 31 - prims.leading_zeros();
-                prims &= !(1 << bit);
-                let slot = (node.primitive_base_idx + bit) as usize;
-                let rays_in = rays_with(&hits, mask & alive, bit);
-                visit_rays(rays, slot, rays_in, &mut alive, &mut visit);
-            }
-            // Inner children pushed lowest bit first, so the nearest (obvhs's first) pops first.
-            let mut inner = any & 0xff00_0000;
-            while inner != 0 {
-                let bit = inner.trailing_zeros();
-                inner &= inner - 1;
-                let rays_in = rays_with(&hits, mask & alive, bit);
-                if rays_in != 0 {
-                    stack[sp] = (inner_child(node, bit, oct_inv4), rays_in);
-                    sp += 1;
-                }
+    walk(bvh, active, |node, mask, alive, stack| {
+        let mut hits = [0u32; PACKET];
+        let mut any = 0;
+        let mut m = mask;
+        while m != 0 {
+            let i = m.trailing_zeros() as usize;
+            m &= m - 1;
+            let h = test(node, &rays[i], oct_inv4);
+            hits[i] = h;
+            any |= h;
+        }
+        // The node's primitives first, highest bit first as obvhs visits them.
+        let mut prims = any & 0x00ff_ffff;
+        while prims != 0 {
+            let bit = 31 - prims.leading_zeros();
+            prims &= !(1 << bit);
+            let slot = (node.primitive_base_idx + bit) as usize;
+            let rays_in = rays_with(&hits, mask & *alive, bit);
+            visit_rays(rays, slot, rays_in, alive, &mut visit);
+        }
+        // Inner children pushed lowest bit first, so the nearest (obvhs's first) pops first.
+        let mut inner = any & 0xff00_0000;
+        while inner != 0 {
+            let bit = inner.trailing_zeros();
+            inner &= inner - 1;
+            let rays_in = rays_with(&hits, mask & *alive, bit);
+            if rays_in != 0 {
+                stack.push(inner_child(node, bit, oct_inv4), rays_in);
             }
         }
-        if sp == 0 {
-            return;
-        }
-        sp -= 1;
-        (index, mask) = stack[sp];
-    }
+    });
 }
 
 /// Transposes the 8 × 8 bit matrix whose row `i` is byte `i` of `x` (bit `j` of a byte is
@@ -155,7 +190,7 @@ pub(crate) fn transpose8(mut x: u64) -> u64 {
 /// A node's result is one byte per ray, transposed into one byte of rays per child.
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod avx2 {
-    use super::{PACKET, STACK, transpose8};
+    use super::{PACKET, transpose8};
     use crate::accel::types::OBVHS_NEAR as NEAR;
     use obvhs::cwbvh::{CwBvh, node::CwBvhNode};
     use std::arch::x86_64::*;
@@ -222,72 +257,55 @@ pub(crate) mod avx2 {
         oct_inv4: u32,
         mut visit: impl FnMut(&mut [obvhs::ray::Ray; PACKET], usize, usize) -> bool,
     ) {
-        if bvh.nodes.is_empty() {
-            return;
-        }
         let oct = oct_inv4 & 7;
-        let mut stack = [(0u32, 0u32); STACK];
-        let mut sp = 0;
-        let mut alive = active;
-        let (mut index, mut mask) = (0u32, active);
-        loop {
-            mask &= alive;
-            if mask != 0 {
-                let node = &bvh.nodes[index as usize];
-                let per_child = child_rays(node, rays, mask);
-                // Inner children by obvhs's priority (slot xor octant), the highest first; the
-                // leaves' primitives by their bit, the highest first, as obvhs visits them, so
-                // that each ray meets its primitives in its single-ray order.
-                let mut by_priority = [(0u32, 0u32); 8];
-                let mut priorities = 0u32;
-                // Leaf lanes hold disjoint bit ranges: each bit is written once, read only
-                // where `prim_bits` has it.
-                let mut prim_rays = [0u8; 32];
-                let mut prim_bits = 0u32;
-                let mut lanes = per_child;
-                while lanes != 0 {
-                    let lane = lanes.trailing_zeros() / 8;
-                    lanes &= !(0xff << (8 * lane));
-                    let meta = u32::from(node.child_meta[lane as usize]);
-                    let rays_in = ((per_child >> (8 * lane)) & 0xff) as u32;
-                    if meta & 0x18 == 0x18 {
-                        let slot = meta & 7;
-                        let child = node.child_base_idx
-                            + (u32::from(node.imask) & !(u32::MAX << slot)).count_ones();
-                        by_priority[(slot ^ oct) as usize] = (child, rays_in);
-                        priorities |= 1 << (slot ^ oct);
-                    } else {
-                        // A leaf: its primitives' unary count and their offset (none for an
-                        // empty lane).
-                        let mut prims = (meta >> 5) << (meta & 0x1f);
-                        prim_bits |= prims;
-                        while prims != 0 {
-                            let bit = prims.trailing_zeros();
-                            prims &= prims - 1;
-                            prim_rays[bit as usize] = rays_in as u8;
-                        }
+        super::walk(bvh, active, |node, mask, alive, stack| {
+            let per_child = child_rays(node, rays, mask);
+            // Inner children by obvhs's priority (slot xor octant), the highest first; the
+            // leaves' primitives by their bit, the highest first, as obvhs visits them, so
+            // that each ray meets its primitives in its single-ray order.
+            let mut by_priority = [(0u32, 0u32); 8];
+            let mut priorities = 0u32;
+            // Leaf lanes hold disjoint bit ranges: each bit is written once, read only where
+            // `prim_bits` has it.
+            let mut prim_rays = [0u8; 32];
+            let mut prim_bits = 0u32;
+            let mut lanes = per_child;
+            while lanes != 0 {
+                let lane = lanes.trailing_zeros() / 8;
+                lanes &= !(0xff << (8 * lane));
+                let meta = u32::from(node.child_meta[lane as usize]);
+                let rays_in = ((per_child >> (8 * lane)) & 0xff) as u32;
+                if meta & 0x18 == 0x18 {
+                    let slot = meta & 7;
+                    by_priority[(slot ^ oct) as usize] =
+                        (super::child_at_slot(node, slot), rays_in);
+                    priorities |= 1 << (slot ^ oct);
+                } else {
+                    // A leaf: its primitives' unary count and their offset (none for an empty
+                    // lane).
+                    let mut prims = (meta >> 5) << (meta & 0x1f);
+                    prim_bits |= prims;
+                    while prims != 0 {
+                        let bit = prims.trailing_zeros();
+                        prims &= prims - 1;
+                        prim_rays[bit as usize] = rays_in as u8;
                     }
                 }
-                while prim_bits != 0 {
-                    let bit = 31 - prim_bits.leading_zeros();
-                    prim_bits &= !(1 << bit);
-                    let slot = (node.primitive_base_idx + bit) as usize;
-                    let rays_in = u32::from(prim_rays[bit as usize]);
-                    super::visit_rays(rays, slot, rays_in, &mut alive, &mut visit);
-                }
-                while priorities != 0 {
-                    let k = priorities.trailing_zeros();
-                    priorities &= priorities - 1;
-                    stack[sp] = by_priority[k as usize];
-                    sp += 1;
-                }
             }
-            if sp == 0 {
-                return;
+            while prim_bits != 0 {
+                let bit = 31 - prim_bits.leading_zeros();
+                prim_bits &= !(1 << bit);
+                let slot = (node.primitive_base_idx + bit) as usize;
+                let rays_in = u32::from(prim_rays[bit as usize]);
+                super::visit_rays(rays, slot, rays_in, alive, &mut visit);
             }
-            sp -= 1;
-            (index, mask) = stack[sp];
-        }
+            while priorities != 0 {
+                let k = priorities.trailing_zeros();
+                priorities &= priorities - 1;
+                let (child, rays_in) = by_priority[k as usize];
+                stack.push(child, rays_in);
+            }
+        });
     }
 }
 
