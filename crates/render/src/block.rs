@@ -141,7 +141,7 @@ pub(crate) fn pinhole_centres(
             }
         }
     }
-    for (j, ((ray, hit), &k)) in traced[..n].iter().zip(hits).zip(&place).enumerate() {
+    for (j, ((ray, hit), &k)) in traced[..n].iter().zip(&hits).zip(&place).enumerate() {
         let (x, y) = pixels[k];
         // What `sample` does after its ray, for the pinhole's sample 0.
         let mut stream = SampleStream::of_pixel(SampleStream::pixel_hash(x, y), 0, s.seed);
@@ -164,7 +164,7 @@ pub(crate) fn pinhole_centres(
         let mut deepest = 0;
         let value = tracer.radiance_at_hit(
             (ray, diffs[j].as_ref()),
-            hit,
+            *hit,
             &mut shadows,
             0,
             Rgb::ONE,

@@ -191,6 +191,19 @@ impl RayFrame {
         Some(self.prepared(origin, ray.dir, shift, t_max))
     }
 
+    /// The scale of every distance given to obvhs (every [`Prepared`]'s `kappa`).
+    #[inline(always)]
+    pub fn kappa(&self) -> f32 {
+        self.kappa
+    }
+
+    /// `ray` as prepared with no move and a `t_max` of 0: a placeholder for an array slot that
+    /// holds no ray.
+    #[inline(always)]
+    pub fn placeholder(&self, ray: Ray) -> Prepared {
+        self.prepared(ray.origin, ray.dir, 0.0, 0.0)
+    }
+
     #[inline(always)]
     fn prepared(&self, origin: Vec3A, dir: Vec3A, shift: f32, t_max: f32) -> Prepared {
         Prepared {
@@ -210,20 +223,17 @@ impl RayFrame {
     /// scene (a mesh's camera rays around it) now that near origins skip the f64 clip.
     #[inline]
     pub fn bvh_ray(&self, prep: &Prepared) -> Option<obvhs::ray::Ray> {
-        let inv = |x: f32| {
-            // 1/(+0) = +∞ → +cap; the sign always matches `dir`'s (no −0 after `Ray::new`).
-            let r = 1.0 / x;
-            if r.abs() > self.inv_cap {
-                self.inv_cap.copysign(r) * self.kappa
-            } else {
-                r * self.kappa
-            }
-        };
+        // Per axis `1/d`, beyond the cap the cap with its sign, times `kappa`: the scalar
+        // arithmetic lane for lane (one vector division for three). 1/(+0) = +∞ → +cap; the
+        // sign always matches `dir`'s (no −0 after `Ray::new`).
         let dir = prep.ray.dir;
+        let r = Vec3A::ONE / dir;
+        let cap = Vec3A::splat(self.inv_cap);
+        let inv = Vec3A::select(r.abs().cmpgt(cap), cap.copysign(r), r) * self.kappa;
         let ray = obvhs::ray::Ray {
             origin: prep.ray.origin,
             direction: dir,
-            inv_direction: Vec3A::new(inv(dir.x), inv(dir.y), inv(dir.z)),
+            inv_direction: inv,
             tmin: 0.0,
             tmax: prep.t_max * self.kappa,
         };

@@ -147,44 +147,45 @@ impl Accel {
             }
             return;
         };
-        let preps: [Option<Prepared>; PACKET] =
-            std::array::from_fn(|i| rays.get(i).and_then(|r| self.frame.prepare(r, t_max)));
-        let (mut bvh_rays, mut active) = self.packet_rays(&preps);
-        if active == 0 {
+        let mut pk = self.packet(rays.len(), |i| Some((&rays[i], t_max)));
+        if pk.active == 0 {
             for (o, r) in out.iter_mut().zip(rays) {
                 *o = finish_closest(r, t_max, None, &self.planes, &self.prims, &self.tables);
             }
             return;
         }
-        let lead = preps[active.trailing_zeros() as usize].expect("an active ray");
-        let filler = Some(lead.ray);
-        let pray: [Ray; PACKET] =
-            std::array::from_fn(|i| preps[i].map(|p| p.ray).or(filler).expect("an active ray"));
-        let wrays: [WatertightRay; PACKET] = std::array::from_fn(|i| WatertightRay::new(&pray[i]));
+        let (preps, wrays) = (&pk.preps, &pk.wrays);
         let mut qs: [ClosestQuery; PACKET] = std::array::from_fn(|i| ClosestQuery {
             prims: &self.prims,
             tables: &self.tables,
-            ray: &pray[i],
+            ray: &preps[i].ray,
             wray: &wrays[i],
-            kappa: lead.kappa,
-            best: Best::new(preps[i].map_or(0.0, |p| p.t_max)),
+            kappa: self.frame.kappa(),
+            best: Best::new(if pk.prepared >> i & 1 == 1 {
+                preps[i].t_max
+            } else {
+                0.0
+            }),
         });
+        let mut active = pk.active;
         while active != 0 {
-            let (group, oct) = octant_group(&bvh_rays, active);
+            let (group, oct) = octant_group(&pk.bvh, active);
             active &= !group;
             if group.count_ones() == 1 {
                 let i = group.trailing_zeros() as usize;
-                wide::closest(bvh, bvh_rays[i], &mut qs[i]);
+                wide::closest(bvh, pk.bvh[i], &mut qs[i]);
             } else {
-                wide::closest_packet(bvh, &mut bvh_rays, group, oct, &mut qs);
+                wide::closest_packet(bvh, &mut pk.bvh, group, oct, &mut qs);
             }
         }
         for (i, (o, r)) in out.iter_mut().zip(rays).enumerate() {
-            let bounded = preps[i].and_then(|prep| {
-                let (h, _, slot) = qs[i].best.hit?;
-                let t = prep.shift + h.t;
-                (t < t_max).then_some((prep, h, slot, t))
-            });
+            let bounded = (pk.prepared >> i & 1 == 1)
+                .then_some(preps[i])
+                .and_then(|prep| {
+                    let (h, _, slot) = qs[i].best.hit?;
+                    let t = prep.shift + h.t;
+                    (t < t_max).then_some((prep, h, slot, t))
+                });
             *o = finish_closest(r, t_max, bounded, &self.planes, &self.prims, &self.tables);
         }
     }
@@ -201,22 +202,18 @@ impl Accel {
                 .fold(0, |m, (i, (r, t))| m | u32::from(self.occluded(r, *t)) << i);
         };
         let mut blocked = 0u32;
-        let preps: [Option<Prepared>; PACKET] = std::array::from_fn(|i| {
-            let (r, t_max) = rays.get(i)?;
+        let mut pk = self.packet(rays.len(), |i| {
+            let (r, t_max) = &rays[i];
             if planes_block(&self.planes, r, *t_max) {
                 blocked |= 1 << i;
                 return None;
             }
-            self.frame.prepare(r, *t_max)
+            Some((r, *t_max))
         });
-        let (mut bvh_rays, mut active) = self.packet_rays(&preps);
-        if active == 0 {
+        if pk.active == 0 {
             return blocked;
         }
-        let filler = preps[active.trailing_zeros() as usize].expect("an active ray");
-        let preps: [Prepared; PACKET] = std::array::from_fn(|i| preps[i].unwrap_or(filler));
-        let wrays: [WatertightRay; PACKET] =
-            std::array::from_fn(|i| WatertightRay::new(&preps[i].ray));
+        let (preps, wrays) = (&pk.preps, &pk.wrays);
         let qs: [OcclusionQuery; PACKET] = std::array::from_fn(|i| OcclusionQuery {
             prims: &self.prims,
             tables: &self.tables,
@@ -224,34 +221,50 @@ impl Accel {
             wray: &wrays[i],
             t_max: rays.get(i).map_or(0.0, |r| r.1),
         });
+        let mut active = pk.active;
         while active != 0 {
-            let (group, oct) = octant_group(&bvh_rays, active);
+            let (group, oct) = octant_group(&pk.bvh, active);
             active &= !group;
             if group.count_ones() == 1 {
                 let i = group.trailing_zeros() as usize;
-                blocked |= u32::from(wide::occluded(bvh, bvh_rays[i], &qs[i])) << i;
+                blocked |= u32::from(wide::occluded(bvh, pk.bvh[i], &qs[i])) << i;
             } else {
-                blocked |= wide::occluded_packet(bvh, &mut bvh_rays, group, oct, &qs);
+                blocked |= wide::occluded_packet(bvh, &mut pk.bvh, group, oct, &qs);
             }
         }
         blocked
     }
 
-    /// The obvhs rays of the prepared rays that enter the padded scene box, and their mask.
-    #[inline]
-    fn packet_rays(&self, preps: &[Option<Prepared>; PACKET]) -> ([obvhs::ray::Ray; PACKET], u32) {
-        let mut active = 0;
-        let rays =
-            std::array::from_fn(
-                |i| match preps[i].as_ref().and_then(|p| self.frame.bvh_ray(p)) {
-                    Some(r) => {
-                        active |= 1 << i;
-                        r
-                    }
-                    None => obvhs::ray::Ray::new_inf(glam::Vec3A::ZERO, glam::Vec3A::X),
-                },
-            );
-        (rays, active)
+    /// Rays `0..n` made ready for a packet traversal, each the `(ray, t_max)` that `ray(i)`
+    /// gives (`None`: left out): [`RayFrame::prepare`], the obvhs ray of those that enter the
+    /// padded scene box, their watertight set-up. One pass writing each ray's values once into
+    /// arrays that start as copies of one placeholder (never read for a ray left out).
+    #[inline(always)]
+    fn packet<'r>(&self, n: usize, mut ray: impl FnMut(usize) -> Option<(&'r Ray, f32)>) -> Packet {
+        let placeholder = Ray {
+            origin: glam::Vec3A::ZERO,
+            dir: glam::Vec3A::X,
+        };
+        let mut pk = Packet {
+            preps: [self.frame.placeholder(placeholder); PACKET],
+            bvh: [obvhs::ray::Ray::new_inf(glam::Vec3A::ZERO, glam::Vec3A::X); PACKET],
+            wrays: [WatertightRay::new(&placeholder); PACKET],
+            prepared: 0,
+            active: 0,
+        };
+        for i in 0..n {
+            let Some(prep) = ray(i).and_then(|(r, t_max)| self.frame.prepare(r, t_max)) else {
+                continue;
+            };
+            pk.preps[i] = prep;
+            pk.prepared |= 1 << i;
+            if let Some(b) = self.frame.bvh_ray(&prep) {
+                pk.bvh[i] = b;
+                pk.wrays[i] = WatertightRay::new(&prep.ray);
+                pk.active |= 1 << i;
+            }
+        }
+        pk
     }
 
     /// Calls `visit(material, crossings)` for every primitive the segment `0 < t < t_max`
@@ -314,6 +327,17 @@ impl Accel {
                 .is_none_or(|r| b.ray_traverse_miss(r, closure)),
         }
     }
+}
+
+/// A packet's rays ready for the traversal ([`Accel::packet`]).
+struct Packet {
+    preps: [Prepared; PACKET],
+    bvh: [obvhs::ray::Ray; PACKET],
+    wrays: [WatertightRay; PACKET],
+    /// Rays that [`RayFrame::prepare`] took, one bit each.
+    prepared: u32,
+    /// Prepared rays that enter the padded scene box: the traversal's rays.
+    active: u32,
 }
 
 /// The rays of `active` in the octant of its first ray, and that octant (obvhs's `oct_inv4`).

@@ -29,9 +29,10 @@ const STACK: usize = 7 * CWBVH_STACK as usize + 8;
 /// direction is not negative, repeated in every byte.
 #[inline(always)]
 pub(crate) fn octant_inv4(dir: glam::Vec3A) -> u32 {
-    (if dir.x < 0.0 { 0 } else { 0x0404_0404 })
-        | (if dir.y < 0.0 { 0 } else { 0x0202_0202 })
-        | (if dir.z < 0.0 { 0 } else { 0x0101_0101 })
+    // One vector compare for the three signs (`x < 0` is bit 0 of the mask), then x's bit
+    // moved to 4 and z's to 1, repeated in every byte.
+    let not_negative = !dir.cmplt(glam::Vec3A::ZERO).bitmask() & 7;
+    ((not_negative & 1) << 2 | (not_negative & 2) | not_negative >> 2) * 0x0101_0101
 }
 
 /// The rays of `mask` whose hit mask in `hits` has bit `bit`.
@@ -354,7 +355,22 @@ pub(crate) use packet_loops;
 
 #[cfg(test)]
 mod tests {
-    use super::transpose8;
+    use super::{octant_inv4, transpose8};
+
+    #[test]
+    fn octant_inv4_sets_each_axis_that_is_not_negative() {
+        for x in [-1.0f32, -0.0, 0.0, 2.0] {
+            for y in [-3.0f32, -0.0, 0.0, 1e-30] {
+                for z in [-f32::INFINITY, -0.0, 0.0, 5.0] {
+                    let want = (if x < 0.0 { 0 } else { 0x0404_0404 })
+                        | (if y < 0.0 { 0 } else { 0x0202_0202 })
+                        | (if z < 0.0 { 0 } else { 0x0101_0101 });
+                    let got = octant_inv4(glam::Vec3A::new(x, y, z));
+                    assert_eq!(got, want, "({x}, {y}, {z})");
+                }
+            }
+        }
+    }
 
     #[test]
     fn transpose8_moves_bit_i_j_to_j_i() {
