@@ -222,6 +222,18 @@ impl PackedPrim {
         }
     }
 
+    /// The triangle whose watertight test decides this primitive's hits before anything else
+    /// (plain and mesh triangles, masked ones too): a ray its f32 edge functions put outside
+    /// misses it. `None` for spheres and grid cells.
+    #[inline(always)]
+    pub fn watertight_triangle(&self) -> Option<&Triangle> {
+        matches!(
+            self.kind_table >> KIND_SHIFT,
+            TRIANGLE | MESH_TRI | MASKED_MESH_TRI
+        )
+        .then_some(&self.geom)
+    }
+
     /// A plain or mesh triangle; `sub` is the mesh face (0 for a plain triangle, as
     /// [`ShapeHit::new`] has it).
     #[inline(always)]

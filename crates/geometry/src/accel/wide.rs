@@ -32,6 +32,7 @@ use illum_math::Ray;
 use glam::UVec2;
 use obvhs::cwbvh::{CwBvh, node::CwBvhNode};
 use packet::PACKET;
+use pretest::PacketTriangles;
 use std::sync::atomic::{AtomicU8, Ordering};
 
 /// The node-test level the traversal loops run at.
@@ -400,6 +401,7 @@ fn walk_obvhs(
     rays: &mut [obvhs::ray::Ray; PACKET],
     active: u32,
     oct_inv4: u32,
+    _tris: &PacketTriangles,
     visit: impl FnMut(&mut [obvhs::ray::Ray; PACKET], usize, usize) -> bool,
 ) {
     packet::traverse(bvh, rays, active, oct_inv4, node_hits_obvhs, visit);
@@ -414,6 +416,7 @@ fn walk_sse2(
     rays: &mut [obvhs::ray::Ray; PACKET],
     active: u32,
     oct_inv4: u32,
+    _tris: &PacketTriangles,
     visit: impl FnMut(&mut [obvhs::ray::Ray; PACKET], usize, usize) -> bool,
 ) {
     packet::traverse(
@@ -520,5 +523,6 @@ pub fn node_hits(
 }
 
 pub(crate) mod packet;
+pub(crate) mod pretest;
 #[cfg(test)]
 mod tests;

@@ -45,6 +45,13 @@ pub struct WatertightRay {
 }
 
 impl WatertightRay {
+    /// The ray's origin, its dominant axis `kz` and the shear constants `s_x`, `s_y` of the
+    /// test's f32 part (what a packet's pre-test of many rays at once needs).
+    #[inline(always)]
+    pub fn shear(&self) -> (Vec3A, usize, f32, f32) {
+        (self.origin, self.kz, self.sx, self.sy)
+    }
+
     #[inline]
     pub fn new(ray: &Ray) -> WatertightRay {
         let kz = ray.dir.abs().max_position();
@@ -98,18 +105,8 @@ impl Triangle {
     /// bits.
     #[inline(always)]
     pub fn intersect_watertight(&self, ray: &WatertightRay, t_max: f32) -> Option<ShapeHit> {
-        let (kz, d, sx, sy, sz) = (ray.kz, ray.d, ray.sx, ray.sy, ray.sz);
-        // Translate to the ray origin, permute so that z is the dominant direction axis, shear
-        // so the ray runs along +z.
-        let mut p0 = permute(self.p0 - ray.origin, kz);
-        let mut p1 = permute(self.p1 - ray.origin, kz);
-        let mut p2 = permute(self.p2 - ray.origin, kz);
-        p0.x += sx * p0.z;
-        p0.y += sy * p0.z;
-        p1.x += sx * p1.z;
-        p1.y += sy * p1.z;
-        p2.x += sx * p2.z;
-        p2.y += sy * p2.z;
+        let (d, sz) = (ray.d, ray.sz);
+        let (p0, p1, p2) = self.sheared(ray);
         if certainly_outside(p0, p1, p2) {
             return None;
         }
@@ -172,6 +169,31 @@ impl Triangle {
             return None;
         }
         Some(ShapeHit::new(t, Vec2::new(b1, b2)))
+    }
+
+    /// The vertices translated to the ray origin, permuted so that z is the ray's dominant
+    /// axis and sheared so that the ray runs along +z (the test's f32 part).
+    #[inline(always)]
+    fn sheared(&self, ray: &WatertightRay) -> (Vec3A, Vec3A, Vec3A) {
+        let (kz, sx, sy) = (ray.kz, ray.sx, ray.sy);
+        let mut p0 = permute(self.p0 - ray.origin, kz);
+        let mut p1 = permute(self.p1 - ray.origin, kz);
+        let mut p2 = permute(self.p2 - ray.origin, kz);
+        p0.x += sx * p0.z;
+        p0.y += sy * p0.z;
+        p1.x += sx * p1.z;
+        p1.y += sy * p1.z;
+        p2.x += sx * p2.z;
+        p2.y += sy * p2.z;
+        (p0, p1, p2)
+    }
+
+    /// True when the test's f32 edge functions prove that `ray` misses (the first thing
+    /// [`Triangle::intersect_watertight`] decides).
+    #[inline]
+    pub fn certainly_missed_by(&self, ray: &WatertightRay) -> bool {
+        let (p0, p1, p2) = self.sheared(ray);
+        certainly_outside(p0, p1, p2)
     }
 
     /// Barycentric hit point `b0·p0 + b1·p1 + b2·p2` with its bound `γ7·Σ|b_i·p_i|` (pbrt-v4).

@@ -193,6 +193,7 @@ pub(crate) fn transpose8(mut x: u64) -> u64 {
 pub(crate) mod avx2 {
     use super::{PACKET, transpose8};
     use crate::accel::types::OBVHS_NEAR as NEAR;
+    use crate::accel::wide::pretest::{PacketTriangles, avx2::Lanes};
     use obvhs::cwbvh::{CwBvh, node::CwBvhNode};
     use std::arch::x86_64::*;
 
@@ -256,9 +257,11 @@ pub(crate) mod avx2 {
         rays: &mut [obvhs::ray::Ray; PACKET],
         active: u32,
         oct_inv4: u32,
+        tris: &PacketTriangles,
         mut visit: impl FnMut(&mut [obvhs::ray::Ray; PACKET], usize, usize) -> bool,
     ) {
         let oct = oct_inv4 & 7;
+        let pretest = Lanes::new(&tris.wrays, active);
         super::walk(bvh, active, |node, mask, alive, stack| {
             let per_child = child_rays(node, rays, mask);
             // Inner children by obvhs's priority (slot xor octant), the highest first; the
@@ -297,7 +300,14 @@ pub(crate) mod avx2 {
                 let bit = 31 - prim_bits.leading_zeros();
                 prim_bits &= !(1 << bit);
                 let slot = (node.primitive_base_idx + bit) as usize;
-                let rays_in = u32::from(prim_rays[bit as usize]);
+                let mut rays_in = u32::from(prim_rays[bit as usize]) & *alive;
+                // One vector pre-test leaves out the rays it proves outside.
+                if let Some(pretest) = &pretest
+                    && rays_in != 0
+                    && let Some(tri) = tris.prims[slot].watertight_triangle()
+                {
+                    rays_in &= !pretest.outside(tri);
+                }
                 super::visit_rays(rays, slot, rays_in, alive, &mut visit);
             }
             while priorities != 0 {
@@ -323,7 +333,11 @@ macro_rules! packet_loops {
             oct_inv4: u32,
             qs: &mut [ClosestQuery; PACKET],
         ) {
-            $walk(bvh, rays, active, oct_inv4, |rays, i, slot| {
+            let tris = PacketTriangles {
+                prims: qs[0].prims,
+                wrays: std::array::from_fn(|i| qs[i].wray),
+            };
+            $walk(bvh, rays, active, oct_inv4, &tris, |rays, i, slot| {
                 if let Some(t) = closest_test(&mut qs[i], slot) {
                     rays[i].tmax = rays[i].tmax.min(t);
                 }
@@ -340,7 +354,11 @@ macro_rules! packet_loops {
             qs: &[OcclusionQuery; PACKET],
             blocked: &mut u32,
         ) {
-            $walk(bvh, rays, active, oct_inv4, |_, i, slot| {
+            let tris = PacketTriangles {
+                prims: qs[0].prims,
+                wrays: std::array::from_fn(|i| qs[i].wray),
+            };
+            $walk(bvh, rays, active, oct_inv4, &tris, |_, i, slot| {
                 if blocks(&qs[i], slot) {
                     *blocked |= 1 << i;
                     return false;
