@@ -25,6 +25,7 @@ pub(crate) fn packet_tile(
 ) -> Option<RenderStats> {
     const W: u32 = 4;
     const H: u32 = 2;
+    let mut shadow_rays = ShadowRays::new();
     for y0 in (tile.y0..tile.y1).step_by(H as usize) {
         let y1 = (y0 + H).min(tile.y1);
         let j0 = (y0 - tile.y0) as usize;
@@ -47,7 +48,8 @@ pub(crate) fn packet_tile(
                 }
             }
             let mut out = [Rgb::ZERO; (H * W) as usize];
-            pinhole_centres(tracer, camera, &pixels[..n], &mut out[..n], &mut stats);
+            let at = (&pixels[..n], &mut out[..n]);
+            pinhole_centres(tracer, camera, at, &mut shadow_rays, &mut stats);
             for (&(x, y), v) in pixels[..n].iter().zip(out) {
                 rows[j0 + (y - y0) as usize][(x - tile.x0) as usize] = v;
             }
@@ -62,8 +64,8 @@ pub(crate) fn packet_tile(
 pub(crate) fn pinhole_centres(
     tracer: &Tracer<'_>,
     camera: &Camera,
-    pixels: &[(u32, u32)],
-    out: &mut [Rgb],
+    (pixels, out): (&[(u32, u32)], &mut [Rgb]),
+    shadow_rays: &mut ShadowRays,
     stats: &mut RenderStats,
 ) {
     const N: usize = illum_geometry::Accel::PACKET;
@@ -110,7 +112,7 @@ pub(crate) fn pinhole_centres(
     });
     // The hits' shadow rays, noted by the local model itself, then traced a light at a time as
     // packets (neighbouring points toward one light: one octant, mostly one path).
-    let mut shadow_rays: ShadowRays = [[None; N]; MAX_PACKET_LIGHTS];
+    shadow_rays.noted = [0; MAX_PACKET_LIGHTS];
     let mut blocked = [0u32; MAX_PACKET_LIGHTS];
     let mut shaded = [Rgb::ZERO; N];
     let packets = tracer.packet_shadows();
@@ -118,35 +120,29 @@ pub(crate) fn pinhole_centres(
         for (j, (ray, hit)) in traced[..n].iter().zip(&hits).enumerate() {
             if let Some(hit) = hit {
                 let at = (ray, diffs[j].as_ref());
-                shaded[j] = tracer.record_shadows(at, hit, &mut shadow_rays, j, stats);
+                shaded[j] = tracer.record_shadows(at, hit, shadow_rays, j, stats);
             }
         }
         let lights = tracer.world.lights.len();
-        for (rays, blocked) in shadow_rays.iter().zip(&mut blocked).take(lights) {
-            let mut segments = [(first, 0.0); N];
-            let mut slot = [0; N];
-            let mut m = 0;
-            for (j, r) in rays.iter().enumerate() {
-                if let Some(r) = r {
-                    (segments[m], slot[m]) = (*r, j);
-                    m += 1;
-                }
-            }
-            if m == 0 {
-                continue;
-            }
-            let packed = tracer.world.accel.occluded_rays(&segments[..m]);
-            for (q, &j) in slot[..m].iter().enumerate() {
-                *blocked |= (packed >> q & 1) << j;
-            }
+        let noted = shadow_rays.segments.iter().zip(&shadow_rays.noted);
+        for (b, (rays, &mask)) in blocked.iter_mut().zip(noted).take(lights) {
+            *b = tracer.world.accel.occluded_where(rays, mask);
         }
     }
     for (j, ((ray, hit), &k)) in traced[..n].iter().zip(&hits).zip(&place).enumerate() {
         let (x, y) = pixels[k];
-        // What `sample` does after its ray, for the pinhole's sample 0.
-        let mut stream = SampleStream::of_pixel(SampleStream::pixel_hash(x, y), 0, s.seed);
-        let lights = &shadow_rays[..tracer.world.lights.len().min(MAX_PACKET_LIGHTS)];
-        let noted = lights.iter().filter(|l| l[j].is_some()).count() as u32;
+        // What `sample` does after its ray, for the pinhole's sample 0. Only area lights read
+        // the stream, and with packet shadows there are none: no hash to compute then.
+        let mut stream = if packets {
+            SampleStream::of_pixel(0, 0, 0)
+        } else {
+            SampleStream::of_pixel(SampleStream::pixel_hash(x, y), 0, s.seed)
+        };
+        let noted = shadow_rays
+            .noted
+            .iter()
+            .filter(|n| *n >> j & 1 == 1)
+            .count() as u32;
         let mut shadows = if !packets {
             Shadows::Trace
         } else if blocked.iter().all(|b| b >> j & 1 == 0) {
@@ -156,7 +152,7 @@ pub(crate) fn pinhole_centres(
             }
         } else {
             Shadows::Known {
-                rays: &shadow_rays,
+                rays: shadow_rays,
                 blocked: &blocked,
                 k: j,
             }
@@ -302,12 +298,16 @@ mod tests {
                 "the block's shadow rays go as packets"
             );
             let (mut packed, mut single) = (RenderStats::with_depth(5), RenderStats::with_depth(5));
+            // One set of shadow rays for every block, as a tile keeps it: a block reads only
+            // what it noted itself.
+            let mut shadow_rays = ShadowRays::new();
             for y0 in (0..48).step_by(2) {
                 for x0 in (0..64).step_by(4) {
                     let pixels: Vec<(u32, u32)> =
                         (0..8).map(|k| (x0 + k % 4, y0 + k / 4)).collect();
                     let mut out = [Rgb::ZERO; 8];
-                    pinhole_centres(&tracer, &camera, &pixels, &mut out, &mut packed);
+                    let at = (&pixels[..], &mut out[..]);
+                    pinhole_centres(&tracer, &camera, at, &mut shadow_rays, &mut packed);
                     for (&(x, y), got) in pixels.iter().zip(out) {
                         let want = fixed_pixel(&tracer, &camera, (x, y), 1, 0..1, &mut single);
                         assert_eq!(

@@ -355,12 +355,16 @@ impl Tracer<'_> {
                         self.shadow_transmittance(hit, o, light.kind, inc.l, stats)
                     }
                     Shadows::Record { rays, k } => {
-                        rays[i][*k] = shadow_ray(hit, o, light.kind, inc.l);
+                        if let Some(segment) = shadow_ray(hit, o, light.kind, inc.l) {
+                            rays.segments[i][*k] = segment;
+                            rays.noted[i] |= 1 << *k;
+                        }
                         Rgb::ONE
                     }
-                    Shadows::Known { rays, blocked, k } => match rays[i][*k] {
-                        None => Rgb::ONE,
-                        Some(_) => {
+                    Shadows::Known { rays, blocked, k } => {
+                        if rays.noted[i] >> *k & 1 == 0 {
+                            Rgb::ONE
+                        } else {
                             stats.rays.shadow += 1;
                             if blocked[i] >> *k & 1 == 1 {
                                 Rgb::ZERO
@@ -368,7 +372,7 @@ impl Tracer<'_> {
                                 Rgb::ONE
                             }
                         }
-                    },
+                    }
                 }
             } else {
                 Rgb::ONE
@@ -485,18 +489,39 @@ impl Tracer<'_> {
 /// The most lights a block's shadow packets serve ([`Tracer::packet_shadows`]).
 pub(crate) const MAX_PACKET_LIGHTS: usize = 4;
 
-/// A block's shadow rays: `[light][pixel]`, with the segment's `t_max`.
-pub(crate) type ShadowRays = [[Option<(Ray, f32)>; Accel::PACKET]; MAX_PACKET_LIGHTS];
+/// A block's shadow rays: `segments[light][pixel]` (the ray with its `t_max`), valid where
+/// bit `pixel` of `noted[light]` is set. Kept for a whole tile, so only `noted` is reset per
+/// block and a segment is written once, whole, when the local model notes it.
+pub(crate) struct ShadowRays {
+    pub segments: [[(Ray, f32); Accel::PACKET]; MAX_PACKET_LIGHTS],
+    pub noted: [u32; MAX_PACKET_LIGHTS],
+}
+
+impl ShadowRays {
+    pub(crate) fn new() -> ShadowRays {
+        let unused = (
+            Ray {
+                origin: Vec3A::ZERO,
+                dir: Vec3A::X,
+            },
+            0.0,
+        );
+        ShadowRays {
+            segments: [[unused; Accel::PACKET]; MAX_PACKET_LIGHTS],
+            noted: [0; MAX_PACKET_LIGHTS],
+        }
+    }
+}
 
 /// Where the local model's shadow rays get their answer.
 pub(crate) enum Shadows<'a> {
     /// Each is traced when it comes (`shadow_transmittance`).
     Trace,
-    /// Each is noted in `rays[light][k]` for pixel `k` of a block and counted as unblocked:
+    /// Each is noted in `rays` for pixel `k` of a block and counted as unblocked:
     /// the pass before the block's shadow packets.
     Record { rays: &'a mut ShadowRays, k: usize },
     /// The packets' answers for pixel `k`: bit `k` of `blocked[light]` for the ray noted in
-    /// `rays[light][k]` (the same ray, since the same hit asks again).
+    /// `rays` (the same ray, since the same hit asks again).
     Known {
         rays: &'a ShadowRays,
         blocked: &'a [u32; MAX_PACKET_LIGHTS],

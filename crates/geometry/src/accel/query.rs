@@ -195,19 +195,36 @@ impl Accel {
     /// [`Accel::closest_hits`] is.
     pub fn occluded_rays(&self, rays: &[(Ray, f32)]) -> u32 {
         assert!(rays.len() <= PACKET);
+        self.occluded_of(rays.len(), |i| Some(&rays[i]))
+    }
+
+    /// [`Accel::occluded_rays`] of the segments of `rays` whose bit is set in `mask` (the others
+    /// are not read): bit `i` of the result for `rays[i]`.
+    pub fn occluded_where(&self, rays: &[(Ray, f32); PACKET], mask: u32) -> u32 {
+        if mask == 0 {
+            return 0;
+        }
+        self.occluded_of(PACKET, |i| (mask >> i & 1 == 1).then_some(&rays[i]))
+    }
+
+    /// The occlusion of segments `0..n`, segment `i` being `segment(i)` (`None`: left out).
+    #[inline(always)]
+    fn occluded_of<'r>(&self, n: usize, segment: impl Fn(usize) -> Option<&'r (Ray, f32)>) -> u32 {
         let Tree::Wide(bvh) = &self.tree else {
-            return rays
-                .iter()
-                .enumerate()
-                .fold(0, |m, (i, (r, t))| m | u32::from(self.occluded(r, *t)) << i);
+            return (0..n).fold(0, |m, i| {
+                let b = segment(i).is_some_and(|(r, t)| self.occluded(r, *t));
+                m | u32::from(b) << i
+            });
         };
         let mut blocked = 0u32;
-        let mut pk = self.packet(rays.len(), |i| {
-            let (r, t_max) = &rays[i];
+        let mut t_maxes = [0.0; PACKET];
+        let mut pk = self.packet(n, |i| {
+            let (r, t_max) = segment(i)?;
             if planes_block(&self.planes, r, *t_max) {
                 blocked |= 1 << i;
                 return None;
             }
+            t_maxes[i] = *t_max;
             Some((r, *t_max))
         });
         if pk.active == 0 {
@@ -219,7 +236,7 @@ impl Accel {
             tables: &self.tables,
             prep: &preps[i],
             wray: &wrays[i],
-            t_max: rays.get(i).map_or(0.0, |r| r.1),
+            t_max: t_maxes[i],
         });
         let mut active = pk.active;
         while active != 0 {

@@ -307,10 +307,24 @@ impl TriangleMesh {
         };
         let (b1, b2) = (hit.uv.x, hit.uv.y);
         let b = [1.0 - b1 - b2, b1, b2];
-        let n = corners.map(|i| {
-            self.normals[i as usize]
-                .try_normalize()
-                .unwrap_or(g.geom_normal)
+        // The three corners' `try_normalize` at once: their `length_recip`s as one vector
+        // division (lane for lane `1/√(n·n)`, the same bits), so the three square roots and
+        // divisions do not wait on each other.
+        let n = corners.map(|i| self.normals[i as usize]);
+        let rcp = Vec3A::new(
+            n[0].length_squared(),
+            n[1].length_squared(),
+            n[2].length_squared(),
+        )
+        .sqrt()
+        .recip();
+        let n = [0, 1, 2].map(|k| {
+            let r = rcp[k];
+            if r.is_finite() && r > 0.0 {
+                n[k] * r
+            } else {
+                g.geom_normal
+            }
         });
         let blend = n[0] * b[0] + n[1] * b[1] + n[2] * b[2];
         let mut ns = blend.try_normalize().unwrap_or(g.geom_normal);
