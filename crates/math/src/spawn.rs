@@ -7,7 +7,7 @@
 //! re-hits the surface in 33–50 % of rays at |p| = 1e4 (docs/robustness.md, calibration B); this
 //! does not.
 
-use crate::float::{next_float_down, next_float_up, positive_finite};
+use crate::float::positive_finite;
 use crate::ray::Ray;
 use glam::Vec3A;
 
@@ -30,23 +30,44 @@ pub fn offset_ray_origin(p: Vec3A, p_error: Vec3A, n_geom: Vec3A, w: Vec3A) -> V
     } else {
         n_geom * d
     };
-    let po = p + offset;
     // Round each component away from p so the offset survives the addition: one ulp step,
-    // the one the offset's sign asks for (pbrt-v4's loop), not both then a select.
-    let away = |v: f32, o: f32| {
-        if o > 0.0 {
-            next_float_up(v)
-        } else if o < 0.0 {
-            next_float_down(v)
+    // the one the offset's sign asks for (pbrt-v4's loop).
+    away(p + offset, offset)
+}
+
+/// Each component of `v` one ulp toward +∞ where `o`'s is positive
+/// ([`crate::float::next_float_up`]), toward −∞ where it is negative
+/// ([`crate::float::next_float_down`]), unchanged where it is zero.
+#[inline]
+fn away(v: Vec3A, o: Vec3A) -> Vec3A {
+    Vec3A::new(step(v.x, o.x), step(v.y, o.y), step(v.z, o.z))
+}
+
+/// [`away`] of one component, written as selects on the bits rather than branches (the sign of
+/// an offset component follows the surface's normal, which no predictor guesses): a step up
+/// adds one to the bits of `v + 0` (−0 made +0) where that is not negative and subtracts one
+/// where it is, a step down is the negated step up of `−v`, and a non-finite `v` stays. The
+/// same bits as [`away_branching`] (`tests::selects_equal_branches`).
+#[inline(always)]
+fn step(v: f32, o: f32) -> f32 {
+    let up_bits = |v: f32| {
+        let b = (v + 0.0).to_bits();
+        if v >= 0.0 {
+            b.wrapping_add(1)
         } else {
-            v
+            b.wrapping_sub(1)
         }
     };
-    Vec3A::new(
-        away(po.x, offset.x),
-        away(po.y, offset.y),
-        away(po.z, offset.z),
-    )
+    let (up, down) = (up_bits(v), up_bits(-v) ^ 0x8000_0000);
+    let bits = v.to_bits();
+    let moved = if o > 0.0 {
+        up
+    } else if o < 0.0 {
+        down
+    } else {
+        bits
+    };
+    f32::from_bits(if v.is_finite() { moved } else { bits })
 }
 
 /// A ray leaving the surface at `p` in direction `dir`.
@@ -68,8 +89,65 @@ pub fn spawn_ray_to(p: Vec3A, p_error: Vec3A, n_geom: Vec3A, target: Vec3A) -> O
 }
 
 #[cfg(test)]
+fn away_branching(v: Vec3A, o: Vec3A) -> Vec3A {
+    let step = |v: f32, o: f32| {
+        if o > 0.0 {
+            next_float_up(v)
+        } else if o < 0.0 {
+            next_float_down(v)
+        } else {
+            v
+        }
+    };
+    Vec3A::new(step(v.x, o.x), step(v.y, o.y), step(v.z, o.z))
+}
+
+#[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn selects_equal_branches() {
+        let special = [
+            0.0f32,
+            -0.0,
+            1.0,
+            -1.0,
+            f32::MIN_POSITIVE,
+            -f32::MIN_POSITIVE,
+            1e-45,
+            -1e-45,
+            f32::MAX,
+            f32::MIN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            -f32::NAN,
+            3.0e38,
+            -2.5e-40,
+        ];
+        let offsets = [1.0f32, -1.0, 0.0, -0.0, 1e-30, -f32::MAX, f32::NAN];
+        let mut state = 0x853c_49e6_748f_ea9bu64;
+        let mut values: Vec<f32> = special.to_vec();
+        for _ in 0..20_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            values.push(f32::from_bits(state as u32));
+        }
+        for (i, &v) in values.iter().enumerate() {
+            for (j, &o) in offsets.iter().enumerate() {
+                let vs = Vec3A::new(v, values[(i + 1) % values.len()], -v);
+                let os = Vec3A::new(o, offsets[(j + 1) % offsets.len()], -o);
+                let (got, want) = (away(vs, os), away_branching(vs, os));
+                assert_eq!(
+                    got.to_array().map(f32::to_bits),
+                    want.to_array().map(f32::to_bits),
+                    "v {vs:?}, o {os:?}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn offset_is_on_the_side_of_travel_and_survives_rounding() {
