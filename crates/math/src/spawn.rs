@@ -47,7 +47,7 @@ fn away(v: Vec3A, o: Vec3A) -> Vec3A {
 /// an offset component follows the surface's normal, which no predictor guesses): a step up
 /// adds one to the bits of `v + 0` (−0 made +0) where that is not negative and subtracts one
 /// where it is, a step down is the negated step up of `−v`, and a non-finite `v` stays. The
-/// same bits as [`away_branching`] (`tests::selects_equal_branches`).
+/// same bits as `away_branching` (`tests::selects_equal_branches`).
 #[inline(always)]
 fn step(v: f32, o: f32) -> f32 {
     let up_bits = |v: f32| {
@@ -88,8 +88,10 @@ pub fn spawn_ray_to(p: Vec3A, p_error: Vec3A, n_geom: Vec3A, target: Vec3A) -> O
     Some((ray, dist * (1.0 - SHADOW_EPSILON)))
 }
 
+/// [`away`] by `next_float_up` and `next_float_down`: the definition.
 #[cfg(test)]
 fn away_branching(v: Vec3A, o: Vec3A) -> Vec3A {
+    use crate::float::{next_float_down, next_float_up};
     let step = |v: f32, o: f32| {
         if o > 0.0 {
             next_float_up(v)
