@@ -180,6 +180,9 @@ impl Default for Accel {
 /// node tests of `wide.rs` and `wide/packet.rs` reproduce.
 pub(crate) const OBVHS_NEAR: f32 = 0.0001;
 
+/// Rays in a packet (`wide/packet.rs`, `wide/pretest.rs`).
+pub(crate) const PACKET: usize = 8;
+
 /// obvhs's CWBVH traversal stack size (`cwbvh::TRAVERSAL_STACK_SIZE`, obvhs 0.4.0).
 pub(crate) const CWBVH_STACK: u32 = 32;
 

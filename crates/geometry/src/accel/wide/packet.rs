@@ -19,8 +19,7 @@
 use crate::accel::types::CWBVH_STACK;
 use obvhs::cwbvh::{CwBvh, node::CwBvhNode};
 
-/// Rays in a packet.
-pub(crate) const PACKET: usize = 8;
+pub(crate) use crate::accel::types::PACKET;
 
 /// Stack entries: seven more per level below the root, plus the root's.
 const STACK: usize = 7 * CWBVH_STACK as usize + 8;

@@ -13,8 +13,8 @@
 //! the same dominant axis (camera rays and the shadow rays of a block toward one light almost
 //! always do); other packets test each ray alone.
 
-use super::packet::PACKET;
 use crate::accel::prim::PackedPrim;
+use crate::accel::types::PACKET;
 use crate::shape::WatertightRay;
 
 /// What a packet traversal gives its primitive visits to pre-test with: the leaf primitives and
