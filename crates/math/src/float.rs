@@ -34,6 +34,31 @@ pub fn next_float_up(v: f32) -> f32 {
     f32::from_bits(if v >= 0.0 { bits + 1 } else { bits - 1 })
 }
 
+/// An f32 at every class boundary: both zeros, the smallest subnormals and a larger one, the
+/// smallest normals, ±1, a large value and the extremes, both infinities, NaNs of both signs
+/// and other payloads. The inputs of the workspace's bit-level float tests.
+pub const EDGE_VALUES: [f32; 19] = [
+    0.0,
+    -0.0,
+    f32::from_bits(1),
+    f32::from_bits(0x8000_0001),
+    -2.5e-40,
+    f32::MIN_POSITIVE,
+    -f32::MIN_POSITIVE,
+    1.0,
+    -1.0,
+    3.0e38,
+    f32::MAX,
+    f32::MIN,
+    f32::INFINITY,
+    f32::NEG_INFINITY,
+    f32::NAN,
+    -f32::NAN,
+    f32::from_bits(0x7fc0_0001),
+    f32::from_bits(0x7fc0_1234),
+    f32::from_bits(0xffff_ffff),
+];
+
 /// The next f32 toward −∞ (pbrt `NextFloatDown`) for finite `v`.
 #[inline]
 pub fn next_float_down(v: f32) -> f32 {
@@ -62,24 +87,7 @@ mod tests {
     /// The bit tests decide as the float tests do, at every class boundary.
     #[test]
     fn bit_tests_are_the_float_tests() {
-        let tiny = f32::from_bits(1);
-        for x in [
-            0.0f32,
-            -0.0,
-            tiny,
-            -tiny,
-            f32::MIN_POSITIVE,
-            1.0,
-            -1.0,
-            f32::MAX,
-            f32::MIN,
-            f32::INFINITY,
-            f32::NEG_INFINITY,
-            f32::NAN,
-            -f32::NAN,
-            f32::from_bits(0x7fc0_0001),
-            f32::from_bits(0xffff_ffff),
-        ] {
+        for x in EDGE_VALUES {
             assert_eq!(positive_finite(x), x > 0.0 && x.is_finite(), "{x:e}");
             assert_eq!(non_negative_finite(x), x >= 0.0 && x.is_finite(), "{x:e}");
         }

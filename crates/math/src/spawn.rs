@@ -110,24 +110,7 @@ mod tests {
 
     #[test]
     fn selects_equal_branches() {
-        let special = [
-            0.0f32,
-            -0.0,
-            1.0,
-            -1.0,
-            f32::MIN_POSITIVE,
-            -f32::MIN_POSITIVE,
-            1e-45,
-            -1e-45,
-            f32::MAX,
-            f32::MIN,
-            f32::INFINITY,
-            f32::NEG_INFINITY,
-            f32::NAN,
-            -f32::NAN,
-            3.0e38,
-            -2.5e-40,
-        ];
+        let special = crate::float::EDGE_VALUES;
         let offsets = [1.0f32, -1.0, 0.0, -0.0, 1e-30, -f32::MAX, f32::NAN];
         let mut state = 0x853c_49e6_748f_ea9bu64;
         let mut values: Vec<f32> = special.to_vec();

@@ -270,23 +270,7 @@ mod tests {
 
     #[test]
     fn next_up_and_down_are_std_s_bit_for_bit() {
-        let specials = [
-            0.0f32,
-            -0.0,
-            f32::MIN_POSITIVE,
-            -f32::MIN_POSITIVE,
-            f32::from_bits(1),
-            f32::from_bits(0x8000_0001),
-            f32::MAX,
-            f32::MIN,
-            f32::INFINITY,
-            f32::NEG_INFINITY,
-            f32::NAN,
-            -f32::NAN,
-            f32::from_bits(0x7fc0_1234),
-            1.0,
-            -1.0,
-        ];
+        let specials = illum_math::float::EDGE_VALUES;
         let mut x = 0x9e37_79b9_7f4a_7c15u64;
         let random = (0..2_000_000).map(|_| {
             x ^= x << 13;
