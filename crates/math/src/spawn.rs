@@ -112,14 +112,9 @@ mod tests {
     fn selects_equal_branches() {
         let special = crate::float::EDGE_VALUES;
         let offsets = [1.0f32, -1.0, 0.0, -0.0, 1e-30, -f32::MAX, f32::NAN];
-        let mut state = 0x853c_49e6_748f_ea9bu64;
+        let mut rng = crate::xorshift::XorShift64::new(0x853c_49e6_748f_ea9b);
         let mut values: Vec<f32> = special.to_vec();
-        for _ in 0..20_000 {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            values.push(f32::from_bits(state as u32));
-        }
+        values.extend((0..20_000).map(|_| f32::from_bits(rng.next_u64() as u32)));
         for (i, &v) in values.iter().enumerate() {
             for (j, &o) in offsets.iter().enumerate() {
                 let vs = Vec3A::new(v, values[(i + 1) % values.len()], -v);

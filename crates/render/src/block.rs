@@ -195,13 +195,8 @@ mod tests {
             shape: Shape::Plane(Plane::from_equation(0.0, 1.0, 0.0, 0.0).unwrap()),
             material: 0,
         }];
-        let mut x = 0x2545_f491_4f6c_dd1du64;
-        let mut next = move || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut rng = illum_math::xorshift::XorShift64::new(0x2545_f491_4f6c_dd1du64);
+        let mut next = move || rng.unit_f32();
         for k in 0..30 {
             let c = Vec3A::new(next() * 8.0 - 4.0, next() * 2.0, next() * 8.0 - 4.0);
             prims.push(Primitive {

@@ -329,12 +329,10 @@ mod tests {
             assert!(!same(s), "{s:?} goes to the standard parser");
         }
         // Random significands and decimal counts, printed as exporters print them.
-        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut rng = illum_math::xorshift::XorShift64::new(0x2545_f491_4f6c_dd1d);
         let mut taken = 0;
         for _ in 0..400_000 {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
+            let state = rng.next_u64();
             let m = (state >> 40) as u32 % (1 << 25);
             let k = (state >> 20) as usize % 12;
             let digits = format!("{m:0>width$}", width = k + 1);

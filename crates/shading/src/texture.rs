@@ -356,14 +356,12 @@ mod tests {
     /// the ranges `bilinear` gives them and beyond.
     #[test]
     fn floor_and_wrap_shortcuts_equal_std() {
-        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rng = illum_math::xorshift::XorShift64::new(0x9e37_79b9_7f4a_7c15);
         let specials = [
             0.0f32, -0.0, 0.5, -0.5, 1.0, -1.0, 1e-30, -1e-30, 8388607.5, -8388608.5,
         ];
         let random = (0..2_000_000).map(|k| {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
+            let x = rng.next_u64();
             let u = (x >> 40) as f32 / (1u64 << 24) as f32;
             let scale = [3.0, 4096.0, 1.0e7, 3.0e9, 1.0e12][k % 5];
             (u - 0.3) * scale

@@ -319,12 +319,10 @@ mod tests {
     #[test]
     fn radix_order_is_the_pairs_order() {
         use rdst::RadixSort;
-        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut rng = illum_math::xorshift::XorShift64::new(0x2545_f491_4f6c_dd1d);
         let pairs: Vec<HashIndex> = (0..60_000u32)
             .map(|i| {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
+                let state = rng.next_u64();
                 let hash = match i % 3 {
                     0 => state,
                     1 => 0xff << (8 * (state % 8)),

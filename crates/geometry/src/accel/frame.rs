@@ -271,13 +271,8 @@ mod tests {
     #[test]
     fn next_up_and_down_are_std_s_bit_for_bit() {
         let specials = illum_math::float::EDGE_VALUES;
-        let mut x = 0x9e37_79b9_7f4a_7c15u64;
-        let random = (0..2_000_000).map(|_| {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            f32::from_bits((x >> 32) as u32)
-        });
+        let mut rng = illum_math::xorshift::XorShift64::new(0x9e37_79b9_7f4a_7c15);
+        let random = (0..2_000_000).map(|_| f32::from_bits((rng.next_u64() >> 32) as u32));
         for v in specials.into_iter().chain(random) {
             assert_eq!(next_up(v).to_bits(), v.next_up().to_bits(), "up {v:e}");
             assert_eq!(

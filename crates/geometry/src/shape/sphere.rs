@@ -186,13 +186,8 @@ mod tests {
 
     #[test]
     fn early_miss_changes_no_answer_near_tangency_or_for_tiny_spheres() {
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut rng = illum_math::xorshift::XorShift64::new(0x2545_f491_4f6c_dd1du64);
+        let mut next = move || rng.unit_f32();
         let mut tangent_hits = 0;
         for k in 0..200_000 {
             let r = [1.0f32, 1e-3, 1e3, 1e-9, 1e-15, 1e-19][k % 6];

@@ -114,13 +114,8 @@ mod tests {
     /// pretest leaves out exactly the lanes' first test, and every non-sphere slot stays in.
     #[test]
     fn lanes_leave_out_only_spheres_without_a_positive_root() {
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut rng = illum_math::xorshift::XorShift64::new(0x9e37_79b9_7f4a_7c15u64);
+        let mut next = move || rng.unit_f32();
         let radii = [1.0f32, 1e-3, 1e3, 1e-9, 1e-11, 0.37];
         let spheres: Vec<Option<Sphere>> = (0..7)
             .map(|k| {

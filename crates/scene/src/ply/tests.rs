@@ -340,11 +340,9 @@ fn truncated_and_corrupted_files_never_panic() {
                 );
             }
         }
-        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut rng = illum_math::xorshift::XorShift64::new(0x2545_f491_4f6c_dd1d);
         for _ in 0..3000 {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
+            let state = rng.next_u64();
             let mut g = f.clone();
             let at = (state % g.len() as u64) as usize;
             g[at] = (state >> 32) as u8;

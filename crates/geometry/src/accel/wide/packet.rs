@@ -391,11 +391,9 @@ mod tests {
 
     #[test]
     fn transpose8_moves_bit_i_j_to_j_i() {
-        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rng = illum_math::xorshift::XorShift64::new(0x9e37_79b9_7f4a_7c15);
         for _ in 0..10_000 {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
+            let x = rng.next_u64();
             let mut want = 0u64;
             for i in 0..8 {
                 for j in 0..8 {

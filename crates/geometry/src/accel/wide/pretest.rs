@@ -130,13 +130,8 @@ mod tests {
         if !std::arch::is_x86_feature_detected!("avx2") {
             return;
         }
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 40) as f32 / (1u64 << 24) as f32 - 0.5
-        };
+        let mut rng = illum_math::xorshift::XorShift64::new(0x2545_f491_4f6c_dd1du64);
+        let mut next = move || rng.unit_f32() - 0.5;
         let (mut outside, mut inside) = (0, 0);
         for k in 0..4000 {
             let scale = [1.0f32, 1e-3, 1e3, 37.0][k % 4];
